@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.25)
+project(rpbc VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(RPBC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RPBC_BUILD_TESTS "Build the Catch2 test suite" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.11 REQUIRED CONFIG)
+find_package(valijson REQUIRED CONFIG)
+find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
+find_package(NLopt REQUIRED CONFIG HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx)
+find_package(CLI11 2.1 REQUIRED CONFIG)
+find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(RPBC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The JSON Schemas in schemas/ are the single description of every file format: they are
+# compiled into the library so that validation, `rpbc schema` and the docs agree.
+file(GLOB RPBC_SCHEMAS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/schemas/*.schema.json)
+set(RPBC_EMBEDDED_SCHEMAS ${CMAKE_BINARY_DIR}/generated/embedded_schemas.cpp)
+add_custom_command(
+  OUTPUT ${RPBC_EMBEDDED_SCHEMAS}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${RPBC_EMBEDDED_SCHEMAS} -DSCHEMA_DIR=${CMAKE_SOURCE_DIR}/schemas
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed_schemas.cmake
+  DEPENDS ${RPBC_SCHEMAS} ${CMAKE_SOURCE_DIR}/cmake/embed_schemas.cmake
+  COMMENT "Embedding JSON Schemas")
+
+execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} rev-parse --short=12 HEAD
+                OUTPUT_VARIABLE RPBC_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT RPBC_GIT_COMMIT)
+  set(RPBC_GIT_COMMIT "unknown")
+endif()
+configure_file(${CMAKE_SOURCE_DIR}/cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/rpbc/version.hpp @ONLY)
+
+file(GLOB_RECURSE RPBC_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/*.cpp)
+add_library(rpbc_core STATIC ${RPBC_LIB_SOURCES} ${RPBC_EMBEDDED_SCHEMAS})
+target_include_directories(rpbc_core PUBLIC ${CMAKE_SOURCE_DIR}/lib ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(rpbc_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json valijson
+  SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
+  NLopt::nlopt_cxx Threads::Threads OpenSSL::Crypto)
+
+file(GLOB RPBC_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp)
+add_executable(rpbc ${RPBC_APP_SOURCES})
+target_link_libraries(rpbc PRIVATE rpbc_core CLI11::CLI11)
+
+file(GLOB RPBC_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
+foreach(src ${RPBC_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE rpbc_core)
+endforeach()
+
+if(RPBC_BUILD_TESTS)
+  find_package(Catch2 2.13 REQUIRED CONFIG)
+  include(CTest)
+  include(Catch)
+  file(GLOB RPBC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
+  add_executable(rpbc_tests ${RPBC_TEST_SOURCES})
+  target_link_libraries(rpbc_tests PRIVATE rpbc_core Catch2::Catch2)
+  target_compile_definitions(rpbc_tests PRIVATE
+    RPBC_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RPBC_BINARY="$<TARGET_FILE:rpbc>")
+  add_dependencies(rpbc_tests rpbc)
+  catch_discover_tests(rpbc_tests EXTRA_ARGS -w NoTests)
+endif()

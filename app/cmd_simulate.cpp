@@ -1,0 +1,112 @@
+// `rpbc simulate SPEC.json --out DIR`: one closed-loop run of the paper's controller, with
+// timeseries.csv, summary.json and manifest.json written atomically into DIR, the spec's
+// checks evaluated (exit 3 when one fails or the run fails) and an optional JUnit report.
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "commands.hpp"
+#include "io/atomic_file.hpp"
+#include "io/csv_writer.hpp"
+#include "io/json_output.hpp"
+#include "io/output_dir.hpp"
+#include "io/provenance.hpp"
+#include "io/run_report.hpp"
+#include "io/sha256.hpp"
+#include "sim/simulate.hpp"
+#include "spec/experiment_loader.hpp"
+
+namespace rpbc::cli {
+namespace {
+
+struct SimulateOptions {
+  std::string spec_file, out_dir, junit_file;
+  std::vector<std::string> sets;
+  bool force = false, quiet = false;
+};
+
+class CsvSink : public sim::TimeseriesSink {
+ public:
+  explicit CsvSink(std::ostream& out) : out_(out) {}
+  void header(const std::vector<std::string>& columns) override { writer_.emplace(out_, columns); }
+  void row(std::span<const double> values) override { writer_->row(values); }
+
+ private:
+  std::ostream& out_;
+  std::optional<io::CsvWriter> writer_;
+};
+
+int run_simulate(const SimulateOptions& o) {
+  const spec::LoadedSpec spec = spec::load_experiment(o.spec_file, o.sets);
+  io::validate_check_metrics(spec);
+  const std::filesystem::path out = o.out_dir.empty()
+                                        ? std::filesystem::path("results") / spec.experiment.name
+                                        : std::filesystem::path(o.out_dir);
+  std::vector<std::string> files{"summary.json", "manifest.json"};
+  if (spec.write_timeseries) files.push_back("timeseries.csv");
+  io::prepare_output_dir(out, o.force, files);
+  for (const auto& w : spec.warnings) std::cerr << "rpbc: warning: " << w << '\n';
+
+  const std::string started = io::utc_timestamp_now();
+  sim::RunResult result;
+  std::vector<io::WrittenFile> written;
+  if (spec.write_timeseries) {
+    io::AtomicFile ts(out / "timeseries.csv");
+    CsvSink sink(ts.stream());
+    result = sim::simulate(spec.experiment, &sink);
+    ts.commit();
+    written.push_back({"timeseries.csv", io::sha256_file_hex(out / "timeseries.csv")});
+  } else {
+    result = sim::simulate(spec.experiment, nullptr);
+  }
+  result.warnings.insert(result.warnings.begin(), spec.warnings.begin(), spec.warnings.end());
+  nlohmann::json summary = io::summary_json(spec, result);
+  const auto outcomes = io::evaluate_checks(summary, spec.checks);
+  const std::string summary_text = io::dump_json(summary);
+  io::write_file_atomically(out / "summary.json", summary_text);
+  written.push_back({"summary.json", io::sha256_hex(summary_text)});
+  io::write_file_atomically(out / "manifest.json",
+                            io::dump_json(io::manifest_json(spec, result, started, written)));
+  if (!o.junit_file.empty())
+    io::write_file_atomically(o.junit_file,
+                              io::junit_xml(spec.experiment.name, outcomes, result.wall_time_s));
+
+  int failed_checks = 0;
+  for (const auto& c : outcomes) failed_checks += c.passed ? 0 : 1;
+  if (!o.quiet) {
+    std::cout << spec.experiment.name << ": " << result.status;
+    if (!result.ok) std::cout << " (" << result.reason << ")";
+    std::cout << ", " << result.solver.steps << " steps, " << result.solver.rhs_evals
+              << " rhs evaluations, " << result.wall_time_s * 1e3 << " ms\n";
+    for (const auto& j : result.joints)
+      std::cout << "  " << j.name << " (" << (j.impedance_controlled ? "IC" : "MC")
+                << "): peak square error " << j.peak_square_error << ", max |u| "
+                << j.max_abs_torque << '\n';
+    for (const auto& c : result.contacts)
+      std::cout << "  " << c.name << ": peak normal force " << c.peak_normal_force_N << " N, "
+                << c.touchdowns << " touchdowns\n";
+    for (const auto& c : outcomes)
+      std::cout << "  check " << c.name << ": " << c.value << ' ' << c.comparison << ' ' << c.bound
+                << (c.passed ? " passed" : " FAILED") << '\n';
+    std::cout << "  reports in " << out.string() << '\n';
+  }
+  if (!result.ok) std::cerr << "rpbc: run failed: " << result.reason << '\n';
+  return result.ok && failed_checks == 0 ? kExitOk : kExitCheckFailed;
+}
+
+}  // namespace
+
+void add_simulate_command(CLI::App& root, Context& ctx) {
+  auto o = std::make_shared<SimulateOptions>();
+  CLI::App* sub =
+      root.add_subcommand("simulate", "Simulate one closed-loop experiment and write its reports");
+  sub->add_option("spec", o->spec_file, "Experiment spec (JSON)")->required();
+  sub->add_option("--out", o->out_dir, "Output directory (default: results/<spec name>)");
+  sub->add_option("--junit", o->junit_file, "Also write the checks as a JUnit XML report");
+  sub->add_flag("--force", o->force, "Overwrite results already in the output directory");
+  sub->add_flag("--quiet", o->quiet, "Print nothing but warnings and errors");
+  add_set_option(*sub, o->sets);
+  sub->callback([o, &ctx] { ctx.exit_code = run_simulate(*o); });
+}
+
+}  // namespace rpbc::cli

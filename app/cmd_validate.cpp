@@ -1,0 +1,49 @@
+// `rpbc validate FILE...`: checks model files and experiment specs without running anything.
+// Every file is checked and every error printed, so one run shows all broken files.
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "spec/json_file.hpp"
+#include "spec/overrides.hpp"
+#include "spec/schema.hpp"
+
+namespace rpbc::cli {
+namespace {
+
+struct ValidateOptions {
+  std::vector<std::string> files;
+  std::vector<std::string> sets;
+};
+
+int run_validate(const ValidateOptions& opt) {
+  bool failed = false;
+  for (const auto& file : opt.files) {
+    try {
+      nlohmann::json doc = spec::load_json_file(file);
+      spec::apply_overrides(doc, opt.sets, "--set");
+      const std::string kind = spec::detect_document_kind(doc, file);
+      validate_document(doc, file, kind);
+      std::cout << "ok: " << file << " (" << kind << ")\n";
+    } catch (const UserError& e) {
+      std::cerr << "rpbc: error: " << one_line(e.what()) << '\n';
+      failed = true;
+    }
+  }
+  return failed ? kExitUserError : kExitOk;
+}
+
+}  // namespace
+
+void add_validate_command(CLI::App& root, Context& ctx) {
+  auto opt = std::make_shared<ValidateOptions>();
+  CLI::App* sub = root.add_subcommand(
+      "validate",
+      "Check model files (key \"rpbc_model\") and experiment specs (key \"rpbc_spec\") "
+      "against their schemas and semantic rules");
+  sub->add_option("files", opt->files, "JSON files to check")->required();
+  add_set_option(*sub, opt->sets);
+  sub->callback([opt, &ctx] { ctx.exit_code = run_validate(*opt); });
+}
+
+}  // namespace rpbc::cli

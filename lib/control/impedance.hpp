@@ -1,0 +1,39 @@
+#pragma once
+// Target impedance (paper Eq. 2) and the compensator gains that realise it (Eq. 3, Eq. 12).
+//
+// Imposing r_IC = 0 and ṙ_IC = 0 on Eq. 10 gives z = −F_r⁻¹(q̃̇ + Λ_I q̃) and, with Eq. 3,
+//   F_r⁻¹ q̃̈ + (F_r⁻¹Λ_I − A F_r⁻¹ + K_d) q̃̇ + (K_p − A F_r⁻¹ Λ_I) q̃ = −K_f T_I.
+// (The paper prints the stiffness coefficient as A Λ_I + K_p; the derivation gives
+// K_p − A F_r⁻¹ Λ_I.) Matching I q̃̈ + b q̃̇ + k q̃ = −T_I term by term:
+//   F_r = I⁻¹,  K_p = k + A I Λ_I,  K_d = b − I Λ_I + A I,  K_f = 1.
+// All matrices are diagonal, one entry per impedance-controlled joint.
+#include <vector>
+
+#include "model/types.hpp"
+
+namespace rpbc::control {
+
+struct TargetImpedance {
+  double inertia = 1;    // I  [kg·m² or kg]
+  double damping = 0;    // b  [N·m·s/rad or N·s/m]
+  double stiffness = 0;  // k  [N·m/rad or N/m]
+};
+
+struct CompensatorGains {
+  VectorN A, F_r, K_p, K_d, K_f;  // diagonals, one entry per IC joint
+};
+
+inline CompensatorGains compensator_gains(const std::vector<TargetImpedance>& target,
+                                          const VectorN& Lambda_I, const VectorN& A) {
+  const int m = static_cast<int>(target.size());
+  CompensatorGains g{A, VectorN(m), VectorN(m), VectorN(m), VectorN::Ones(m)};
+  for (int c = 0; c < m; ++c) {
+    const TargetImpedance& t = target[c];
+    g.F_r[c] = 1.0 / t.inertia;
+    g.K_p[c] = t.stiffness + A[c] * t.inertia * Lambda_I[c];
+    g.K_d[c] = t.damping - t.inertia * Lambda_I[c] + A[c] * t.inertia;
+  }
+  return g;
+}
+
+}  // namespace rpbc::control

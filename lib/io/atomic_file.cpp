@@ -1,0 +1,142 @@
+#include "io/atomic_file.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <array>
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+#include <streambuf>
+#include <string>
+
+#include "spec/error.hpp"
+
+namespace rpbc::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string errno_text(int err) {
+  return std::strerror(err);
+}
+
+[[noreturn]] void fail(const fs::path& target, const std::string& what, int err) {
+  throw UserError(target.string(), "", what + ": " + errno_text(err));
+}
+
+// Unique within the process; the pid makes it unique across concurrent runs.
+std::atomic<unsigned> temp_counter{0};
+
+}  // namespace
+
+// A buffered streambuf over a POSIX fd, so commit() can fsync the very descriptor written to
+// and report the errno of a failed write (std::ofstream loses both).
+class AtomicFile::FdBuf : public std::streambuf {
+ public:
+  explicit FdBuf(int fd) : fd_(fd) { reset_put_area(); }
+  ~FdBuf() override { close_fd(); }
+
+  int fd() const { return fd_; }
+  int error() const { return error_; }
+
+  // Returns 0 or the errno of close(2), which can report deferred write errors (e.g. NFS).
+  int close_fd() {
+    if (fd_ < 0) return 0;
+    const int rc = ::close(fd_);
+    fd_ = -1;
+    return rc == 0 ? 0 : errno;
+  }
+
+ protected:
+  int_type overflow(int_type ch) override {
+    if (!drain()) return traits_type::eof();
+    if (!traits_type::eq_int_type(ch, traits_type::eof())) {
+      *pptr() = traits_type::to_char_type(ch);
+      pbump(1);
+    }
+    return traits_type::not_eof(ch);
+  }
+
+  int sync() override { return drain() ? 0 : -1; }
+
+ private:
+  void reset_put_area() { setp(buffer_.data(), buffer_.data() + buffer_.size()); }
+
+  bool drain() {
+    if (error_ != 0) return false;
+    const char* p = pbase();
+    while (p < pptr()) {
+      const ssize_t n = ::write(fd_, p, static_cast<std::size_t>(pptr() - p));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        error_ = n < 0 ? errno : ENOSPC;
+        return false;
+      }
+      p += n;
+    }
+    reset_put_area();
+    return true;
+  }
+
+  int fd_;
+  int error_ = 0;
+  std::array<char, 64 * 1024> buffer_;
+};
+
+AtomicFile::AtomicFile(fs::path target) : target_(std::move(target)) {
+  temp_ = target_;
+  temp_ += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(temp_counter++);
+  const int fd = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd < 0) fail(target_, "cannot create temporary file '" + temp_.string() + "'", errno);
+  buf_ = std::make_unique<FdBuf>(fd);
+  stream_.rdbuf(buf_.get());
+}
+
+AtomicFile::~AtomicFile() {
+  if (committed_) return;
+  stream_.rdbuf(nullptr);
+  buf_.reset();  // closes the fd without flushing: the content is being discarded
+  ::unlink(temp_.c_str());
+}
+
+std::ostream& AtomicFile::stream() {
+  if (committed_) throw std::logic_error("AtomicFile::stream() after commit()");
+  return stream_;
+}
+
+void AtomicFile::commit() {
+  if (committed_) throw std::logic_error("AtomicFile::commit() called twice");
+  stream_.flush();
+  if (!stream_) {
+    const int err = buf_->error();
+    fail(target_, "cannot write '" + temp_.string() + "'", err != 0 ? err : EIO);
+  }
+  if (::fsync(buf_->fd()) != 0) fail(target_, "cannot fsync '" + temp_.string() + "'", errno);
+  if (const int err = buf_->close_fd(); err != 0)
+    fail(target_, "cannot close '" + temp_.string() + "'", err);
+  if (::rename(temp_.c_str(), target_.c_str()) != 0) fail(target_, "cannot replace file", errno);
+  committed_ = true;
+  stream_.rdbuf(nullptr);
+
+  // Make the rename itself durable. EINVAL means the filesystem does not support fsync on
+  // directories, which is not an error worth failing a finished run for.
+  fs::path dir = target_.parent_path();
+  if (dir.empty()) dir = ".";
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd < 0) fail(dir, "cannot open directory to fsync it", errno);
+  const int rc = ::fsync(dfd);
+  const int err = errno;
+  ::close(dfd);
+  if (rc != 0 && err != EINVAL) fail(dir, "cannot fsync directory", err);
+}
+
+void write_file_atomically(const fs::path& target, std::string_view content) {
+  AtomicFile file(target);
+  file.stream().write(content.data(), static_cast<std::streamsize>(content.size()));
+  file.commit();
+}
+
+}  // namespace rpbc::io

@@ -1,0 +1,40 @@
+#pragma once
+// Crash-safe output files. Everything rpbc writes goes to a temporary file next to the target
+// and is renamed over it only once complete and fsynced, so an interrupted or failed run leaves
+// either the previous file or the new one, never a half-written one.
+#include <filesystem>
+#include <memory>
+#include <ostream>
+#include <string_view>
+
+namespace rpbc::io {
+
+class AtomicFile {
+ public:
+  // Creates `<target>.tmp.<pid>.<counter>` in the target's directory; throws rpbc::UserError
+  // if it cannot be created.
+  explicit AtomicFile(std::filesystem::path target);
+  ~AtomicFile();  // removes the temporary file unless commit() succeeded
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  std::ostream& stream();  // valid until commit()
+
+  // Flushes, fsyncs, renames over the target and fsyncs the directory. Throws rpbc::UserError
+  // naming the path on any failure (e.g. disk full), in which case the target is untouched.
+  void commit();
+
+  const std::filesystem::path& target() const { return target_; }
+  const std::filesystem::path& temp_path() const { return temp_; }
+
+ private:
+  class FdBuf;
+  std::filesystem::path target_, temp_;
+  std::unique_ptr<FdBuf> buf_;
+  std::ostream stream_{nullptr};
+  bool committed_ = false;
+};
+
+void write_file_atomically(const std::filesystem::path& target, std::string_view content);
+
+}  // namespace rpbc::io

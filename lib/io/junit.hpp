@@ -1,0 +1,27 @@
+#pragma once
+// JUnit XML for check results, the format CI systems (GitLab, Jenkins, GitHub actions) render
+// as a test report: one testcase per check, a failure element for each one that did not pass.
+#include <string>
+#include <vector>
+
+namespace rpbc::io {
+
+struct CheckOutcome {
+  std::string name;        // e.g. "tracking_rms_knee"
+  std::string metric;      // e.g. "rms_tracking_error_rad"
+  double value = 0;        // measured value of the metric
+  std::string comparison;  // e.g. "<=", written between value and bound
+  double bound = 0;
+  bool passed = false;
+  std::string message;  // why it failed; a default is derived from the numbers if empty
+};
+
+// A complete document: <testsuites> holding one <testsuite name=suite_name>.
+std::string junit_xml(const std::string& suite_name, const std::vector<CheckOutcome>& checks,
+                      double wall_time_s);
+
+// XML-escapes &, <, >, " and ' (and, so attributes survive, tab and newlines); drops the
+// control characters XML 1.0 forbids.
+std::string xml_escape(const std::string& s);
+
+}  // namespace rpbc::io

@@ -1,0 +1,16 @@
+#pragma once
+// Checks on a run's output directory, done before any work so that a long run cannot fail at
+// the end for want of a writable place to put its results.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace rpbc::io {
+
+// Creates `dir` (and its parents) if needed and checks that it is a writable directory. If any
+// of `files_we_write` (names relative to `dir`) already exists there, refuses unless `force`.
+// Throws rpbc::UserError naming `dir`.
+void prepare_output_dir(const std::filesystem::path& dir, bool force,
+                        const std::vector<std::string>& files_we_write);
+
+}  // namespace rpbc::io

@@ -1,0 +1,167 @@
+#include "io/run_report.hpp"
+
+#include "io/json_output.hpp"
+#include "io/provenance.hpp"
+#include "io/sha256.hpp"
+#include "spec/error.hpp"
+
+namespace rpbc::io {
+
+namespace {
+nlohmann::json solver_json(const sim::OdeStatistics& s) {
+  return {{"steps", s.steps},
+          {"rhs_evals", s.rhs_evals},
+          {"rhs_evals_jacobian", s.rhs_evals_jacobian},
+          {"jacobian_evals", s.jacobian_evals},
+          {"linear_setups", s.linear_setups},
+          {"error_test_failures", s.error_test_failures},
+          {"nonlinear_iterations", s.nonlinear_iterations},
+          {"nonlinear_convergence_failures", s.nonlinear_convergence_failures},
+          {"root_evals", s.root_evals},
+          {"reinits", s.reinits}};
+}
+
+const char* law_name(control::RobustLaw law) {
+  switch (law) {
+    case control::RobustLaw::Deadzone: return "deadzone";
+    case control::RobustLaw::Switching: return "switching";
+    default: return "none";
+  }
+}
+}  // namespace
+
+nlohmann::json summary_json(const spec::LoadedSpec& spec, const sim::RunResult& r) {
+  const sim::Experiment& e = spec.experiment;
+  nlohmann::json s;
+  s["rpbc_summary"] = "1";
+  s["name"] = e.name;
+  s["status"] = r.status;
+  s["reason"] = r.reason;
+  s["end_time_s"] = finite_or_null(r.end_time_s);
+  s["plant"] = {{"kind", spec.plant.kind},
+                {"seed", spec.plant.seed},
+                {"redraws", spec.plant.redraws},
+                {"relative_norm", finite_or_null(spec.plant.relative_norm)}};
+  nlohmann::json joints = nlohmann::json::object();
+  for (const auto& j : r.joints)
+    joints[j.name] = {{"mode", j.impedance_controlled ? "IC" : "MC"},
+                      {"peak_square_error", finite_or_null(j.peak_square_error)},
+                      {"rms_error", finite_or_null(j.rms_error)},
+                      {"max_abs_error", finite_or_null(j.max_abs_error)},
+                      {"max_abs_torque", finite_or_null(j.max_abs_torque)},
+                      {"torque_total_variation", finite_or_null(j.torque_total_variation)}};
+  s["joints"] = joints;
+  nlohmann::json contacts = nlohmann::json::object();
+  for (const auto& c : r.contacts)
+    contacts[c.name] = {{"peak_normal_force_N", finite_or_null(c.peak_normal_force_N)},
+                        {"peak_tangential_force_N", finite_or_null(c.peak_tangential_force_N)},
+                        {"touchdowns", c.touchdowns},
+                        {"liftoffs", c.liftoffs}};
+  s["contacts"] = contacts;
+  nlohmann::json imp = nlohmann::json::object();
+  for (const auto& f : r.impedance) {
+    auto triple = [](const double* v) {
+      return nlohmann::json{{"I", finite_or_null(v[0])}, {"b", finite_or_null(v[1])}, {"k", finite_or_null(v[2])}};
+    };
+    imp[f.joint] = {{"target", triple(f.target)},
+                    {"attained", triple(f.attained)},
+                    {"relative_error", triple(f.relative_error)},
+                    {"fit_residual_rms", finite_or_null(f.fit_residual_rms)},
+                    {"samples", f.samples},
+                    {"identifiable", f.identifiable}};
+  }
+  s["impedance"] = imp;
+  s["energy_consumed_J"] = finite_or_null(r.energy_consumed_J);
+  s["energy_regenerated_J"] = finite_or_null(r.energy_regenerated_J);
+  s["peak_power_W"] = finite_or_null(r.peak_power_W);
+  s["lyapunov"] = {{"initial", finite_or_null(r.lyapunov_initial)},
+                   {"final", finite_or_null(r.lyapunov_final)},
+                   {"max", finite_or_null(r.lyapunov_max)},
+                   {"max_increase", finite_or_null(r.lyapunov_max_increase)}};
+  const auto& cfg = e.controller.config;
+  s["robust"] = {{"law", law_name(cfg.law)},
+                 {"rho", finite_or_null(cfg.rho)},
+                 {"epsilon", finite_or_null(cfg.epsilon)},
+                 {"force_feedthrough", cfg.feedthrough == control::ForceFeedthrough::Full ? "full" : "impedance_joints"},
+                 {"deadzone_fraction", finite_or_null(r.deadzone_fraction)},
+                 {"max_Ytr_norm", finite_or_null(r.max_Ytr_norm)},
+                 {"max_robust_torque", finite_or_null(r.max_robust_torque)}};
+  s["min_mass_matrix_eigenvalue"] = finite_or_null(r.min_mass_matrix_eigenvalue);
+  s["solver"] = solver_json(r.solver);
+  s["samples"] = r.samples;
+  s["warnings"] = r.warnings;
+  s["checks"] = nlohmann::json::array();
+  return s;
+}
+
+std::vector<CheckOutcome> evaluate_checks(nlohmann::json& summary,
+                                          const std::vector<spec::Check>& checks) {
+  std::vector<CheckOutcome> out;
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& c : checks) {
+    const nlohmann::json& v = summary.at(nlohmann::json::json_pointer(c.metric));
+    const double value = v.is_number() ? v.get<double>() : NAN;
+    auto add = [&](const char* cmp, double bound, bool passed) {
+      CheckOutcome o{c.name, c.metric, value, cmp, bound, passed, ""};
+      if (!v.is_number()) o.message = "the metric has no value (the run failed)";
+      out.push_back(o);
+      list.push_back({{"name", c.name}, {"metric", c.metric}, {"value", finite_or_null(value)},
+                      {"comparison", cmp}, {"bound", bound}, {"passed", passed}});
+    };
+    if (c.has_max) add("<=", c.max, v.is_number() && value <= c.max);
+    if (c.has_min) add(">=", c.min, v.is_number() && value >= c.min);
+  }
+  summary["checks"] = list;
+  return out;
+}
+
+void validate_check_metrics(const spec::LoadedSpec& spec) {
+  sim::RunResult skeleton;
+  // The summary's shape depends only on the experiment: joints, points, IC joints.
+  for (const auto& j : spec.experiment.model.joints) skeleton.joints.push_back({j.name});
+  for (int p : spec.experiment.environment.points)
+    skeleton.contacts.push_back({spec.experiment.model.contact_points[p].name});
+  for (int j : spec.experiment.controller.config.impedance_joints) {
+    sim::ImpedanceFit f;
+    f.joint = spec.experiment.model.joints[j].name;
+    skeleton.impedance.push_back(f);
+  }
+  const nlohmann::json s = summary_json(spec, skeleton);
+  for (std::size_t i = 0; i < spec.checks.size(); ++i) {
+    const auto& metric = spec.checks[i].metric;
+    bool found = false;
+    std::string problem = "no such metric in summary.json";
+    try {
+      const auto& v = s.at(nlohmann::json::json_pointer(metric));
+      found = v.is_number();
+      if (!found) problem = "the metric is not a number";
+    } catch (const std::exception&) {
+    }
+    if (!found)
+      throw UserError(spec.path.string(), "/checks/" + std::to_string(i) + "/metric",
+                      problem + ": \"" + metric + "\"",
+                      "metrics look like /joints/<joint>/peak_square_error, "
+                      "/contacts/<point>/peak_normal_force_N, /energy_consumed_J");
+  }
+}
+
+nlohmann::json manifest_json(const spec::LoadedSpec& spec, const sim::RunResult& r,
+                             const std::string& started_utc, const std::vector<WrittenFile>& files) {
+  nlohmann::json m;
+  m["rpbc_manifest"] = "1";
+  m["spec_file"] = spec.path.string();
+  m["resolved_spec"] = spec.resolved;
+  m["resolved_spec_sha256"] = sha256_hex(spec.resolved.dump());
+  m["seed"] = spec.plant.seed;
+  m["provenance"] = provenance();
+  m["started_utc"] = started_utc;
+  m["wall_time_s"] = r.wall_time_s;
+  m["real_time_factor"] = r.wall_time_s > 0 ? r.end_time_s / r.wall_time_s : 0.0;
+  m["solver"] = solver_json(r.solver);
+  nlohmann::json f = nlohmann::json::object();
+  for (const auto& w : files) f[w.name] = {{"sha256", w.sha256}};
+  m["files"] = f;
+  return m;
+}
+
+}  // namespace rpbc::io

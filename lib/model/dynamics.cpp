@@ -1,0 +1,109 @@
+#include "model/dynamics.hpp"
+
+#include <cmath>
+
+#include "model/recursion.hpp"
+
+namespace rpbc::model {
+
+namespace {
+spatial::BodyParams body_params(const ParamVector& pi, int i) {
+  return pi.segment<kParamsPerBody>(kParamsPerBody * i);
+}
+}  // namespace
+
+void friction_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                     const VectorN& qd, VectorN& R) {
+  R.setZero(model.dof());
+  for (int i = 0; i < model.dof(); ++i) {
+    if (layout.viscous_index[i] >= 0) R[i] += pi[layout.viscous_index[i]] * qd[i];
+    if (layout.coulomb_index[i] >= 0)
+      R[i] += pi[layout.coulomb_index[i]] * std::tanh(qd[i] / model.friction[i].coulomb_velocity);
+  }
+}
+
+void slotine_li_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                       Workspace& ws, const VectorN& qd, const VectorN& v, const VectorN& a,
+                       VectorN& tau, TorqueTerms terms) {
+  const int n = model.dof();
+  detail::reference_pass(model, ws, qd, v, a, terms.gravity);
+  for (int i = 0; i < n; ++i)
+    ws.f[i] = detail::slotine_li_body_force(body_params(pi, i), ws.V[i], ws.Vr[i], ws.Ar[i]);
+  tau.resize(n);
+  for (int i = n - 1; i >= 0; --i) {
+    tau[i] = ws.S[i].dot(ws.f[i]);
+    if (i > 0) ws.f[i - 1] += ws.X[i].apply_transpose_force(ws.f[i]);
+  }
+  if (terms.friction) {
+    for (int i = 0; i < n; ++i) {
+      if (layout.viscous_index[i] >= 0) tau[i] += pi[layout.viscous_index[i]] * qd[i];
+      if (layout.coulomb_index[i] >= 0)
+        tau[i] +=
+            pi[layout.coulomb_index[i]] * std::tanh(qd[i] / model.friction[i].coulomb_velocity);
+    }
+  }
+}
+
+void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, MatrixN& M) {
+  const int n = model.dof();
+  for (int i = 0; i < n; ++i) ws.Ic[i] = spatial::inertia_matrix(body_params(pi, i));
+  for (int i = n - 1; i > 0; --i) {
+    const Mat6 X = ws.X[i].motion_matrix();
+    ws.Ic[i - 1].noalias() += X.transpose() * ws.Ic[i] * X;
+  }
+  M.resize(n, n);
+  for (int i = 0; i < n; ++i) {
+    Vec6 F = ws.Ic[i] * ws.S[i];
+    M(i, i) = ws.S[i].dot(F);
+    for (int j = i; j > 0; --j) {
+      F = ws.X[j].apply_transpose_force(F);
+      M(i, j - 1) = M(j - 1, i) = ws.S[j - 1].dot(F);
+    }
+  }
+}
+
+void coriolis_matrix(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                     Workspace& ws, const VectorN& qd, MatrixN& C) {
+  const int n = model.dof();
+  C.resize(n, n);
+  ws.zero.setZero(n);
+  for (int j = 0; j < n; ++j) {
+    ws.unit.setZero(n);
+    ws.unit[j] = 1.0;
+    slotine_li_torque(model, layout, pi, ws, qd, ws.unit, ws.zero, ws.tau, {false, false});
+    C.col(j) = ws.tau;
+  }
+}
+
+void gravity_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                    Workspace& ws, VectorN& g) {
+  ws.zero.setZero(model.dof());
+  slotine_li_torque(model, layout, pi, ws, ws.zero, ws.zero, ws.zero, g, {true, false});
+}
+
+void forward_dynamics(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                      Workspace& ws, const VectorN& qd, const VectorN& u_minus_Te, VectorN& qdd) {
+  ws.zero.setZero(model.dof());
+  slotine_li_torque(model, layout, pi, ws, qd, qd, ws.zero, ws.tau);  // C q̇ + g + R
+  mass_matrix(model, pi, ws, ws.M);
+  ws.mass_ldlt.compute(ws.M);
+  qdd = ws.mass_ldlt.solve(u_minus_Te - ws.tau);
+}
+
+double kinetic_energy(const Model& model, const ParamVector& pi, Workspace& ws,
+                      const VectorN& qd) {
+  mass_matrix(model, pi, ws, ws.M);
+  return 0.5 * qd.dot(ws.M * qd);
+}
+
+double potential_energy(const Model& model, const ParamVector& pi, const Workspace& ws) {
+  double U = 0;
+  for (int i = 0; i < model.dof(); ++i) {
+    const spatial::BodyParams p = body_params(pi, i);
+    const Vec3 first_moment_world = p[0] * ws.p_world[i] + ws.R_world[i] * p.segment<3>(1);
+    U -= model.gravity.dot(first_moment_world);
+  }
+  return U;
+}
+
+}  // namespace rpbc::model

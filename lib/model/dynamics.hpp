@@ -1,0 +1,45 @@
+#pragma once
+// Dynamics terms of M(q)q̈ + C(q,q̇)q̇ + g(q) + R(q̇) + T_e = u (paper Eq. 1) as free
+// functions over an immutable model, a parameter vector π (standard set) and a workspace.
+// All need update_kinematics(model, ws, q) to have been called for the same q.
+#include "model/parameters.hpp"
+#include "model/workspace.hpp"
+
+namespace rpbc::model {
+
+struct TorqueTerms {
+  bool gravity = true;
+  bool friction = true;
+};
+
+// τ = M(q)a + C(q,q̇)v + g(q) + R(q̇): the Slotine–Li recursive Newton–Euler pass. C is the
+// Christoffel-consistent Coriolis matrix (Ṁ − 2C skew-symmetric), so this is exactly the
+// regressor product Y(q,q̇,v,a)·π of paper Eq. 4.
+void slotine_li_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                       Workspace& ws, const VectorN& qd, const VectorN& v, const VectorN& a,
+                       VectorN& tau, TorqueTerms terms = {});
+
+// M(q) by the composite-rigid-body algorithm.
+void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, MatrixN& M);
+
+// C(q,q̇), column by column from the Slotine–Li pass (n passes; for inspection and tests).
+void coriolis_matrix(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                     Workspace& ws, const VectorN& qd, MatrixN& C);
+
+void gravity_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                    Workspace& ws, VectorN& g);
+
+// R(q̇) = f_v q̇ + f_c tanh(q̇ / v_c).
+void friction_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                     const VectorN& qd, VectorN& R);
+
+// q̈ = M⁻¹(u − T_e − C q̇ − g − R).
+void forward_dynamics(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                      Workspace& ws, const VectorN& qd, const VectorN& u_minus_Te, VectorN& qdd);
+
+// ½ q̇ᵀ M q̇ and the gravitational potential, for energy checks.
+double kinetic_energy(const Model& model, const ParamVector& pi, Workspace& ws,
+                      const VectorN& qd);
+double potential_energy(const Model& model, const ParamVector& pi, const Workspace& ws);
+
+}  // namespace rpbc::model

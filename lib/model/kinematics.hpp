@@ -1,0 +1,27 @@
+#pragma once
+// Forward kinematics of the chain, and position, Jacobian and Jacobian derivative of points
+// fixed on its bodies (the contact points of paper Section III). World coordinates.
+#include "model/workspace.hpp"
+
+namespace rpbc::model {
+
+// Fills ws.X, ws.S, ws.R_world, ws.p_world for configuration q. Call first.
+void update_kinematics(const Model& model, Workspace& ws, const VectorN& q);
+
+// Position of a point given in the frame of `body`, after update_kinematics.
+Vec3 point_position(const Workspace& ws, int body, const Vec3& local_point);
+
+// J (3×n) with ṗ = J q̇ for the point; columns beyond `body` are zero.
+void point_jacobian(const Model& model, const Workspace& ws, int body, const Vec3& local_point,
+                    Jacobian3& J);
+
+// J̇ (3×n) for joint velocities qd, so that p̈ = J q̈ + J̇ q̇.
+void point_jacobian_derivative(const Model& model, const Workspace& ws, int body,
+                               const Vec3& local_point, const VectorN& qd, Jacobian3& Jdot);
+
+// World axis of joint j (after update_kinematics).
+inline Vec3 joint_axis_world(const Model& model, const Workspace& ws, int j) {
+  return ws.R_world[j] * model.joints[j].axis;
+}
+
+}  // namespace rpbc::model

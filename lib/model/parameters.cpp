@@ -1,0 +1,145 @@
+#include "model/parameters.hpp"
+
+#include <Eigen/QR>
+#include <cmath>
+#include <random>
+#include <sstream>
+
+#include "model/kinematics.hpp"
+#include "model/regressor.hpp"
+
+namespace rpbc::model {
+
+ParameterLayout make_parameter_layout(const Model& model) {
+  static const char* kBodyParamNames[kParamsPerBody] = {"m",   "mx",  "my",  "mz",  "Ixx",
+                                                        "Ixy", "Ixz", "Iyy", "Iyz", "Izz"};
+  ParameterLayout layout;
+  const int n = model.dof();
+  layout.n_bodies = n;
+  for (int i = 0; i < n; ++i)
+    for (const char* p : kBodyParamNames) layout.names.push_back(model.joints[i].name + "." + p);
+  int next = kParamsPerBody * n;
+  layout.viscous_index.assign(n, -1);
+  layout.coulomb_index.assign(n, -1);
+  for (int i = 0; i < n; ++i) {
+    if (model.friction[i].has_viscous) {
+      layout.viscous_index[i] = next++;
+      layout.names.push_back(model.joints[i].name + ".fv");
+    }
+    if (model.friction[i].has_coulomb) {
+      layout.coulomb_index[i] = next++;
+      layout.names.push_back(model.joints[i].name + ".fc");
+    }
+  }
+  layout.size = next;
+  return layout;
+}
+
+ParamVector standard_parameters(const Model& model, const ParameterLayout& layout) {
+  ParamVector pi = ParamVector::Zero(layout.size);
+  for (int i = 0; i < model.dof(); ++i) {
+    const Body& b = model.bodies[i];
+    // Parallel-axis theorem: I_o = I_c + m (|c|² 1 − c cᵀ).
+    const Mat3 I_o =
+        b.inertia_about_com + b.mass * (b.com.squaredNorm() * Mat3::Identity() - b.com * b.com.transpose());
+    auto p = pi.segment<kParamsPerBody>(kParamsPerBody * i);
+    p[0] = b.mass;
+    p.segment<3>(1) = b.mass * b.com;
+    p[4] = I_o(0, 0), p[5] = I_o(0, 1), p[6] = I_o(0, 2);
+    p[7] = I_o(1, 1), p[8] = I_o(1, 2), p[9] = I_o(2, 2);
+  }
+  for (int i = 0; i < model.dof(); ++i) {
+    if (layout.viscous_index[i] >= 0) pi[layout.viscous_index[i]] = model.friction[i].viscous;
+    if (layout.coulomb_index[i] >= 0) pi[layout.coulomb_index[i]] = model.friction[i].coulomb;
+  }
+  return pi;
+}
+
+BaseParameters identify_base_parameters(const Model& model, const ParameterLayout& layout,
+                                        int samples, unsigned seed) {
+  const int n = model.dof(), p = layout.size;
+  if (samples <= 0) samples = std::max(40, 4 * p / std::max(n, 1));
+  // Stack the regressor at random states; joint ranges span full turns so no configuration-
+  // dependent column is missed.
+  Eigen::MatrixXd W(samples * n, p);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), unit(-1.0, 1.0);
+  Workspace ws(model);
+  VectorN q(n), qd(n), v(n), a(n);
+  RegressorMatrix Y;
+  for (int s = 0; s < samples; ++s) {
+    for (int i = 0; i < n; ++i) {
+      q[i] = model.joints[i].type == JointType::Revolute ? angle(rng) : unit(rng);
+      qd[i] = 2 * unit(rng), v[i] = 2 * unit(rng), a[i] = 2 * unit(rng);
+    }
+    update_kinematics(model, ws, q);
+    standard_regressor(model, layout, ws, qd, v, a, Y);
+    W.block(s * n, 0, n, p) = Y;
+  }
+  // Greedy, in order: keep column c when it is not in the span of the kept columns.
+  const double scale = std::max(W.norm(), 1e-300);
+  const double tol = 1e-9;
+  BaseParameters base;
+  Eigen::MatrixXd Q(W.rows(), 0);  // orthonormal basis of the kept columns
+  for (int c = 0; c < p; ++c) {
+    Eigen::VectorXd w = W.col(c);
+    if (w.norm() <= tol * scale) continue;  // the parameter has no effect at all
+    Eigen::VectorXd residual = w - Q * (Q.transpose() * w);
+    residual -= Q * (Q.transpose() * residual);  // re-orthogonalise (Gram–Schmidt twice)
+    if (residual.norm() <= tol * w.norm()) continue;
+    Q.conservativeResize(Eigen::NoChange, Q.cols() + 1);
+    Q.col(Q.cols() - 1) = residual.normalized();
+    base.independent.push_back(c);
+  }
+  const int nb = static_cast<int>(base.independent.size());
+  Eigen::MatrixXd W_base(W.rows(), nb);
+  for (int k = 0; k < nb; ++k) W_base.col(k) = W.col(base.independent[k]);
+  // K = least-squares coefficients of every standard column on the base columns (identity on
+  // the base columns themselves, zero for parameters with no effect).
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(W_base);
+  base.K = qr.solve(W);
+  for (int k = 0; k < nb; ++k) {
+    for (int c = 0; c < p; ++c) {
+      double& kc = base.K(k, c);  // least-squares noise on exact zeros and ones
+      if (std::abs(kc) < 1e-11) kc = 0.0;
+      if (std::abs(kc - 1.0) < 1e-12) kc = 1.0;
+    }
+  }
+  for (int k = 0; k < nb; ++k) {
+    base.names.push_back(layout.names[base.independent[k]]);
+    std::ostringstream expr;
+    expr.precision(12);
+    bool first = true;
+    for (int c = 0; c < p; ++c) {
+      const double kc = base.K(k, c);
+      if (kc == 0.0) continue;
+      if (!first) expr << (kc < 0 ? " - " : " + ");
+      else if (kc < 0) expr << "-";
+      if (std::abs(kc) != 1.0) expr << std::abs(kc) << "*";
+      expr << layout.names[c];
+      first = false;
+    }
+    base.expressions.push_back(expr.str());
+  }
+  return base;
+}
+
+Parameterization make_parameterization(const Model& model) {
+  Parameterization params;
+  params.layout = make_parameter_layout(model);
+  params.base = identify_base_parameters(model, params.layout);
+  return params;
+}
+
+ParamVector base_from_standard(const BaseParameters& base, const ParamVector& pi) {
+  return base.K * pi;
+}
+
+ParamVector standard_from_base(const BaseParameters& base, const ParameterLayout& layout,
+                               const ParamVector& theta_base) {
+  ParamVector pi = ParamVector::Zero(layout.size);
+  for (int k = 0; k < base.size(); ++k) pi[base.independent[k]] = theta_base[k];
+  return pi;
+}
+
+}  // namespace rpbc::model

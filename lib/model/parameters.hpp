@@ -1,0 +1,57 @@
+#pragma once
+// Parameter sets of the linear parameterization Y(q, q̇, v, a)·Θ (paper Section II).
+//
+// Standard set π: per body (m, m·c, inertia about the body origin: Ixx Ixy Ixz Iyy Iyz Izz),
+// then per joint the declared friction terms (viscous, Coulomb). Base set Θ_b: the
+// identifiable combinations, Θ_b = K·π, with Y_b = the standard regressor's independent
+// columns, so that Y_b·Θ_b = Y·π for every π. Found numerically (rank-revealing, in order):
+// a column is kept when it is independent of the ones kept before it, so dependent
+// parameters of distal bodies are lumped into proximal ones, as in the model card.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "model/chain.hpp"
+
+namespace rpbc::model {
+
+struct ParameterLayout {
+  int n_bodies = 0;
+  int size = 0;                     // number of standard parameters
+  std::vector<int> viscous_index;   // per joint, index in π or -1
+  std::vector<int> coulomb_index;   // per joint, index in π or -1
+  std::vector<std::string> names;   // "thigh.m", "thigh.mx", …, "knee.fv", "knee.fc"
+};
+
+struct BaseParameters {
+  std::vector<int> independent;     // standard index of each base parameter's column
+  Eigen::MatrixXd K;                // n_base × n_standard: Θ_b = K·π
+  std::vector<std::string> names;        // name of the independent standard parameter
+  std::vector<std::string> expressions;  // e.g. "thigh.mx + 0.448*knee.m + 0.448*ankle.m"
+  int size() const { return static_cast<int>(independent.size()); }
+};
+
+struct Parameterization {
+  ParameterLayout layout;
+  BaseParameters base;
+};
+
+ParameterLayout make_parameter_layout(const Model& model);
+
+// π from the model's physical data (inertia shifted from the COM to the body origin).
+ParamVector standard_parameters(const Model& model, const ParameterLayout& layout);
+
+// Identifies the base set from the regressor at `samples` seeded random states.
+BaseParameters identify_base_parameters(const Model& model, const ParameterLayout& layout,
+                                        int samples = 0, unsigned seed = 20240607u);
+
+Parameterization make_parameterization(const Model& model);
+
+// Θ_b = K·π.
+ParamVector base_from_standard(const BaseParameters& base, const ParamVector& pi);
+// A standard vector with the same dynamics as Θ_b: π_independent = Θ_b, all others zero.
+// Not physically meaningful per body, but Y·π = Y_b·Θ_b, so M, C, g, R agree.
+ParamVector standard_from_base(const BaseParameters& base, const ParameterLayout& layout,
+                               const ParamVector& theta_base);
+
+}  // namespace rpbc::model

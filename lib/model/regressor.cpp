@@ -1,0 +1,45 @@
+#include "model/regressor.hpp"
+
+#include <cmath>
+
+#include "model/recursion.hpp"
+
+namespace rpbc::model {
+
+void standard_regressor(const Model& model, const ParameterLayout& layout, Workspace& ws,
+                        const VectorN& qd, const VectorN& v, const VectorN& a,
+                        RegressorMatrix& Y) {
+  const int n = model.dof();
+  detail::reference_pass(model, ws, qd, v, a, true);
+  Y.setZero(n, layout.size);
+  for (int i = 0; i < n; ++i) {
+    // Φ_i with f_i = Φ_i π_i: the body force of detail::slotine_li_body_force, linear in π_i.
+    const Vec6 &V = ws.V[i], &Vr = ws.Vr[i];
+    spatial::BodyRegressor& Phi = ws.Phi[i];
+    Phi = spatial::inertia_regressor(ws.Ar[i] + 0.5 * spatial::cross_motion(V, Vr));
+    Phi.noalias() += 0.5 * spatial::cross_force_matrix(V) * spatial::inertia_regressor(Vr);
+    Phi.noalias() += 0.5 * spatial::cross_force_matrix(Vr) * spatial::inertia_regressor(V);
+    // Propagate the body's force columns back to every supporting joint: τ_j = S_jᵀ X…ᵀ f_i.
+    for (int j = i;; --j) {
+      Y.block(j, kParamsPerBody * i, 1, kParamsPerBody).noalias() = ws.S[j].transpose() * Phi;
+      if (j == 0) break;
+      for (int c = 0; c < kParamsPerBody; ++c) Phi.col(c) = ws.X[j].apply_transpose_force(Phi.col(c));
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    if (layout.viscous_index[i] >= 0) Y(i, layout.viscous_index[i]) = qd[i];
+    if (layout.coulomb_index[i] >= 0)
+      Y(i, layout.coulomb_index[i]) = std::tanh(qd[i] / model.friction[i].coulomb_velocity);
+  }
+}
+
+void base_regressor(const Model& model, const Parameterization& params, Workspace& ws,
+                    const VectorN& qd, const VectorN& v, const VectorN& a, RegressorMatrix& Y_std,
+                    RegressorMatrix& Y_base) {
+  standard_regressor(model, params.layout, ws, qd, v, a, Y_std);
+  const int nb = params.base.size();
+  Y_base.resize(model.dof(), nb);
+  for (int k = 0; k < nb; ++k) Y_base.col(k) = Y_std.col(params.base.independent[k]);
+}
+
+}  // namespace rpbc::model

@@ -1,0 +1,18 @@
+#pragma once
+// The Slotine–Li regressor Y(q, q̇, v, a) with Y·π = M(q)a + C(q,q̇)v + g(q) + R(q̇)
+// (paper Section II, the linearity-in-parameters property used in Eq. 4 and Eq. 11).
+#include "model/parameters.hpp"
+#include "model/workspace.hpp"
+
+namespace rpbc::model {
+
+// Standard regressor (n × layout.size). Needs update_kinematics for q.
+void standard_regressor(const Model& model, const ParameterLayout& layout, Workspace& ws,
+                        const VectorN& qd, const VectorN& v, const VectorN& a, RegressorMatrix& Y);
+
+// Base regressor (n × base.size): the independent columns of the standard one.
+void base_regressor(const Model& model, const Parameterization& params, Workspace& ws,
+                    const VectorN& qd, const VectorN& v, const VectorN& a, RegressorMatrix& Y_std,
+                    RegressorMatrix& Y_base);
+
+}  // namespace rpbc::model

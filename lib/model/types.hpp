@@ -1,0 +1,26 @@
+#pragma once
+// Bounded-size Eigen types for the hot path: a chain has a few dozen joints at most, so every
+// per-joint vector and matrix has a compile-time maximum size and never allocates.
+#include <Eigen/Core>
+
+namespace rpbc {
+
+inline constexpr int kMaxDof = 32;
+inline constexpr int kParamsPerBody = 10;  // m, m*c (3), inertia about the body origin (6)
+inline constexpr int kMaxFrictionPerJoint = 2;  // viscous, Coulomb
+inline constexpr int kMaxStandardParams = kMaxDof * (kParamsPerBody + kMaxFrictionPerJoint);
+inline constexpr int kMaxContactPoints = 16;
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+using VectorN = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
+using MatrixN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, kMaxDof>;
+using Jacobian3 = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxDof>;
+using ParamVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxStandardParams, 1>;
+using RegressorMatrix =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, kMaxStandardParams>;
+
+}  // namespace rpbc

@@ -1,0 +1,33 @@
+#pragma once
+// Every mutable buffer the model algorithms need, sized once for one model. One workspace per
+// thread: the model stays const and shared, so campaigns run without locks.
+#include <Eigen/Cholesky>
+#include <vector>
+
+#include "model/chain.hpp"
+
+namespace rpbc::model {
+
+struct Workspace {
+  explicit Workspace(const Model& model);
+
+  int dof = 0;
+  // Kinematics, filled by update_kinematics(): the parent→body transform of each joint, its
+  // motion subspace S (body coordinates), and the body pose in the world frame.
+  std::vector<spatial::Transform> X;
+  std::vector<Vec6> S;
+  std::vector<Mat3> R_world;
+  std::vector<Vec3> p_world;
+  // Recursive passes: velocity V (with q̇), reference velocity Vr (with v), reference
+  // acceleration Ar (with a, including gravity), body force f.
+  std::vector<Vec6> V, Vr, Ar, f;
+  std::vector<spatial::BodyRegressor> Phi;
+  std::vector<Mat6> Ic;  // composite inertias (CRBA)
+  // Joint-space buffers.
+  MatrixN M;
+  VectorN tau, zero, unit;
+  Jacobian3 J;
+  Eigen::LDLT<MatrixN> mass_ldlt;
+};
+
+}  // namespace rpbc::model

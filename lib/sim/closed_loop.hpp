@@ -1,0 +1,38 @@
+#pragma once
+// The closed loop of paper Sections II–III as an ODE over x = (q, q̇, z):
+//   q̈ = M⁻¹(u − T_e − C q̇ − g − R)  with the plant's parameters Θ,
+//   ż  from the compensator (Eq. 3),  u from the control law (Eq. 4) with the estimate Θ₀.
+#include <vector>
+
+#include "sim/experiment.hpp"
+
+namespace rpbc::sim {
+
+// Per-thread mutable state of one closed-loop evaluation.
+struct ClosedLoopWorkspace {
+  explicit ClosedLoopWorkspace(const Experiment& experiment);
+
+  model::Workspace model_ws;
+  control::ControlSignals signals;
+  std::vector<contact::PointContact> contacts;
+  VectorN q, qd, z, q_d, qd_d, qdd_d, T_e, qdd;
+  bool mass_matrix_ok = true;
+};
+
+// Evaluates everything at (t, x) and writes ẋ (may be null). After the call the workspace
+// holds the signals (u, r, contact forces, q̈, plant M in model_ws.M).
+void evaluate_closed_loop(const Experiment& experiment, ClosedLoopWorkspace& ws, double t,
+                          const double* x, double* xdot);
+
+// The initial state of the paper: on the reference, z = 0.
+void initial_state(const Experiment& experiment, double* x0);
+
+// CVODE callbacks; context points to a ClosedLoopContext.
+struct ClosedLoopContext {
+  const Experiment* experiment;
+  ClosedLoopWorkspace* workspace;
+};
+int closed_loop_rhs(double t, const double* x, double* xdot, void* context);
+int closed_loop_roots(double t, const double* x, double* g, void* context);
+
+}  // namespace rpbc::sim

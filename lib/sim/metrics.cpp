@@ -1,0 +1,142 @@
+#include "sim/metrics.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+namespace rpbc::sim {
+
+MetricsAccumulator::MetricsAccumulator(const Experiment& e)
+    : sum_square_error_(e.dof(), 0.0),
+      fit_AtA_(e.n_impedance(), Eigen::Matrix3d::Zero()),
+      fit_Aty_(e.n_impedance(), Eigen::Vector3d::Zero()),
+      fit_yty_(e.n_impedance(), 0.0),
+      fit_samples_(e.n_impedance(), 0) {
+  for (int j = 0; j < e.dof(); ++j) {
+    JointMetrics jm;
+    jm.name = e.model.joints[j].name;
+    jm.impedance_controlled = e.controller.ic_slot[j] >= 0;
+    partial_.joints.push_back(jm);
+  }
+  for (int p : e.environment.points) {
+    ContactMetrics cm;
+    cm.name = e.model.contact_points[p].name;
+    partial_.contacts.push_back(cm);
+  }
+  partial_.min_mass_matrix_eigenvalue = INFINITY;
+}
+
+void MetricsAccumulator::add_sample(const Experiment& e, const ClosedLoopWorkspace& ws, double t,
+                                    double V) {
+  const control::ControlSignals& s = ws.signals;
+  const int n = e.dof();
+  double power = 0, power_pos = 0, power_neg = 0;
+  for (int j = 0; j < n; ++j) {
+    JointMetrics& jm = partial_.joints[j];
+    const double err = s.tracking_error[j];
+    jm.peak_square_error = std::max(jm.peak_square_error, err * err);
+    jm.max_abs_error = std::max(jm.max_abs_error, std::abs(err));
+    jm.max_abs_torque = std::max(jm.max_abs_torque, std::abs(s.u[j]));
+    sum_square_error_[j] += err * err;
+    if (!first_) jm.torque_total_variation += std::abs(s.u[j] - previous_u_[j]);
+    const double p = s.u[j] * ws.qd[j];
+    power += p;
+    power_pos += std::max(0.0, p);
+    power_neg += std::max(0.0, -p);
+  }
+  for (std::size_t k = 0; k < ws.contacts.size(); ++k) {
+    ContactMetrics& cm = partial_.contacts[k];
+    cm.peak_normal_force_N = std::max(cm.peak_normal_force_N, ws.contacts[k].normal_force_N);
+    cm.peak_tangential_force_N =
+        std::max(cm.peak_tangential_force_N, std::abs(ws.contacts[k].tangential_force_N));
+  }
+  partial_.peak_power_W = first_ ? power : std::max(partial_.peak_power_W, power);
+  if (!first_) {
+    // Trapezoidal rule between output samples.
+    const double dt = t - previous_t_;
+    partial_.energy_consumed_J += 0.5 * dt * (power_pos + previous_power_pos_);
+    partial_.energy_regenerated_J += 0.5 * dt * (power_neg + previous_power_neg_);
+    partial_.lyapunov_max_increase = std::max(partial_.lyapunov_max_increase, V - previous_V_);
+  } else {
+    partial_.lyapunov_initial = V;
+  }
+  partial_.lyapunov_final = V;
+  partial_.lyapunov_max = std::max(partial_.lyapunov_max, V);
+  partial_.max_Ytr_norm = std::max(partial_.max_Ytr_norm, s.Ytr_norm);
+  partial_.max_robust_torque =
+      std::max(partial_.max_robust_torque, (s.Y * s.delta_theta).cwiseAbs().maxCoeff());
+  if (s.in_deadzone) ++deadzone_samples_;
+  const Eigen::SelfAdjointEigenSolver<MatrixN> eig(ws.model_ws.M, Eigen::EigenvaluesOnly);
+  partial_.min_mass_matrix_eigenvalue =
+      std::min(partial_.min_mass_matrix_eigenvalue, eig.eigenvalues().minCoeff());
+  if (t >= e.impedance_fit_start_s) {
+    for (int c = 0; c < e.n_impedance(); ++c) {
+      const int j = e.controller.config.impedance_joints[c];
+      const Eigen::Vector3d phi(ws.qdd[j] - ws.qdd_d[j], s.tracking_error_rate[j],
+                                s.tracking_error[j]);
+      const double y = -ws.T_e[j];
+      fit_AtA_[c] += phi * phi.transpose();
+      fit_Aty_[c] += phi * y;
+      fit_yty_[c] += y * y;
+      ++fit_samples_[c];
+    }
+  }
+  previous_u_ = s.u;
+  previous_t_ = t;
+  previous_power_pos_ = power_pos;
+  previous_power_neg_ = power_neg;
+  previous_V_ = V;
+  first_ = false;
+  ++partial_.samples;
+}
+
+void MetricsAccumulator::add_contact_event(int point, int direction) {
+  if (direction < 0) ++partial_.contacts[point].touchdowns;
+  if (direction > 0) ++partial_.contacts[point].liftoffs;
+}
+
+void MetricsAccumulator::finish(const Experiment& e, RunResult& result) const {
+  const bool ok = result.ok;
+  const std::string status = result.status, reason = result.reason;
+  const double end_time = result.end_time_s;
+  const OdeStatistics solver = result.solver;
+  const double wall = result.wall_time_s;
+  const auto warnings = result.warnings;
+  result = partial_;
+  result.ok = ok, result.status = status, result.reason = reason, result.end_time_s = end_time;
+  result.solver = solver, result.wall_time_s = wall, result.warnings = warnings;
+  for (int j = 0; j < e.dof(); ++j)
+    result.joints[j].rms_error =
+        partial_.samples > 0 ? std::sqrt(sum_square_error_[j] / partial_.samples) : 0.0;
+  result.deadzone_fraction =
+      partial_.samples > 0 ? static_cast<double>(deadzone_samples_) / partial_.samples : 0.0;
+  for (int c = 0; c < e.n_impedance(); ++c) {
+    ImpedanceFit fit;
+    const int j = e.controller.config.impedance_joints[c];
+    fit.joint = e.model.joints[j].name;
+    const control::TargetImpedance& tg = e.controller.config.target[c];
+    fit.target[0] = tg.inertia, fit.target[1] = tg.damping, fit.target[2] = tg.stiffness;
+    fit.samples = fit_samples_[c];
+    // Solve on a column-scaled system: q̃̈, q̃̇ and q̃ differ by orders of magnitude.
+    const Eigen::Vector3d scale = fit_AtA_[c].diagonal().cwiseSqrt().cwiseMax(1e-300);
+    const Eigen::Matrix3d As = scale.asDiagonal().inverse() * fit_AtA_[c] * scale.asDiagonal().inverse();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(As);
+    fit.identifiable = fit.samples >= 10 && fit_yty_[c] > 0 &&
+                       eig.eigenvalues().minCoeff() > 1e-10 * eig.eigenvalues().maxCoeff();
+    if (fit.identifiable) {
+      const Eigen::Vector3d xs = As.ldlt().solve(scale.asDiagonal().inverse() * fit_Aty_[c]);
+      const Eigen::Vector3d x = scale.asDiagonal().inverse() * xs;
+      const double sse = std::max(0.0, fit_yty_[c] - 2 * x.dot(fit_Aty_[c]) + x.dot(fit_AtA_[c] * x));
+      fit.fit_residual_rms = std::sqrt(sse / fit.samples);
+      for (int k = 0; k < 3; ++k) {
+        fit.attained[k] = x[k];
+        fit.relative_error[k] =
+            fit.target[k] != 0 ? std::abs(x[k] - fit.target[k]) / std::abs(fit.target[k])
+                               : std::abs(x[k]);
+      }
+    }
+    result.impedance.push_back(fit);
+  }
+}
+
+}  // namespace rpbc::sim

@@ -1,0 +1,35 @@
+#pragma once
+// Accumulates the summary metrics of a run from its output samples.
+#include <Eigen/Core>
+#include <vector>
+
+#include "sim/closed_loop.hpp"
+#include "sim/run_result.hpp"
+
+namespace rpbc::sim {
+
+class MetricsAccumulator {
+ public:
+  explicit MetricsAccumulator(const Experiment& experiment);
+
+  // Records the sample at time t; ws holds the closed loop evaluated at (t, x).
+  void add_sample(const Experiment& experiment, const ClosedLoopWorkspace& ws, double t,
+                  double lyapunov);
+  void add_contact_event(int point, int direction);  // direction −1 touchdown, +1 lift-off
+  void finish(const Experiment& experiment, RunResult& result) const;
+
+ private:
+  RunResult partial_;
+  std::vector<double> sum_square_error_;
+  VectorN previous_u_;
+  double previous_t_ = 0, previous_power_pos_ = 0, previous_power_neg_ = 0, previous_V_ = 0;
+  long deadzone_samples_ = 0;
+  bool first_ = true;
+  // Normal equations of the impedance fit, per IC joint: φ = (q̃̈, q̃̇, q̃), y = −T_I.
+  std::vector<Eigen::Matrix3d> fit_AtA_;
+  std::vector<Eigen::Vector3d> fit_Aty_;
+  std::vector<double> fit_yty_;
+  std::vector<int> fit_samples_;
+};
+
+}  // namespace rpbc::sim

@@ -1,0 +1,92 @@
+#pragma once
+// Thin RAII wrapper over SUNDIALS CVODE (dense direct linear solver, CVODE's own
+// difference-quotient Jacobian). It is built once and reused for many runs via reset(), so the
+// hot path is plain function pointers and no allocation; failures never abort the process, they
+// come back as AdvanceStatus::Failed with a readable reason.
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace rpbc::sim {
+
+enum class OdeMethod { Bdf, Adams };
+
+struct OdeOptions {
+  OdeMethod method = OdeMethod::Bdf;
+  double rtol = 1e-6;
+  double atol = 1e-8;
+  std::vector<double> atol_per_state;  // empty: scalar atol; else one per state
+  double initial_step = 0;             // 0: CVODE chooses
+  double max_step = 0;                 // 0: unlimited
+  long max_steps_per_output = 100000;  // per advance() call
+  int max_order = 0;                   // 0: CVODE default (5 for BDF, 12 for Adams)
+  double min_step = 0;
+};
+
+// rhs/roots return 0 on success, >0 for a recoverable failure (CVODE retries with a smaller
+// step), <0 for an unrecoverable one. `roots` may be null when n_roots == 0.
+struct OdeSystem {
+  int n_states = 0;
+  int n_roots = 0;
+  void* context = nullptr;
+  int (*rhs)(double t, const double* x, double* xdot, void* context) = nullptr;
+  int (*roots)(double t, const double* x, double* g, void* context) = nullptr;
+};
+
+// Counters accumulate across reinit() and are zeroed by reset(). rhs_evals excludes the RHS
+// calls spent on finite-difference Jacobians, which are counted in rhs_evals_jacobian.
+struct OdeStatistics {
+  long steps = 0;
+  long rhs_evals = 0;
+  long rhs_evals_jacobian = 0;
+  long jacobian_evals = 0;
+  long linear_setups = 0;
+  long error_test_failures = 0;
+  long nonlinear_iterations = 0;
+  long nonlinear_convergence_failures = 0;
+  long root_evals = 0;
+  long reinits = 0;
+  double last_step = 0;     // last step size actually taken
+  double current_time = 0;  // CVODE's internal time (may lie past the last output time)
+};
+
+enum class AdvanceStatus { Reached, Root, Failed };
+
+struct AdvanceResult {
+  AdvanceStatus status = AdvanceStatus::Reached;
+  double t = 0;        // t_out, the root time, or the last time reached before a failure
+  std::string reason;  // empty unless Failed
+};
+
+class OdeIntegrator {
+ public:
+  // Throws std::invalid_argument for an inconsistent system/options, std::runtime_error if
+  // SUNDIALS cannot allocate. The state is x = 0 at t = 0 until reset().
+  OdeIntegrator(const OdeSystem& system, const OdeOptions& options);
+  ~OdeIntegrator();
+  OdeIntegrator(const OdeIntegrator&) = delete;
+  OdeIntegrator& operator=(const OdeIntegrator&) = delete;
+  OdeIntegrator(OdeIntegrator&&) noexcept;
+  OdeIntegrator& operator=(OdeIntegrator&&) noexcept;
+
+  // Start a new run: re-initialises CVODE in place and zeroes the statistics.
+  void reset(double t0, const double* x0);
+  // Integrate to t_out (never past it: the stop time is t_out), or to the first root.
+  AdvanceResult advance(double t_out);
+  // Restart after a discontinuity (e.g. a velocity jump at a root), keeping the statistics.
+  void reinit(double t, const double* x);
+
+  const double* state() const;
+  double time() const;
+  int n_states() const;
+  const OdeStatistics& statistics() const;
+  // After a Root return: per root function +1 rising, -1 falling, 0 not crossed.
+  const std::vector<int>& root_directions() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;  // heap-allocated so CVODE's user_data survives moves
+};
+
+}  // namespace rpbc::sim

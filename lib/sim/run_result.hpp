@@ -1,0 +1,64 @@
+#pragma once
+// What one closed-loop run produced: its status and every summary metric (issue: simulate
+// outputs). Plain data; summary_json.hpp turns it into summary.json.
+#include <string>
+#include <vector>
+
+#include "sim/ode_integrator.hpp"
+
+namespace rpbc::sim {
+
+struct JointMetrics {
+  std::string name;
+  bool impedance_controlled = false;
+  double peak_square_error = 0;  // max_t q̃², the paper's metric [rad² or m²]
+  double rms_error = 0;
+  double max_abs_error = 0;
+  double max_abs_torque = 0;     // max_t |u| [N·m or N]
+  double torque_total_variation = 0;  // Σ |u(t_k) − u(t_{k−1})| over output samples: chattering
+};
+
+struct ContactMetrics {
+  std::string name;
+  double peak_normal_force_N = 0;
+  double peak_tangential_force_N = 0;  // max |F_x|
+  int touchdowns = 0;
+  int liftoffs = 0;
+};
+
+// Target impedance against the one attained: (I, b, k) fitted by least squares to
+// I q̃̈ + b q̃̇ + k q̃ = −T_I over the samples after the start transient.
+struct ImpedanceFit {
+  std::string joint;
+  double target[3] = {0, 0, 0};    // I, b, k
+  double attained[3] = {0, 0, 0};
+  double relative_error[3] = {0, 0, 0};
+  double fit_residual_rms = 0;     // N·m
+  int samples = 0;
+  bool identifiable = false;       // false when T_I never excited the joint
+};
+
+struct RunResult {
+  bool ok = true;
+  std::string status = "ok";  // "ok" or "failed"
+  std::string reason;         // why a run failed: what, when, where
+  double end_time_s = 0;
+  std::vector<JointMetrics> joints;
+  std::vector<ContactMetrics> contacts;
+  std::vector<ImpedanceFit> impedance;
+  double energy_consumed_J = 0;     // ∫ Σ_j max(0, u_j q̇_j) dt
+  double energy_regenerated_J = 0;  // ∫ Σ_j max(0, −u_j q̇_j) dt
+  double peak_power_W = 0;          // max_t Σ_j u_j q̇_j
+  double lyapunov_initial = 0, lyapunov_final = 0, lyapunov_max = 0;
+  double lyapunov_max_increase = 0;  // largest V(t_k) − V(t_{k−1}) between output samples
+  double deadzone_fraction = 0;      // share of samples with ‖Yᵀr‖ ≤ ε
+  double max_Ytr_norm = 0;
+  double max_robust_torque = 0;      // max_t ‖Y δΘ‖∞ [N·m]
+  double min_mass_matrix_eigenvalue = 0;
+  long samples = 0;
+  OdeStatistics solver;
+  double wall_time_s = 0;  // not deterministic: reported in the manifest, not the summary
+  std::vector<std::string> warnings;
+};
+
+}  // namespace rpbc::sim

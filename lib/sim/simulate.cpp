@@ -1,0 +1,149 @@
+#include "sim/simulate.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "sim/metrics.hpp"
+
+namespace rpbc::sim {
+
+std::vector<std::string> timeseries_columns(const Experiment& e) {
+  std::vector<std::string> c{"t"};
+  for (const auto& j : e.model.joints) {
+    for (const char* p : {"q_", "dq_", "qref_", "dqref_", "err_", "u_"}) c.push_back(p + j.name);
+  }
+  for (int j : e.controller.config.impedance_joints) c.push_back("z_" + e.model.joints[j].name);
+  for (int p : e.environment.points) {
+    c.push_back("Fn_" + e.model.contact_points[p].name);
+    c.push_back("Ft_" + e.model.contact_points[p].name);
+  }
+  for (const char* extra : {"V", "power_W", "Ytr_norm"}) c.push_back(extra);
+  return c;
+}
+
+namespace {
+
+void write_row(const Experiment& e, const ClosedLoopWorkspace& ws, double t, double V,
+               std::vector<double>& row) {
+  row.clear();
+  row.push_back(t);
+  const auto& s = ws.signals;
+  double power = 0;
+  for (int j = 0; j < e.dof(); ++j) {
+    for (double value : {ws.q[j], ws.qd[j], ws.q_d[j], ws.qd_d[j], s.tracking_error[j], s.u[j]})
+      row.push_back(value);
+    power += s.u[j] * ws.qd[j];
+  }
+  for (int c = 0; c < e.n_impedance(); ++c) row.push_back(ws.z[c]);
+  for (const auto& pc : ws.contacts) {
+    row.push_back(pc.normal_force_N);
+    row.push_back(pc.tangential_force_N);
+  }
+  row.push_back(V);
+  row.push_back(power);
+  row.push_back(s.Ytr_norm);
+}
+
+// Checks the state against the experiment's guards; returns a reason or "".
+std::string state_health(const Experiment& e, const double* x, double t) {
+  const int n = e.dof();
+  for (int i = 0; i < e.n_states(); ++i) {
+    if (!std::isfinite(x[i])) {
+      std::ostringstream os;
+      os << "non-finite state component " << i << " at t = " << t << " s";
+      return os.str();
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    const auto& name = e.model.joints[j].name;
+    std::ostringstream os;
+    if (std::abs(x[j]) > e.bounds.max_abs_position) {
+      os << "diverged: |q_" << name << "| = " << std::abs(x[j]) << " exceeds "
+         << e.bounds.max_abs_position << " at t = " << t << " s";
+      return os.str();
+    }
+    if (std::abs(x[n + j]) > e.bounds.max_abs_velocity) {
+      os << "diverged: |dq_" << name << "| = " << std::abs(x[n + j]) << " exceeds "
+         << e.bounds.max_abs_velocity << " at t = " << t << " s";
+      return os.str();
+    }
+  }
+  return "";
+}
+
+}  // namespace
+
+RunResult simulate(const Experiment& e, TimeseriesSink* sink) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  ClosedLoopWorkspace ws(e);
+  ClosedLoopContext ctx{&e, &ws};
+  OdeSystem system;
+  system.n_states = e.n_states();
+  system.n_roots = static_cast<int>(e.environment.points.size());
+  system.context = &ctx;
+  system.rhs = closed_loop_rhs;
+  system.roots = system.n_roots > 0 ? closed_loop_roots : nullptr;
+  OdeIntegrator integrator(system, e.ode);
+  std::vector<double> x(e.n_states()), row;
+  initial_state(e, x.data());
+  integrator.reset(0.0, x.data());
+
+  MetricsAccumulator metrics(e);
+  RunResult result;
+  if (sink) sink->header(timeseries_columns(e));
+  auto record = [&](double t, const double* state) {
+    evaluate_closed_loop(e, ws, t, state, nullptr);
+    const double V = control::lyapunov_function(e.controller, ws.model_ws.M, ws.signals);
+    metrics.add_sample(e, ws, t, V);
+    if (sink) {
+      write_row(e, ws, t, V, row);
+      sink->row(row);
+    }
+  };
+  record(0.0, x.data());
+
+  const double dt = 1.0 / e.output_rate_hz;
+  const long n_out = std::max(1L, std::lround(e.duration_s * e.output_rate_hz));
+  long k = 1;
+  double t_reached = 0;
+  while (k <= n_out) {
+    const double t_out = k == n_out ? e.duration_s : k * dt;
+    const AdvanceResult step = integrator.advance(t_out);
+    const double* state = integrator.state();
+    t_reached = step.t;
+    if (step.status == AdvanceStatus::Failed) {
+      result.ok = false;
+      result.status = "failed";
+      result.reason = "solver: " + step.reason;
+      break;
+    }
+    const std::string health = state_health(e, state, step.t);
+    if (!health.empty()) {
+      result.ok = false;
+      result.status = "failed";
+      result.reason = health;
+      break;
+    }
+    if (step.status == AdvanceStatus::Root) {
+      // A touchdown or lift-off: the contact force's slope jumps, so restart the multistep
+      // history there instead of letting BDF interpolate across the kink.
+      const auto& dirs = integrator.root_directions();
+      for (int p = 0; p < static_cast<int>(dirs.size()); ++p)
+        if (dirs[p] != 0) metrics.add_contact_event(p, dirs[p]);
+      std::vector<double> x_event(state, state + e.n_states());
+      integrator.reinit(step.t, x_event.data());
+      continue;
+    }
+    record(t_out, state);
+    ++k;
+  }
+  result.end_time_s = t_reached;
+  result.solver = integrator.statistics();
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  metrics.finish(e, result);
+  return result;
+}
+
+}  // namespace rpbc::sim

@@ -1,0 +1,45 @@
+#pragma once
+// User-facing errors. A UserError is a mistake in the user's input (a file, a JSON field, a
+// command-line value): it carries the file and the JSON pointer so the message can name them,
+// and the CLI turns it into one line on stderr and exit code 2. Internal invariants are not
+// UserErrors: they throw std::logic_error (or assert) and are bugs.
+#include <stdexcept>
+#include <string>
+
+namespace rpbc {
+
+class UserError : public std::runtime_error {
+ public:
+  UserError(std::string file, std::string pointer, std::string message, std::string hint = {})
+      : std::runtime_error(format(file, pointer, message, hint)),
+        file_(std::move(file)),
+        pointer_(std::move(pointer)),
+        message_(std::move(message)),
+        hint_(std::move(hint)) {}
+
+  const std::string& file() const { return file_; }
+  const std::string& pointer() const { return pointer_; }  // JSON pointer, "" for the whole file
+  const std::string& message() const { return message_; }
+  const std::string& hint() const { return hint_; }
+
+  static std::string format(const std::string& file, const std::string& pointer,
+                            const std::string& message, const std::string& hint) {
+    std::string s;
+    if (!file.empty()) s += file + ": ";
+    if (!pointer.empty()) s += pointer + ": ";
+    s += message;
+    if (!hint.empty()) s += " (hint: " + hint + ")";
+    return s;
+  }
+
+ private:
+  std::string file_, pointer_, message_, hint_;
+};
+
+// Exit codes shared by every subcommand.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitUserError = 2;     // bad input: nothing was run
+inline constexpr int kExitCheckFailed = 3;   // ran, but a run failed or a check did not pass
+inline constexpr int kExitInternalError = 70;
+
+}  // namespace rpbc

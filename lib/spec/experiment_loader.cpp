@@ -1,0 +1,313 @@
+#include "spec/experiment_loader.hpp"
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "campaign/perturbation.hpp"
+#include "model/model_loader.hpp"
+#include "reference/gait_table.hpp"
+#include "spec/error.hpp"
+#include "spec/hip_offset.hpp"
+#include "spec/json_file.hpp"
+#include "spec/overrides.hpp"
+#include "spec/schema.hpp"
+
+namespace rpbc::spec {
+
+namespace {
+
+std::string joint_list(const model::Model& m) {
+  std::string s;
+  for (const auto& j : m.joints) s += (s.empty() ? "" : ", ") + j.name;
+  return s;
+}
+
+int require_joint(const model::Model& m, const std::string& name, const std::string& file,
+                  const std::string& pointer) {
+  const int idx = m.joint_index(name);
+  if (idx >= 0) return idx;
+  std::vector<std::string> names;
+  for (const auto& j : m.joints) names.push_back(j.name);
+  const auto close = suggest_closest(name, names);
+  throw UserError(file, pointer, "no joint named \"" + name + "\" in model " + m.name,
+                  (close.empty() ? "" : "did you mean \"" + close.front() + "\"? ") +
+                      "joints: " + joint_list(m));
+}
+
+// A per-joint number map that must name real joints; `required` joints must all be present.
+VectorN per_joint(const nlohmann::json& map, const model::Model& m, const std::string& file,
+                  const std::string& pointer, const std::vector<int>& required, double fill) {
+  VectorN out = VectorN::Constant(m.dof(), fill);
+  std::set<int> seen;
+  for (auto it = map.begin(); it != map.end(); ++it) {
+    const int j = require_joint(m, it.key(), file, pointer + "/" + it.key());
+    out[j] = it.value().get<double>();
+    seen.insert(j);
+  }
+  for (int j : required)
+    if (!seen.count(j))
+      throw UserError(file, pointer, "missing a value for joint \"" + m.joints[j].name + "\"");
+  return out;
+}
+
+std::filesystem::path resolve(const std::filesystem::path& base, const std::string& p) {
+  const std::filesystem::path path(p);
+  return path.is_absolute() ? path : base / path;
+}
+
+reference::Reference build_reference(const nlohmann::json& ref, const model::Model& m,
+                                     const contact::Environment& env, const std::string& file,
+                                     const std::filesystem::path& base_dir,
+                                     std::vector<std::string>& warnings) {
+  const auto& joints = ref["joints"];
+  for (auto it = joints.begin(); it != joints.end(); ++it)
+    require_joint(m, it.key(), file, "/reference/joints/" + it.key());
+  reference::Reference out;
+  std::unique_ptr<reference::GaitTable> table;
+  const int harmonics = ref["harmonics"].get<int>();
+  const double period = ref["stride_period_s"].get<double>();
+  int offset_joint = -1;
+  double preload = 0;
+  for (int j = 0; j < m.dof(); ++j) {
+    const std::string& name = m.joints[j].name;
+    const std::string ptr = "/reference/joints/" + name;
+    if (!joints.contains(name))
+      throw UserError(file, "/reference/joints", "no reference for joint \"" + name + "\"",
+                      "every joint needs one: " + joint_list(m));
+    const auto& jr = joints[name];
+    const std::string kind = jr["kind"].get<std::string>();
+    if (kind == "constant") {
+      out.channels.push_back(reference::Channel::constant(jr["value"].get<double>()));
+    } else if (kind == "sinusoid") {
+      out.channels.push_back(reference::Channel::sinusoid(
+          jr["mean"].get<double>(), jr["amplitude"].get<double>(),
+          jr["frequency_hz"].get<double>(), jr["phase_deg"].get<double>() * M_PI / 180.0));
+    } else {
+      if (!ref.contains("gait_csv"))
+        throw UserError(file, "/reference", "joint \"" + name + "\" uses kind gait but no gait_csv is given");
+      if (!jr.contains("column"))
+        throw UserError(file, ptr, "missing required key \"column\" for kind gait");
+      if (!table)
+        table = std::make_unique<reference::GaitTable>(
+            reference::load_gait_csv(resolve(base_dir, ref["gait_csv"].get<std::string>())));
+      reference::Channel ch = reference::fit_gait_channel(
+          *table, jr["column"].get<std::string>(), harmonics, period);
+      const double user_scale = jr["scale"].get<double>();
+      ch.scale *= user_scale;
+      ch.offset *= user_scale;
+      if (jr.contains("offset")) {
+        const auto& off = jr["offset"];
+        if (off.contains("offset") == off.contains("preload_m"))
+          throw UserError(file, ptr + "/offset", "give exactly one of \"offset\" and \"preload_m\"");
+        // q_d = scale·(h − mean(h)) + offset: the mean-removed signal plus a chosen offset.
+        ch = reference::Channel::fourier(ch.series, ch.scale, 0.0);
+        if (off.contains("offset")) {
+          ch.offset = off["offset"].get<double>();
+        } else {
+          offset_joint = j;
+          preload = off["preload_m"].get<double>();
+        }
+      }
+      out.channels.push_back(ch);
+    }
+  }
+  if (offset_joint >= 0) {
+    const double offset = solve_preload_offset(m, env, out, offset_joint, preload, period, file,
+                                               "/reference/joints/" + m.joints[offset_joint].name + "/offset/preload_m");
+    out.set_offset(offset_joint, offset);
+    const auto more = reference_contact_warnings(m, env, out, period, ref["stance_fraction"].get<double>());
+    warnings.insert(warnings.end(), more.begin(), more.end());
+  }
+  return out;
+}
+
+}  // namespace
+
+LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
+                            const std::filesystem::path& base_dir) {
+  nlohmann::json doc = raw;
+  apply_schema_defaults(doc, "spec");
+  LoadedSpec out;
+  out.resolved = doc;
+  sim::Experiment& e = out.experiment;
+  e.name = doc["name"].get<std::string>();
+  e.model = model::load_model_file(resolve(base_dir, doc["model"].get<std::string>()));
+  e.params = model::make_parameterization(e.model);
+  const model::Model& m = e.model;
+  const ParamVector pi0 = model::standard_parameters(m, e.params.layout);
+  const ParamVector theta0 = model::base_from_standard(e.params.base, pi0);
+
+  // Environment.
+  const auto& env = doc["environment"];
+  if (env["kind"] == "belt") {
+    auto& b = e.environment.belt;
+    b.stiffness_N_per_m = env["stiffness_N_per_m"];
+    b.damping_Ns_per_m = env["damping_Ns_per_m"];
+    b.friction_coefficient = env["friction_coefficient"];
+    b.slip_velocity_m_per_s = env["slip_velocity_m_per_s"];
+    b.belt_speed_m_per_s = env["belt_speed_m_per_s"];
+    b.surface_height_m = env["surface_height_m"];
+    if (env.contains("contact_points")) {
+      const auto& pts = env["contact_points"];
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        const int idx = m.contact_index(pts[i].get<std::string>());
+        if (idx < 0) {
+          std::vector<std::string> names;
+          for (const auto& cp : m.contact_points) names.push_back(cp.name);
+          const auto close = suggest_closest(pts[i].get<std::string>(), names);
+          throw UserError(file, "/environment/contact_points/" + std::to_string(i),
+                          "no contact point named \"" + pts[i].get<std::string>() + "\"",
+                          close.empty() ? "" : "did you mean \"" + close.front() + "\"?");
+        }
+        e.environment.points.push_back(idx);
+      }
+    } else {
+      for (int i = 0; i < static_cast<int>(m.contact_points.size()); ++i) e.environment.points.push_back(i);
+    }
+  }
+
+  // Controller.
+  const auto& c = doc["controller"];
+  control::ControllerConfig cfg;
+  std::vector<int> all(m.dof());
+  for (int j = 0; j < m.dof(); ++j) all[j] = j;
+  std::set<int> ic;
+  const auto& ic_names = c["impedance_controlled"];
+  for (std::size_t i = 0; i < ic_names.size(); ++i) {
+    const std::string ptr = "/controller/impedance_controlled/" + std::to_string(i);
+    if (!ic.insert(require_joint(m, ic_names[i].get<std::string>(), file, ptr)).second)
+      throw UserError(file, ptr, "joint \"" + ic_names[i].get<std::string>() + "\" is listed twice");
+  }
+  cfg.impedance_joints.assign(ic.begin(), ic.end());
+  cfg.K = per_joint(c["K"], m, file, "/controller/K", all, 0);
+  cfg.Lambda = per_joint(c["Lambda"], m, file, "/controller/Lambda", all, 0);
+  for (int j = 0; j < m.dof(); ++j) {
+    if (!(cfg.K[j] > 0))
+      throw UserError(file, "/controller/K/" + m.joints[j].name, "K must be positive", "the paper's Table I uses 155–300");
+    if (!(cfg.Lambda[j] > 0))
+      throw UserError(file, "/controller/Lambda/" + m.joints[j].name, "Λ must be positive");
+  }
+  const VectorN A_all = per_joint(c["A"], m, file, "/controller/A", {}, -1.0);
+  cfg.A.resize(cfg.impedance_joints.size());
+  const auto& imp = c["impedance"];
+  for (auto it = imp.begin(); it != imp.end(); ++it) {
+    const int j = require_joint(m, it.key(), file, "/controller/impedance/" + it.key());
+    if (!ic.count(j))
+      throw UserError(file, "/controller/impedance/" + it.key(),
+                      "joint \"" + it.key() + "\" is motion-controlled, so it has no target impedance",
+                      "list it in /controller/impedance_controlled");
+  }
+  for (auto it = c["A"].begin(); it != c["A"].end(); ++it)
+    if (!ic.count(m.joint_index(it.key())))
+      throw UserError(file, "/controller/A/" + it.key(), "A is defined only for impedance-controlled joints");
+  for (std::size_t s = 0; s < cfg.impedance_joints.size(); ++s) {
+    const int j = cfg.impedance_joints[s];
+    const std::string& name = m.joints[j].name;
+    if (!imp.contains(name))
+      throw UserError(file, "/controller/impedance", "no target impedance for joint \"" + name + "\"",
+                      "give {\"I\": …, \"b\": …, \"k\": …}");
+    control::TargetImpedance t{imp[name]["I"], imp[name]["b"], imp[name]["k"]};
+    cfg.target.push_back(t);
+    cfg.A[s] = A_all[j];
+    if (!(cfg.A[s] < 0))
+      throw UserError(file, "/controller/A/" + name, "A must be Hurwitz: every entry negative");
+  }
+  const auto& robust = c["robust"];
+  const std::string law = robust["law"];
+  cfg.law = law == "deadzone" ? control::RobustLaw::Deadzone
+            : law == "switching" ? control::RobustLaw::Switching : control::RobustLaw::None;
+  cfg.rho = robust.contains("rho") ? robust["rho"].get<double>()
+                                   : robust["rho_relative"].get<double>() * theta0.norm();
+  cfg.epsilon = robust["epsilon"];
+  cfg.feedthrough = c["force_feedthrough"] == "full" ? control::ForceFeedthrough::Full
+                                                     : control::ForceFeedthrough::ImpedanceJoints;
+  e.controller = control::make_controller(cfg, m.dof(), theta0);
+
+  // Reference (needs the environment for the hip preload).
+  e.reference = build_reference(doc["reference"], m, e.environment, file, base_dir, out.warnings);
+
+  // Plant.
+  const auto& plant = doc["plant"];
+  out.plant.kind = plant["kind"];
+  e.plant.theta = theta0;
+  e.plant.pi = pi0;
+  if (out.plant.kind == "perturbed") {
+    campaign::PerturbationSpec ps;
+    ps.direction = plant["direction"] == "sphere" ? campaign::PerturbationDirection::Sphere
+                                                  : campaign::PerturbationDirection::ScaledGaussian;
+    ps.relative_norm = plant["relative_norm"];
+    ps.seed = plant["seed"].get<std::uint64_t>();
+    ps.max_redraws = plant["max_redraws"];
+    const auto drawn = campaign::draw_perturbed_plant(m, e.params, theta0, ps);
+    if (!drawn.physical)
+      throw UserError(file, "/plant", "no physical plant in " + std::to_string(ps.max_redraws + 1) +
+                                          " draws (last: " + drawn.rejection + ")",
+                      "lower relative_norm or use direction scaled_gaussian");
+    e.plant.theta = drawn.theta;
+    e.plant.pi = model::standard_from_base(e.params.base, e.params.layout, drawn.theta);
+    out.plant.seed = ps.seed;
+    out.plant.redraws = drawn.redraws;
+  } else if (out.plant.kind == "explicit") {
+    if (!plant.contains("base_parameters"))
+      throw UserError(file, "/plant", "kind explicit needs base_parameters");
+    const auto& bp = plant["base_parameters"];
+    for (auto it = bp.begin(); it != bp.end(); ++it) {
+      const auto& names = e.params.base.names;
+      const auto pos = std::find(names.begin(), names.end(), it.key());
+      if (pos == names.end()) {
+        const auto close = suggest_closest(it.key(), names);
+        throw UserError(file, "/plant/base_parameters/" + it.key(), "no base parameter named \"" + it.key() + "\"",
+                        close.empty() ? "run `rpbc model` to list them" : "did you mean \"" + close.front() + "\"?");
+      }
+      e.plant.theta[pos - names.begin()] = it.value().get<double>();
+    }
+    const std::string why = campaign::physical_violation(m, e.params, theta0, e.plant.theta);
+    if (!why.empty()) throw UserError(file, "/plant/base_parameters", "the plant is not physical: " + why);
+    e.plant.pi = model::standard_from_base(e.params.base, e.params.layout, e.plant.theta);
+  }
+  out.plant.relative_norm = (e.plant.theta - theta0).norm() / theta0.norm();
+
+  // Integrator, duration, output.
+  const auto& integ = doc["integrator"];
+  e.ode.method = integ["method"] == "adams" ? sim::OdeMethod::Adams : sim::OdeMethod::Bdf;
+  e.ode.rtol = integ["rtol"];
+  e.ode.atol = integ["atol"];
+  e.ode.max_step = integ["max_step_s"];
+  e.ode.max_steps_per_output = integ["max_steps_per_output"];
+  e.bounds.max_abs_position = integ["max_abs_position"];
+  e.bounds.max_abs_velocity = integ["max_abs_velocity"];
+  e.duration_s = doc["duration_s"];
+  e.output_rate_hz = doc["output"]["rate_hz"];
+  if (e.duration_s * e.output_rate_hz > 1e8)
+    throw UserError(file, "/output/rate_hz", "duration × rate gives more than 1e8 output samples",
+                    "lower /output/rate_hz");
+  e.impedance_fit_start_s = doc["output"]["impedance_fit_start_s"];
+  out.write_timeseries = doc["output"]["timeseries"];
+
+  const auto& checks = doc["checks"];
+  for (std::size_t i = 0; i < checks.size(); ++i) {
+    Check ch;
+    ch.metric = checks[i]["metric"];
+    ch.name = checks[i].value("name", ch.metric);
+    ch.has_max = checks[i].contains("max");
+    ch.has_min = checks[i].contains("min");
+    if (ch.has_max) ch.max = checks[i]["max"];
+    if (ch.has_min) ch.min = checks[i]["min"];
+    if (!ch.has_max && !ch.has_min)
+      throw UserError(file, "/checks/" + std::to_string(i), "a check needs \"max\" or \"min\"");
+    out.checks.push_back(ch);
+  }
+  return out;
+}
+
+LoadedSpec load_experiment(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
+  nlohmann::json doc = load_json_file(path);
+  apply_overrides(doc, overrides, "--set");
+  validate_against_schema(doc, "spec", path.string());
+  LoadedSpec out = build_experiment(doc, path.string(), path.parent_path());
+  out.path = path;
+  return out;
+}
+
+}  // namespace rpbc::spec

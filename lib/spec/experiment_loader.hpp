@@ -1,0 +1,48 @@
+#pragma once
+// Experiment specs (schemas/spec.schema.json) → an immutable sim::Experiment. Parsing follows
+// the schema (defaults are the schema's, filled before reading), then the semantic checks a
+// schema cannot express: joint and point names exist, every joint has a gain and a reference,
+// the target impedance is stable, A is Hurwitz. Every mistake is a UserError with file and
+// JSON pointer.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "sim/experiment.hpp"
+
+namespace rpbc::spec {
+
+struct Check {
+  std::string name;
+  std::string metric;  // JSON pointer into summary.json
+  bool has_max = false, has_min = false;
+  double max = 0, min = 0;
+};
+
+struct PlantInfo {
+  std::string kind;         // nominal, perturbed, explicit
+  std::uint64_t seed = 0;
+  int redraws = 0;          // non-physical draws rejected
+  double relative_norm = 0;  // ‖Θ − Θ₀‖ / ‖Θ₀‖ attained
+};
+
+struct LoadedSpec {
+  sim::Experiment experiment;
+  nlohmann::json resolved;  // the spec with --set overrides and all defaults applied
+  std::filesystem::path path;
+  std::vector<Check> checks;
+  PlantInfo plant;
+  std::vector<std::string> warnings;
+  bool write_timeseries = true;
+};
+
+// Loads the file, applies `--set` overrides, validates and builds.
+LoadedSpec load_experiment(const std::filesystem::path& path,
+                           const std::vector<std::string>& overrides = {});
+
+// Builds from a schema-valid document; relative paths resolve against base_dir.
+LoadedSpec build_experiment(const nlohmann::json& doc, const std::string& file_label,
+                            const std::filesystem::path& base_dir);
+
+}  // namespace rpbc::spec

@@ -1,0 +1,103 @@
+#include "spec/hip_offset.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "model/kinematics.hpp"
+#include "spec/error.hpp"
+
+namespace rpbc::spec {
+
+namespace {
+
+constexpr int kStrideSamples = 2000;
+
+// min over the stride and the points of the gap above the belt, for offset o.
+double lowest_gap(const model::Model& m, const contact::Environment& env,
+                  reference::Reference ref, int joint, double o, double period) {
+  ref.set_offset(joint, o);
+  model::Workspace ws(m);
+  VectorN q(m.dof()), qd(m.dof()), qdd(m.dof());
+  std::vector<double> gaps(env.points.size());
+  double lowest = INFINITY;
+  for (int s = 0; s < kStrideSamples; ++s) {
+    ref.evaluate(period * s / kStrideSamples, q, qd, qdd);
+    model::update_kinematics(m, ws, q);
+    contact::contact_gaps(m, ws, env, gaps.data());
+    for (double g : gaps) lowest = std::min(lowest, g);
+  }
+  return lowest;
+}
+
+}  // namespace
+
+double solve_preload_offset(const model::Model& m, const contact::Environment& env,
+                            const reference::Reference& ref, int joint, double preload_m,
+                            double period, const std::string& file, const std::string& pointer) {
+  if (env.points.empty())
+    throw UserError(file, pointer, "a preload needs contact points on a belt",
+                    "give the offset directly with \"offset\"");
+  double lo = -10.0, hi = 10.0;
+  double g_lo = lowest_gap(m, env, ref, joint, lo, period) + preload_m;
+  double g_hi = lowest_gap(m, env, ref, joint, hi, period) + preload_m;
+  if (!(g_lo < 0 && g_hi > 0))
+    throw UserError(file, pointer,
+                    "no offset of joint \"" + m.joints[joint].name +
+                        "\" within ±10 gives this preload: the joint does not raise the contact "
+                        "points",
+                    "use the preload on the vertical hip joint, or give the offset directly");
+  for (int it = 0; it < 200 && hi - lo > 1e-12; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    const double g = lowest_gap(m, env, ref, joint, mid, period) + preload_m;
+    (g < 0 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+std::vector<std::string> reference_contact_warnings(const model::Model& m,
+                                                    const contact::Environment& env,
+                                                    const reference::Reference& ref,
+                                                    double period, double stance_fraction) {
+  std::vector<std::string> warnings;
+  model::Workspace ws(m);
+  VectorN q(m.dof()), qd(m.dof()), qdd(m.dof());
+  const std::size_t np = env.points.size();
+  std::vector<double> gaps(np), deepest_stance(np, INFINITY), deepest_swing(np, INFINITY);
+  for (int s = 0; s < kStrideSamples; ++s) {
+    const double phase = static_cast<double>(s) / kStrideSamples;
+    ref.evaluate(period * phase, q, qd, qdd);
+    model::update_kinematics(m, ws, q);
+    contact::contact_gaps(m, ws, env, gaps.data());
+    for (std::size_t k = 0; k < np; ++k) {
+      if (s == 0 && gaps[k] < 0) {
+        std::ostringstream os;
+        os << "contact point " << m.contact_points[env.points[k]].name
+           << " starts inside the belt (" << -gaps[k] * 1000 << " mm deep at t = 0)";
+        warnings.push_back(os.str());
+      }
+      // Mid-swing: away from both ends of the swing, where contact is not expected.
+      const double swing_margin = 0.1 * (1 - stance_fraction);
+      const bool mid_swing = phase > stance_fraction + swing_margin && phase < 1 - swing_margin;
+      double& deepest = phase < stance_fraction ? deepest_stance[k] : deepest_swing[k];
+      if (phase < stance_fraction || mid_swing) deepest = std::min(deepest, gaps[k]);
+    }
+  }
+  for (std::size_t k = 0; k < np; ++k) {
+    const std::string& name = m.contact_points[env.points[k]].name;
+    if (deepest_swing[k] < 0) {
+      std::ostringstream os;
+      os << "contact point " << name << " scuffs the belt in mid-swing (" << -deepest_swing[k] * 1000
+         << " mm deep): the preload is too large";
+      warnings.push_back(os.str());
+    }
+    if (deepest_stance[k] >= 0) {
+      std::ostringstream os;
+      os << "contact point " << name << " never touches the belt in stance (" << deepest_stance[k] * 1000
+         << " mm above at best): the preload is too small";
+      warnings.push_back(os.str());
+    }
+  }
+  return warnings;
+}
+
+}  // namespace rpbc::spec

@@ -1,0 +1,81 @@
+#include "spec/overrides.hpp"
+
+#include "spec/error.hpp"
+
+namespace rpbc::spec {
+namespace {
+
+using json = nlohmann::json;
+
+json parse_value(const std::string& text) {
+  json v = json::parse(text, nullptr, /*allow_exceptions=*/false);
+  return v.is_discarded() ? json(text) : v;
+}
+
+void apply_one(json& doc, const std::string& assignment, const std::string& file_label) {
+  const std::size_t eq = assignment.find('=');
+  if (eq == std::string::npos) {
+    throw UserError(file_label, "", "\"" + assignment + "\" has no '='",
+                    "write --set /json/pointer=value, e.g. --set /controller/kp=40");
+  }
+  const std::string pointer_text = assignment.substr(0, eq);
+  if (pointer_text.empty() || pointer_text[0] != '/') {
+    throw UserError(file_label, "", "\"" + pointer_text + "\" is not a JSON pointer",
+                    "a JSON pointer starts with '/', e.g. /controller/kp");
+  }
+  json::json_pointer pointer;
+  try {
+    pointer = json::json_pointer(pointer_text);
+  } catch (const json::parse_error&) {
+    throw UserError(file_label, pointer_text, "invalid JSON pointer",
+                    "'~' must be written ~0 and a '/' inside a key ~1");
+  }
+  const json value = parse_value(assignment.substr(eq + 1));
+  const json::json_pointer parent_ptr = pointer.parent_pointer();
+  const std::string parent_text = parent_ptr.to_string();
+  if (!doc.contains(parent_ptr)) {
+    throw UserError(
+        file_label, pointer_text,
+        "cannot set: " + (parent_text.empty() ? "the document" : parent_text) + " does not exist",
+        "--set changes or adds one value inside an existing object or array");
+  }
+  json& parent = doc[parent_ptr];
+  const std::string& token = pointer.back();
+  if (parent.is_object()) {
+    parent[token] = value;
+  } else if (parent.is_array()) {
+    if (token == "-") {
+      parent.push_back(value);
+      return;
+    }
+    const bool numeric = !token.empty() && token.size() <= 18 &&
+                         token.find_first_not_of("0123456789") == std::string::npos &&
+                         (token == "0" || token[0] != '0');
+    const std::size_t index = numeric ? std::stoull(token) : 0;
+    if (!numeric || index > parent.size()) {
+      throw UserError(file_label, pointer_text,
+                      "\"" + token + "\" is not an index of the array at " +
+                          (parent_text.empty() ? "the top level" : parent_text) + " (size " +
+                          std::to_string(parent.size()) + ")",
+                      "use an index from 0 to the size, or - to append");
+    }
+    if (index == parent.size()) {
+      parent.push_back(value);
+    } else {
+      parent[index] = value;
+    }
+  } else {
+    throw UserError(
+        file_label, pointer_text,
+        "cannot set: " + parent_text + " is a " + parent.type_name() + ", not an object or array");
+  }
+}
+
+}  // namespace
+
+void apply_overrides(json& doc, const std::vector<std::string>& assignments,
+                     const std::string& file_label) {
+  for (const auto& a : assignments) apply_one(doc, a, file_label);
+}
+
+}  // namespace rpbc::spec

@@ -1,0 +1,18 @@
+#pragma once
+// Command-line overrides: `--set /json/pointer=value` changes one value of a loaded document
+// before validation, so a parameter sweep or a quick experiment needs no edited copy of a file.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace rpbc::spec {
+
+// Applies each "pointer=value" in order. The value is parsed as JSON when it parses (numbers,
+// true/false/null, arrays, objects, quoted strings) and is otherwise taken as a plain string.
+// The pointer's parent must exist; a new key in an existing object is allowed (schema
+// validation afterwards rejects unknown keys) and the array index "-" appends.
+// Errors are UserError(file_label, pointer, ...); the CLI passes "--set" as file_label.
+void apply_overrides(nlohmann::json& doc, const std::vector<std::string>& assignments,
+                     const std::string& file_label);
+
+}  // namespace rpbc::spec

@@ -1,0 +1,130 @@
+#include <signal.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "io/atomic_file.hpp"
+#include "spec/error.hpp"
+
+namespace fs = std::filesystem;
+using rpbc::io::AtomicFile;
+using rpbc::io::write_file_atomically;
+
+namespace {
+
+// A fresh directory per test case, removed afterwards.
+struct ScratchDir {
+  fs::path path;
+  explicit ScratchDir(const std::string& name)
+      : path(fs::temp_directory_path() /
+             ("rpbc_test_io_" + name + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~ScratchDir() { fs::remove_all(path); }
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::size_t entries(const fs::path& dir) {
+  return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), {}));
+}
+
+}  // namespace
+
+TEST_CASE("io: atomic write then read back", "[io]") {
+  ScratchDir dir("atomic_write");
+  const fs::path target = dir.path / "out.txt";
+  std::string content(200000, 'x');  // larger than the stream buffer
+  content += "\nend\n";
+  write_file_atomically(target, content);
+  CHECK(slurp(target) == content);
+  CHECK(entries(dir.path) == 1);  // no temp file left behind
+}
+
+TEST_CASE("io: uncommitted AtomicFile leaves no file and no temp", "[io]") {
+  ScratchDir dir("atomic_uncommitted");
+  const fs::path target = dir.path / "out.txt";
+  {
+    AtomicFile f(target);
+    f.stream() << "half-written";
+    CHECK(fs::exists(f.temp_path()));
+    CHECK(f.temp_path().parent_path() == dir.path);
+  }
+  CHECK_FALSE(fs::exists(target));
+  CHECK(entries(dir.path) == 0);
+}
+
+TEST_CASE("io: AtomicFile commit replaces an existing file", "[io]") {
+  ScratchDir dir("atomic_replace");
+  const fs::path target = dir.path / "out.txt";
+  write_file_atomically(target, "old content that is longer\n");
+  {
+    AtomicFile f(target);
+    f.stream() << "new\n";
+    CHECK(slurp(target) == "old content that is longer\n");  // untouched until commit
+    f.commit();
+  }
+  CHECK(slurp(target) == "new\n");
+  CHECK(entries(dir.path) == 1);
+}
+
+TEST_CASE("io: AtomicFile in a missing directory is a UserError naming the path", "[io]") {
+  ScratchDir dir("atomic_missing_dir");
+  const fs::path target = dir.path / "no_such_dir" / "out.txt";
+  try {
+    AtomicFile f(target);
+    FAIL("expected a UserError");
+  } catch (const rpbc::UserError& e) {
+    CHECK(e.file() == target.string());
+    CHECK_THAT(e.message(), Catch::Contains("No such file or directory"));
+  }
+}
+
+TEST_CASE("io: AtomicFile in an unwritable directory is a UserError", "[io]") {
+  ScratchDir dir("atomic_unwritable");
+  // Root ignores permission bits, so use a directory the kernel refuses files in.
+  fs::path target = dir.path / "ro" / "out.txt";
+  if (::geteuid() == 0) {
+    target = "/proc/self/out.txt";
+  } else {
+    fs::create_directory(target.parent_path());
+    fs::permissions(target.parent_path(), fs::perms::owner_read | fs::perms::owner_exec);
+  }
+  CHECK_THROWS_AS(write_file_atomically(target, "x"), rpbc::UserError);
+  if (::geteuid() != 0) fs::permissions(target.parent_path(), fs::perms::owner_all);
+}
+
+TEST_CASE("io: a failed write on commit is a UserError and leaves no file", "[io]") {
+  ScratchDir dir("atomic_write_fails");
+  const fs::path target = dir.path / "out.txt";
+  // Simulate a full disk with a file-size limit; write(2) then fails with EFBIG.
+  rlimit old{};
+  REQUIRE(::getrlimit(RLIMIT_FSIZE, &old) == 0);
+  rlimit small = old;
+  small.rlim_cur = 1024;
+  auto* old_handler = ::signal(SIGXFSZ, SIG_IGN);
+  REQUIRE(::setrlimit(RLIMIT_FSIZE, &small) == 0);
+  bool threw = false;
+  try {
+    write_file_atomically(target, std::string(100000, 'x'));
+  } catch (const rpbc::UserError& e) {
+    threw = true;
+    CHECK(e.file() == target.string());
+  }
+  ::setrlimit(RLIMIT_FSIZE, &old);
+  ::signal(SIGXFSZ, old_handler);
+  CHECK(threw);
+  CHECK_FALSE(fs::exists(target));
+  CHECK(entries(dir.path) == 0);
+}

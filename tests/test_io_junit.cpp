@@ -1,0 +1,53 @@
+#include <catch2/catch.hpp>
+#include <string>
+#include <vector>
+
+#include "io/junit.hpp"
+
+using rpbc::io::CheckOutcome;
+using rpbc::io::junit_xml;
+
+namespace {
+
+std::size_t count(const std::string& s, const std::string& needle) {
+  std::size_t n = 0;
+  for (auto p = s.find(needle); p != std::string::npos; p = s.find(needle, p + 1)) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("io: junit XML counts tests and failures", "[io]") {
+  const std::vector<CheckOutcome> checks = {
+      {"tracking", "rms_error", 0.01, "<=", 0.05, true, ""},
+      {"torque", "peak_torque", 120.5, "<=", 100, false, ""},
+      {"energy", "energy_j", 3, ">=", 5, false, "too little energy"},
+  };
+  const std::string x = junit_xml("campaign", checks, 1.5);
+  CHECK(x.rfind("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites ", 0) == 0);
+  CHECK(count(x, "tests=\"3\" failures=\"2\"") == 2);  // testsuites and testsuite
+  CHECK(count(x, "<testcase ") == 3);
+  CHECK(count(x, "<failure ") == 2);
+  CHECK_THAT(x, Catch::Contains("time=\"1.5\""));
+  CHECK_THAT(x, Catch::Contains("message=\"peak_torque = 120.5 (required &lt;= 100)\""));
+  CHECK_THAT(x, Catch::Contains("message=\"too little energy\""));
+  CHECK(x.ends_with("\n</testsuites>\n"));
+}
+
+TEST_CASE("io: junit XML escapes special characters", "[io]") {
+  const std::vector<CheckOutcome> checks = {
+      {"a<b>&\"c'", "m", 1, "<", 0, false, "x < y & \"z\" 'w'\n"},
+  };
+  const std::string x = junit_xml("s&s", checks, 0);
+  CHECK_THAT(x, Catch::Contains("name=\"a&lt;b&gt;&amp;&quot;c&apos;\""));
+  CHECK_THAT(x, Catch::Contains("message=\"x &lt; y &amp; &quot;z&quot; &apos;w&apos;&#10;\""));
+  CHECK_THAT(x, Catch::Contains("name=\"s&amp;s\""));
+  CHECK(rpbc::io::xml_escape(std::string("a\x01"
+                                         "b")) == "ab");
+}
+
+TEST_CASE("io: junit XML with no checks is a valid empty suite", "[io]") {
+  const std::string x = junit_xml("empty", {}, 0);
+  CHECK(count(x, "tests=\"0\" failures=\"0\"") == 2);
+  CHECK(count(x, "<testcase ") == 0);
+}

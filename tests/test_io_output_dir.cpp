@@ -1,0 +1,86 @@
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "io/output_dir.hpp"
+#include "spec/error.hpp"
+
+namespace fs = std::filesystem;
+using rpbc::io::prepare_output_dir;
+
+namespace {
+
+struct ScratchDir {
+  fs::path path;
+  explicit ScratchDir(const std::string& name)
+      : path(fs::temp_directory_path() /
+             ("rpbc_test_io_" + name + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~ScratchDir() { fs::remove_all(path); }
+};
+
+const std::vector<std::string> kFiles = {"summary.json", "timeseries.csv"};
+
+}  // namespace
+
+TEST_CASE("io: prepare_output_dir creates the directory and its parents", "[io]") {
+  ScratchDir dir("outdir_create");
+  const fs::path out = dir.path / "a" / "b";
+  prepare_output_dir(out, false, kFiles);
+  CHECK(fs::is_directory(out));
+  CHECK(fs::is_empty(out));  // the write probe is removed
+}
+
+TEST_CASE("io: prepare_output_dir refuses existing results without force", "[io]") {
+  ScratchDir dir("outdir_existing");
+  std::ofstream(dir.path / "summary.json") << "{}\n";
+  try {
+    prepare_output_dir(dir.path, false, kFiles);
+    FAIL("expected a UserError");
+  } catch (const rpbc::UserError& e) {
+    CHECK(e.file() == dir.path.string());
+    CHECK_THAT(e.message(), Catch::Contains("already holds results (summary.json)"));
+    CHECK_THAT(e.hint(), Catch::Contains("--force"));
+  }
+}
+
+TEST_CASE("io: prepare_output_dir accepts existing results with force", "[io]") {
+  ScratchDir dir("outdir_force");
+  std::ofstream(dir.path / "summary.json") << "{}\n";
+  CHECK_NOTHROW(prepare_output_dir(dir.path, true, kFiles));
+  CHECK(fs::exists(dir.path / "summary.json"));  // overwriting is the writers' job, later
+}
+
+TEST_CASE("io: prepare_output_dir ignores unrelated files", "[io]") {
+  ScratchDir dir("outdir_unrelated");
+  std::ofstream(dir.path / "notes.txt") << "mine\n";
+  CHECK_NOTHROW(prepare_output_dir(dir.path, false, kFiles));
+}
+
+TEST_CASE("io: prepare_output_dir rejects a path that is not a directory", "[io]") {
+  ScratchDir dir("outdir_notdir");
+  const fs::path file = dir.path / "file";
+  std::ofstream(file) << "x";
+  CHECK_THROWS_AS(prepare_output_dir(file, true, kFiles), rpbc::UserError);
+  CHECK_THROWS_AS(prepare_output_dir(file / "sub", true, kFiles), rpbc::UserError);
+}
+
+TEST_CASE("io: prepare_output_dir rejects an unwritable directory", "[io]") {
+  ScratchDir dir("outdir_unwritable");
+  if (::geteuid() == 0) {
+    // Root ignores permission bits; /proc/self is a directory nobody can create files in.
+    CHECK_THROWS_AS(prepare_output_dir("/proc/self", false, {}), rpbc::UserError);
+    return;
+  }
+  const fs::path ro = dir.path / "ro";
+  fs::create_directory(ro);
+  fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
+  CHECK_THROWS_AS(prepare_output_dir(ro, false, kFiles), rpbc::UserError);
+  fs::permissions(ro, fs::perms::owner_all);
+}

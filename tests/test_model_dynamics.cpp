@@ -1,0 +1,232 @@
+// Identities of the dynamics engine at many random states of every shipped model.
+#include <Eigen/Eigenvalues>
+#include <catch2/catch.hpp>
+
+#include "model/dynamics.hpp"
+#include "model/kinematics.hpp"
+#include "model/model_loader.hpp"
+#include "model/regressor.hpp"
+#include "test_support.hpp"
+
+using namespace rpbc;
+using namespace rpbc::model;
+
+namespace {
+constexpr int kStates = 50;
+
+struct Fixture {
+  Model m;
+  Parameterization params;
+  ParamVector pi;
+  explicit Fixture(const std::string& name)
+      : m(load_model_file(test::model_path(name))),
+        params(make_parameterization(m)),
+        pi(standard_parameters(m, params.layout)) {}
+};
+
+MatrixN mass_at(const Fixture& f, Workspace& ws, const VectorN& q) {
+  MatrixN M;
+  update_kinematics(f.m, ws, q);
+  mass_matrix(f.m, f.pi, ws, M);
+  return M;
+}
+}  // namespace
+
+TEST_CASE("regressor times parameters equals the Slotine-Li torque", "[model]") {
+  for (const char* name : test::kShippedModels) {
+    Fixture f(name);
+    Workspace ws(f.m);
+    std::mt19937_64 rng(1);
+    RegressorMatrix Y;
+    VectorN tau;
+    for (int s = 0; s < kStates; ++s) {
+      const auto x = test::random_state(f.m, rng);
+      update_kinematics(f.m, ws, x.q);
+      standard_regressor(f.m, f.params.layout, ws, x.qd, x.v, x.a, Y);
+      slotine_li_torque(f.m, f.params.layout, f.pi, ws, x.qd, x.v, x.a, tau);
+      const VectorN Ypi = Y * f.pi;
+      INFO(name << " state " << s);
+      CHECK((Ypi - tau).norm() <= 1e-10 * (1.0 + tau.norm()));
+    }
+  }
+}
+
+TEST_CASE("Slotine-Li torque equals M a + C v + g + R", "[model]") {
+  for (const char* name : test::kShippedModels) {
+    Fixture f(name);
+    Workspace ws(f.m);
+    std::mt19937_64 rng(2);
+    MatrixN M, C;
+    VectorN g, R, tau;
+    for (int s = 0; s < kStates; ++s) {
+      const auto x = test::random_state(f.m, rng);
+      update_kinematics(f.m, ws, x.q);
+      mass_matrix(f.m, f.pi, ws, M);
+      coriolis_matrix(f.m, f.params.layout, f.pi, ws, x.qd, C);
+      gravity_torque(f.m, f.params.layout, f.pi, ws, g);
+      friction_torque(f.m, f.params.layout, f.pi, x.qd, R);
+      slotine_li_torque(f.m, f.params.layout, f.pi, ws, x.qd, x.v, x.a, tau);
+      const VectorN expected = M * x.a + C * x.v + g + R;
+      INFO(name << " state " << s);
+      CHECK((expected - tau).norm() <= 1e-10 * (1.0 + tau.norm()));
+    }
+  }
+}
+
+TEST_CASE("base regressor reproduces the standard one", "[model]") {
+  for (const char* name : test::kShippedModels) {
+    Fixture f(name);
+    Workspace ws(f.m);
+    const ParamVector theta = base_from_standard(f.params.base, f.pi);
+    const ParamVector pi_equiv = standard_from_base(f.params.base, f.params.layout, theta);
+    std::mt19937_64 rng(3);
+    RegressorMatrix Y, Yb;
+    for (int s = 0; s < kStates; ++s) {
+      const auto x = test::random_state(f.m, rng);
+      update_kinematics(f.m, ws, x.q);
+      base_regressor(f.m, f.params, ws, x.qd, x.v, x.a, Y, Yb);
+      const VectorN full = Y * f.pi;
+      INFO(name << " state " << s);
+      CHECK((Yb * theta - full).norm() <= 1e-10 * (1.0 + full.norm()));
+      CHECK((Y * pi_equiv - full).norm() <= 1e-10 * (1.0 + full.norm()));
+    }
+  }
+}
+
+TEST_CASE("M is symmetric positive definite", "[model]") {
+  for (const char* name : test::kShippedModels) {
+    Fixture f(name);
+    Workspace ws(f.m);
+    std::mt19937_64 rng(4);
+    for (int s = 0; s < kStates; ++s) {
+      const MatrixN M = mass_at(f, ws, test::random_state(f.m, rng).q);
+      CHECK((M - M.transpose()).norm() <= 1e-14 * M.norm());
+      const Eigen::SelfAdjointEigenSolver<MatrixN> eig(M);
+      CHECK(eig.eigenvalues().minCoeff() > 0);
+    }
+  }
+}
+
+TEST_CASE("Mdot - 2C is skew-symmetric and C is the Christoffel matrix", "[model]") {
+  // Ṁ and ∂M/∂q_k by central differences (h = 1e-6: truncation ~1e-12, rounding ~1e-10).
+  const double h = 1e-6;
+  for (const char* name : test::kShippedModels) {
+    Fixture f(name);
+    Workspace ws(f.m);
+    const int n = f.m.dof();
+    std::mt19937_64 rng(5);
+    MatrixN C;
+    for (int s = 0; s < 20; ++s) {
+      const auto x = test::random_state(f.m, rng);
+      const MatrixN Mdot =
+          (mass_at(f, ws, x.q + h * x.qd) - mass_at(f, ws, x.q - h * x.qd)) / (2 * h);
+      update_kinematics(f.m, ws, x.q);
+      coriolis_matrix(f.m, f.params.layout, f.pi, ws, x.qd, C);
+      const MatrixN N = Mdot - 2 * C;
+      INFO(name << " state " << s);
+      CHECK((N + N.transpose()).norm() <= 1e-7 * (1.0 + Mdot.norm()));
+      // C_kj = Σ_i ½(∂M_kj/∂q_i + ∂M_ki/∂q_j − ∂M_ij/∂q_k) q̇_i
+      std::vector<MatrixN> dM(n);
+      for (int i = 0; i < n; ++i) {
+        VectorN e = VectorN::Zero(n);
+        e[i] = h;
+        dM[i] = (mass_at(f, ws, x.q + e) - mass_at(f, ws, x.q - e)) / (2 * h);
+      }
+      MatrixN Cc = MatrixN::Zero(n, n);
+      for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+          for (int i = 0; i < n; ++i)
+            Cc(k, j) += 0.5 * (dM[i](k, j) + dM[j](k, i) - dM[k](i, j)) * x.qd[i];
+      CHECK((Cc - C).norm() <= 1e-7 * (1.0 + C.norm()));
+    }
+  }
+}
+
+TEST_CASE("forward dynamics inverts the equation of motion", "[model]") {
+  for (const char* name : test::kShippedModels) {
+    Fixture f(name);
+    Workspace ws(f.m);
+    std::mt19937_64 rng(6);
+    VectorN qdd, tau;
+    for (int s = 0; s < kStates; ++s) {
+      const auto x = test::random_state(f.m, rng);
+      update_kinematics(f.m, ws, x.q);
+      forward_dynamics(f.m, f.params.layout, f.pi, ws, x.qd, x.a, qdd);  // u − T_e := x.a
+      slotine_li_torque(f.m, f.params.layout, f.pi, ws, x.qd, x.qd, qdd, tau);
+      CHECK((tau - x.a).norm() <= 1e-9 * (1.0 + x.a.norm()));
+    }
+  }
+}
+
+TEST_CASE("point Jacobians and their derivatives match finite differences", "[model]") {
+  const double h = 1e-6;
+  for (const char* name : test::kShippedModels) {
+    Fixture f(name);
+    Workspace ws(f.m);
+    const int n = f.m.dof();
+    std::mt19937_64 rng(7);
+    Jacobian3 J, Jp, Jm, Jdot;
+    for (int s = 0; s < 20; ++s) {
+      const auto x = test::random_state(f.m, rng);
+      for (const auto& cp : f.m.contact_points) {
+        update_kinematics(f.m, ws, x.q);
+        point_jacobian(f.m, ws, cp.body, cp.position, J);
+        point_jacobian_derivative(f.m, ws, cp.body, cp.position, x.qd, Jdot);
+        for (int i = 0; i < n; ++i) {
+          VectorN e = VectorN::Zero(n);
+          e[i] = h;
+          update_kinematics(f.m, ws, x.q + e);
+          const Vec3 pp = point_position(ws, cp.body, cp.position);
+          update_kinematics(f.m, ws, x.q - e);
+          const Vec3 pm = point_position(ws, cp.body, cp.position);
+          CHECK((J.col(i) - (pp - pm) / (2 * h)).norm() <= 1e-8);
+        }
+        update_kinematics(f.m, ws, x.q + h * x.qd);
+        point_jacobian(f.m, ws, cp.body, cp.position, Jp);
+        update_kinematics(f.m, ws, x.q - h * x.qd);
+        point_jacobian(f.m, ws, cp.body, cp.position, Jm);
+        CHECK((Jdot - (Jp - Jm) / (2 * h)).norm() <= 1e-7 * (1.0 + Jdot.norm()));
+      }
+    }
+  }
+}
+
+TEST_CASE("free motion without friction conserves energy", "[model]") {
+  // RK4 at 1e-4 s over 2 s: the method's energy drift is far below the 1e-8 bound used.
+  for (const char* name : test::kShippedModels) {
+    Model m = load_model_file(test::model_path(name));
+    for (auto& fr : m.friction) fr = Friction{};
+    const ParameterLayout layout = make_parameter_layout(m);
+    const ParamVector pi = standard_parameters(m, layout);
+    Workspace ws(m);
+    const int n = m.dof();
+    std::mt19937_64 rng(8);
+    auto x0 = test::random_state(m, rng);
+    VectorN q = x0.q, qd = x0.qd, zero = VectorN::Zero(n);
+    auto accel = [&](const VectorN& qq, const VectorN& vv) {
+      VectorN out;
+      update_kinematics(m, ws, qq);
+      forward_dynamics(m, layout, pi, ws, vv, zero, out);
+      return out;
+    };
+    auto energy = [&]() {
+      update_kinematics(m, ws, q);
+      return kinetic_energy(m, pi, ws, qd) + potential_energy(m, pi, ws);
+    };
+    const double E0 = energy();
+    const double dt = 1e-4;
+    double scale = 0;
+    for (int step = 0; step < 20000; ++step) {
+      const VectorN k1q = qd, k1v = accel(q, qd);
+      const VectorN k2q = qd + 0.5 * dt * k1v, k2v = accel(q + 0.5 * dt * k1q, k2q);
+      const VectorN k3q = qd + 0.5 * dt * k2v, k3v = accel(q + 0.5 * dt * k2q, k3q);
+      const VectorN k4q = qd + dt * k3v, k4v = accel(q + dt * k3q, k4q);
+      q += dt / 6 * (k1q + 2 * k2q + 2 * k3q + k4q);
+      qd += dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+      update_kinematics(m, ws, q);
+      scale = std::max(scale, kinetic_energy(m, pi, ws, qd));
+    }
+    INFO(name << ": E0 = " << E0 << ", E = " << energy());
+    CHECK(std::abs(energy() - E0) <= 1e-8 * std::max(1.0, scale));
+  }
+}

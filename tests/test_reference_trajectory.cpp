@@ -1,0 +1,141 @@
+// Reference trajectories: constant, sinusoid and Fourier channels, offsets, and the unit
+// conversion of gait columns.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <random>
+#include <string>
+
+#include "reference/trajectory.hpp"
+#include "spec/error.hpp"
+
+using namespace rpbc::reference;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+
+std::string winter_csv() {
+  return std::string(RPBC_SOURCE_DIR) + "/experiments/data/winter_stride.csv";
+}
+
+// A CSV with one exact first harmonic per column, written to a unique temporary file.
+fs::path write_harmonic_csv() {
+  std::random_device rd;
+  const fs::path p = fs::temp_directory_path() /
+                     ("rpbc_trajectory_" + std::to_string(rd()) + std::to_string(rd()) + ".csv");
+  std::ofstream out(p);
+  out.precision(17);  // exact samples: the fit must reproduce them
+  out << "phase,angle_deg,height_m\n";
+  for (int i = 0; i < 16; ++i) {
+    const double th = kTwoPi * i / 16.0;
+    out << i / 16.0 << "," << 30.0 + 10.0 * std::cos(th) << "," << 0.8 + 0.02 * std::sin(th)
+        << "\n";
+  }
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("reference: constant and sinusoid channels", "[reference]") {
+  double q, qd, qdd;
+  Channel::constant(0.7).evaluate(3.0, q, qd, qdd);
+  CHECK(q == 0.7);
+  CHECK(qd == 0.0);
+  CHECK(qdd == 0.0);
+
+  const Channel s = Channel::sinusoid(0.1, 0.5, 2.0, 0.3);
+  for (double t = 0.0; t < 2.0; t += 0.113) {
+    const double w = kTwoPi * 2.0;
+    s.evaluate(t, q, qd, qdd);
+    CHECK(q == Approx(0.1 + 0.5 * std::sin(w * t + 0.3)).margin(1e-14));
+    CHECK(qd == Approx(0.5 * w * std::cos(w * t + 0.3)).margin(1e-12));
+    CHECK(qdd == Approx(-0.5 * w * w * std::sin(w * t + 0.3)).margin(1e-10));
+    s.mean_removed(t, q, qd, qdd);
+    CHECK(q == Approx(0.5 * std::sin(w * t + 0.3)).margin(1e-14));
+  }
+}
+
+TEST_CASE("reference: Fourier channel scale and offset", "[reference]") {
+  FourierSeries f;
+  f.period_s = 2.0;
+  f.mean = 5.0;
+  f.cos_coeff = {1.0};
+  f.sin_coeff = {0.0};
+  double q, qd, qdd;
+  // q = scale * (x - mean) + offset
+  Channel::fourier(f, 3.0, -1.0).evaluate(0.5, q, qd, qdd);  // x = 5 + cos(pi/2)
+  CHECK(q == Approx(-1.0).margin(1e-14));
+  CHECK(qd == Approx(3.0 * -std::numbers::pi).margin(1e-12));
+  CHECK(qdd == Approx(0.0).margin(1e-12));
+  Channel::fourier_absolute(f, 3.0).evaluate(0.0, q, qd, qdd);  // x = 6
+  CHECK(q == Approx(18.0));
+}
+
+TEST_CASE("reference: Reference::evaluate writes every joint", "[reference]") {
+  const auto table = load_gait_csv(winter_csv());
+  FourierSeries knee = fit_fourier_series(table.phase(), table.column("knee_deg"), 8, 1.1);
+  Reference r;
+  r.channels = {Channel::constant(0.2), Channel::sinusoid(0.0, 1.0, 1.0, 0.0),
+                Channel::fourier_absolute(knee, kDegToRad)};
+  REQUIRE(r.dof() == 3);
+  rpbc::VectorN q, qd, qdd;  // size 0: resized inside, without allocating (bounded type)
+  r.evaluate(0.25, q, qd, qdd);
+  REQUIRE(q.size() == 3);
+  REQUIRE(qd.size() == 3);
+  REQUIRE(qdd.size() == 3);
+  double x, xd, xdd;
+  knee.evaluate(0.25, x, xd, xdd);
+  CHECK(q(0) == 0.2);
+  CHECK(qd(0) == 0.0);
+  CHECK(q(1) == Approx(1.0));
+  CHECK(qd(1) == Approx(0.0).margin(1e-12));
+  CHECK(qdd(1) == Approx(-kTwoPi * kTwoPi));
+  CHECK(q(2) == Approx(x * kDegToRad).epsilon(1e-14));
+  CHECK(qd(2) == Approx(xd * kDegToRad).epsilon(1e-14));
+  CHECK(qdd(2) == Approx(xdd * kDegToRad).epsilon(1e-14));
+
+  r.set_offset(2, 0.5);
+  CHECK(r.offset(2) == 0.5);
+  r.evaluate(0.25, q, qd, qdd);
+  CHECK(q(2) == Approx((x - knee.mean) * kDegToRad + 0.5).epsilon(1e-14));
+  r.mean_removed(2, 0.25, x, xd, xdd);
+  CHECK(x == Approx(q(2) - 0.5).epsilon(1e-14));
+  CHECK(xd == qd(2));
+  CHECK_THROWS_AS(r.set_offset(3, 0.0), std::out_of_range);
+  CHECK_THROWS_AS(r.offset(-1), std::out_of_range);
+}
+
+TEST_CASE("reference: gait columns in degrees become radians", "[reference]") {
+  const fs::path p = write_harmonic_csv();
+  const auto table = load_gait_csv(p);
+  fs::remove(p);
+  CHECK(column_unit_scale("knee_deg") == kDegToRad);
+  CHECK(column_unit_scale("hip_height_m") == 1.0);
+  CHECK(column_unit_scale("deg") == 1.0);
+
+  // Period 2 s: angle = 30 + 10 cos(pi t) deg, height = 0.8 + 0.02 sin(pi t) m.
+  const Reference r = gait_reference(table, {"height_m", "angle_deg"}, 3, 2.0);
+  rpbc::VectorN q(2), qd(2), qdd(2);
+  r.evaluate(0.0, q, qd, qdd);
+  CHECK(q(0) == Approx(0.8).margin(1e-12));
+  CHECK(qd(0) == Approx(0.02 * std::numbers::pi).margin(1e-12));
+  CHECK(q(1) == Approx(40.0 * kDegToRad).margin(1e-12));
+  CHECK(qdd(1) == Approx(-10.0 * std::numbers::pi * std::numbers::pi * kDegToRad).margin(1e-11));
+  r.evaluate(0.5, q, qd, qdd);
+  CHECK(qd(1) == Approx(-10.0 * std::numbers::pi * kDegToRad).margin(1e-12));
+
+  // A hip-height channel with its offset solved elsewhere: q1_d = h - mean(h) + o.
+  Reference hip = gait_reference(table, {"height_m"}, 3, 2.0);
+  hip.set_offset(0, 0.05);
+  hip.evaluate(0.5, q, qd, qdd);
+  CHECK(q(0) == Approx(0.02 + 0.05).margin(1e-12));
+
+  CHECK_THROWS_WITH(gait_reference(table, {"angle_deg"}, 9, 2.0),
+                    Catch::Contains(p.filename().string()) && Catch::Contains("harmonics") &&
+                        Catch::Contains("angle_deg"));
+  CHECK_THROWS_AS(gait_reference(table, {"angle"}, 3, 2.0), rpbc::UserError);
+}

@@ -1,0 +1,284 @@
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "sim/ode_integrator.hpp"
+
+using namespace rpbc::sim;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+int decay_rhs(double, const double* x, double* xdot, void* ctx) {
+  xdot[0] = -*static_cast<double*>(ctx) * x[0];
+  return 0;
+}
+
+// x'' = -w^2 x as (x, v).
+int oscillator_rhs(double, const double* x, double* xdot, void* ctx) {
+  const double w = *static_cast<double*>(ctx);
+  xdot[0] = x[1];
+  xdot[1] = -w * w * x[0];
+  return 0;
+}
+
+constexpr double kGravity = 9.81;
+int ball_rhs(double, const double* x, double* xdot, void*) {
+  xdot[0] = x[1];
+  xdot[1] = -kGravity;
+  return 0;
+}
+int ball_roots(double, const double* x, double* g, void*) {
+  g[0] = x[0];
+  return 0;
+}
+
+// Eigenvalues -1 (along (1,1)) and -1e5 (along (1,-1)).
+int stiff_rhs(double, const double* x, double* xdot, void*) {
+  const double a = 0.5 * (-1.0 - 1e5), b = 0.5 * (-1.0 + 1e5);
+  xdot[0] = a * x[0] + b * x[1];
+  xdot[1] = b * x[0] + a * x[1];
+  return 0;
+}
+
+int failing_rhs(double t, const double* x, double* xdot, void*) {
+  if (t > 1.0) return -1;
+  xdot[0] = -x[0];
+  return 0;
+}
+
+// Valid only for x >= 0: a too-large step overshoots into the NaN region.
+int nan_if_negative_rhs(double, const double* x, double* xdot, void*) {
+  xdot[0] = x[0] < 0 ? std::numeric_limits<double>::quiet_NaN() : -x[0];
+  return 0;
+}
+
+int nan_rhs(double t, const double* x, double* xdot, void*) {
+  xdot[0] = t > 1.0 ? std::numeric_limits<double>::quiet_NaN() : -x[0];
+  return 0;
+}
+
+// Van der Pol, mu = 10: nonlinear and mildly stiff, so Jacobian reuse logic is exercised.
+int vdp_rhs(double, const double* x, double* xdot, void*) {
+  xdot[0] = x[1];
+  xdot[1] = 10.0 * (1.0 - x[0] * x[0]) * x[1] - x[0];
+  return 0;
+}
+
+OdeSystem make_system(int n, decltype(OdeSystem::rhs) rhs, void* ctx = nullptr) {
+  OdeSystem s;
+  s.n_states = n;
+  s.rhs = rhs;
+  s.context = ctx;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("ode: exponential decay matches exp(-lambda t) to 10 rtol per unit of lambda t",
+          "[ode]") {
+  // CVODE controls the local error; the global relative error of a decay grows ~linearly with
+  // lambda t (measured: 3 rtol per unit at rtol 1e-6, 5 at 1e-8), hence 10 rtol max(1, lambda t).
+  double lambda = 2.0;
+  for (double rtol : {1e-6, 1e-8}) {
+    OdeOptions opt;
+    opt.rtol = rtol;
+    opt.atol = 1e-14;  // keep the test relative all the way down to exp(-10)
+    OdeIntegrator ode(make_system(1, decay_rhs, &lambda), opt);
+    const double x0 = 1.0;
+    ode.reset(0.0, &x0);
+    for (int k = 1; k <= 10; ++k) {
+      const double t = 0.5 * k;
+      const AdvanceResult r = ode.advance(t);
+      REQUIRE(r.status == AdvanceStatus::Reached);
+      REQUIRE(r.t == t);
+      REQUIRE(ode.statistics().current_time <= t);  // the stop time: never integrates past t_out
+      const double exact = std::exp(-lambda * t);
+      CHECK(std::abs(ode.state()[0] - exact) <= 10 * rtol * std::max(1.0, lambda * t) * exact);
+    }
+  }
+}
+
+TEST_CASE("ode: harmonic oscillator conserves energy over 10 periods (BDF and Adams)", "[ode]") {
+  double w = 2 * kPi;
+  for (OdeMethod method : {OdeMethod::Bdf, OdeMethod::Adams}) {
+    OdeOptions opt;
+    opt.method = method;
+    opt.rtol = 1e-10;
+    opt.atol = 1e-12;
+    OdeIntegrator ode(make_system(2, oscillator_rhs, &w), opt);
+    const double x0[2] = {1.0, 0.0};
+    ode.reset(0.0, x0);
+    REQUIRE(ode.advance(10.0).status == AdvanceStatus::Reached);
+    const double* x = ode.state();
+    const double e0 = 0.5 * w * w, e = 0.5 * (x[1] * x[1] + w * w * x[0] * x[0]);
+    INFO((method == OdeMethod::Bdf ? "BDF" : "Adams")
+         << " steps " << ode.statistics().steps << " relative energy error " << (e - e0) / e0);
+    // Global error grows ~linearly with the number of steps: 1e4 rtol over ~1e3-1e4 steps.
+    CHECK(std::abs(e - e0) <= 1e-6 * e0);
+    CHECK(std::abs(x[0] - 1.0) <= 1e-6);
+  }
+}
+
+TEST_CASE("ode: bouncing ball touchdowns are located and reported as falling", "[ode]") {
+  OdeSystem sys = make_system(2, ball_rhs);
+  sys.n_roots = 1;
+  sys.roots = ball_roots;
+  OdeOptions opt;
+  opt.rtol = 1e-10;
+  opt.atol = 1e-12;
+  OdeIntegrator ode(sys, opt);
+  const double h0 = 10.0, restitution = 0.8;
+  const double x0[2] = {h0, 0.0};
+  ode.reset(0.0, x0);
+
+  const double t1 = std::sqrt(2 * h0 / kGravity);
+  AdvanceResult r = ode.advance(10.0);
+  REQUIRE(r.status == AdvanceStatus::Root);
+  CHECK(std::abs(r.t - t1) <= 1e-9);
+  CHECK(ode.time() == r.t);
+  REQUIRE(ode.root_directions().size() == 1);
+  CHECK(ode.root_directions()[0] == -1);
+
+  // Bounce: height exactly 0 (the interpolated value may be -1e-15, which would be an immediate
+  // spurious rising root), velocity reversed and damped.
+  const double v1 = -ode.state()[1];
+  const double x1[2] = {0.0, restitution * v1};
+  ode.reinit(r.t, x1);
+  const double t2 = r.t + 2 * restitution * v1 / kGravity;
+  r = ode.advance(10.0);
+  REQUIRE(r.status == AdvanceStatus::Root);
+  CHECK(std::abs(r.t - t2) <= 1e-9);
+  CHECK(ode.root_directions()[0] == -1);
+  CHECK(ode.statistics().reinits == 1);
+
+  // Without a further bounce the ball falls through the floor and reaches t_out.
+  r = ode.advance(t2 + 0.1);
+  CHECK(r.status == AdvanceStatus::Reached);
+  CHECK(ode.root_directions()[0] == 0);
+}
+
+TEST_CASE("ode: stiff linear system is cheap with BDF, expensive with Adams", "[ode]") {
+  long steps[2] = {0, 0};
+  for (OdeMethod method : {OdeMethod::Bdf, OdeMethod::Adams}) {
+    OdeOptions opt;
+    opt.method = method;
+    opt.rtol = 1e-6;
+    opt.atol = 1e-10;
+    opt.max_steps_per_output = 10000000;
+    OdeIntegrator ode(make_system(2, stiff_rhs), opt);
+    const double x0[2] = {2.0, 0.0};  // excites both modes
+    ode.reset(0.0, x0);
+    REQUIRE(ode.advance(10.0).status == AdvanceStatus::Reached);
+    steps[method == OdeMethod::Bdf ? 0 : 1] = ode.statistics().steps;
+    CHECK(ode.state()[0] == Approx(std::exp(-10.0)).epsilon(1e-4));
+  }
+  WARN("stiff system to t = 10: BDF " << steps[0] << " steps, Adams " << steps[1] << " steps");
+  CHECK(steps[0] < 1000);
+}
+
+TEST_CASE("ode: unrecoverable RHS failure gives Failed with a reason", "[ode]") {
+  OdeIntegrator ode(make_system(1, failing_rhs), OdeOptions{});
+  const double x0 = 1.0;
+  ode.reset(0.0, &x0);
+  const AdvanceResult r = ode.advance(5.0);
+  REQUIRE(r.status == AdvanceStatus::Failed);
+  INFO(r.reason);
+  CHECK_THAT(r.reason, Catch::Contains("right-hand side"));
+  CHECK(r.t <= 1.0 + 1e-12);
+  CHECK(ode.time() == r.t);
+}
+
+TEST_CASE("ode: a tiny step budget gives Failed with too much work", "[ode]") {
+  double lambda = 1.0;
+  OdeOptions opt;
+  opt.max_steps_per_output = 5;
+  OdeIntegrator ode(make_system(1, decay_rhs, &lambda), opt);
+  const double x0 = 1.0;
+  ode.reset(0.0, &x0);
+  const AdvanceResult r = ode.advance(100.0);
+  REQUIRE(r.status == AdvanceStatus::Failed);
+  INFO(r.reason);
+  CHECK_THAT(r.reason, Catch::Contains("CV_TOO_MUCH_WORK") && Catch::Contains("5 steps"));
+  CHECK(ode.statistics().steps == 5);
+}
+
+TEST_CASE("ode: a NaN right-hand side gives Failed mentioning non-finite", "[ode]") {
+  OdeIntegrator ode(make_system(1, nan_rhs), OdeOptions{});
+  const double x0 = 1.0;
+  ode.reset(0.0, &x0);
+  REQUIRE(ode.advance(0.5).status == AdvanceStatus::Reached);
+  const AdvanceResult r = ode.advance(5.0);
+  REQUIRE(r.status == AdvanceStatus::Failed);
+  INFO(r.reason << " after " << ode.statistics().steps << " steps");
+  CHECK_THAT(r.reason, Catch::Contains("non-finite"));
+  CHECK(std::isfinite(ode.state()[0]));  // the state is the last good one
+}
+
+TEST_CASE("ode: a NaN from an overshooting step is recovered by a smaller step", "[ode]") {
+  OdeOptions opt;
+  opt.initial_step = 5.0;  // the BDF predictor x0 + h f(x0) = -4 evaluates the RHS at x < 0
+  OdeIntegrator ode(make_system(1, nan_if_negative_rhs), opt);
+  const double x0 = 1.0;
+  ode.reset(0.0, &x0);
+  const AdvanceResult r = ode.advance(3.0);
+  INFO(r.reason);
+  REQUIRE(r.status == AdvanceStatus::Reached);
+  CHECK(ode.state()[0] == Approx(std::exp(-3.0)).epsilon(1e-4));
+  CHECK(ode.statistics().nonlinear_convergence_failures > 0);
+}
+
+TEST_CASE("ode: statistics accumulate across reinit and reset clears them", "[ode]") {
+  double lambda = 1.0;
+  OdeIntegrator ode(make_system(1, decay_rhs, &lambda), OdeOptions{});
+  const double x0 = 1.0;
+  ode.reset(0.0, &x0);
+  REQUIRE(ode.advance(1.0).status == AdvanceStatus::Reached);
+  const OdeStatistics first = ode.statistics();
+  CHECK(first.steps > 0);
+  CHECK(first.rhs_evals > 0);
+
+  const double x1 = 2.0 * ode.state()[0];  // a jump
+  ode.reinit(1.0, &x1);
+  REQUIRE(ode.advance(2.0).status == AdvanceStatus::Reached);
+  const OdeStatistics both = ode.statistics();
+  CHECK(both.steps > first.steps);
+  CHECK(both.rhs_evals > first.rhs_evals);
+  CHECK(both.linear_setups >= first.linear_setups);
+  CHECK(both.reinits == 1);
+  CHECK(both.current_time >= 2.0);
+
+  ode.reset(0.0, &x0);
+  CHECK(ode.statistics().steps == 0);
+  CHECK(ode.statistics().reinits == 0);
+}
+
+TEST_CASE("ode: reset then advance is bit-identical to a fresh integrator", "[ode]") {
+  auto run = [](OdeIntegrator& ode, double x0a) {
+    const double x0[2] = {x0a, 0.0};
+    ode.reset(0.0, x0);
+    std::vector<double> out;
+    for (int k = 1; k <= 20; ++k) {
+      REQUIRE(ode.advance(1.0 * k).status == AdvanceStatus::Reached);
+      out.insert(out.end(), ode.state(), ode.state() + 2);
+    }
+    return out;
+  };
+  OdeIntegrator reused(make_system(2, vdp_rhs), OdeOptions{});
+  const std::vector<double> first = run(reused, 2.0);
+  run(reused, -1.5);  // dirty the internal state (history, Jacobian, step size)
+  const std::vector<double> again = run(reused, 2.0);
+  const long steps_again = reused.statistics().steps;
+
+  OdeIntegrator fresh(make_system(2, vdp_rhs), OdeOptions{});
+  const std::vector<double> reference = run(fresh, 2.0);
+  CHECK(again == reference);  // exact comparison on purpose
+  CHECK(first == reference);
+  CHECK(steps_again == fresh.statistics().steps);
+
+  OdeIntegrator moved(std::move(fresh));  // user_data lives on the heap: moves are safe
+  CHECK(run(moved, 2.0) == reference);
+}
