@@ -19,9 +19,23 @@ CLI::Option* add_set_option(CLI::App& sub, std::vector<std::string>& sets) {
 }
 
 void validate_document(const nlohmann::json& doc, const std::filesystem::path& path,
-                       const std::string& schema_name) {
-  spec::validate_against_schema(doc, schema_name, path.string());
-  spec::check_semantics(schema_name, doc, path);
+                       const std::string& schema_name, const std::vector<std::string>& sets) {
+  try {
+    spec::validate_against_schema(doc, schema_name, path.string());
+    spec::check_semantics(schema_name, doc, path);
+  } catch (const UserError& e) {
+    // The file may be fine and the override wrong: point at the --set that wrote the value.
+    for (auto it = sets.rbegin(); it != sets.rend(); ++it) {
+      const std::string pointer = it->substr(0, it->find('='));
+      const std::string& p = e.pointer();
+      if (p == pointer || p.rfind(pointer + "/", 0) == 0) {
+        const std::string hint = "the value comes from --set " + *it;
+        throw UserError(e.file(), e.pointer(), e.message(),
+                        e.hint().empty() ? hint : e.hint() + "; " + hint);
+      }
+    }
+    throw;
+  }
 }
 
 nlohmann::json load_spec_with_overrides(const std::filesystem::path& path,
@@ -41,7 +55,7 @@ nlohmann::json load_spec_with_overrides(const std::filesystem::path& path,
     throw UserError(label, "",
                     "this is a " + kind + " file, but a " + schema_name + " file is needed");
   }
-  validate_document(doc, path, schema_name);
+  validate_document(doc, path, schema_name, sets);
   return doc;
 }
 

@@ -25,9 +25,10 @@ nlohmann::json load_spec_with_overrides(const std::filesystem::path& path,
                                         const std::vector<std::string>& sets,
                                         const std::string& schema_name);
 
-// Schema validation plus semantic checks of an already loaded document.
+// Schema validation plus semantic checks of an already loaded document. When the offending
+// value came from one of `sets`, the error's hint says so.
 void validate_document(const nlohmann::json& doc, const std::filesystem::path& path,
-                       const std::string& schema_name);
+                       const std::string& schema_name, const std::vector<std::string>& sets = {});
 
 // The message of an error as one line for stderr (control characters escaped).
 std::string one_line(const std::string& text);

@@ -23,7 +23,7 @@ int run_validate(const ValidateOptions& opt) {
       nlohmann::json doc = spec::load_json_file(file);
       spec::apply_overrides(doc, opt.sets, "--set");
       const std::string kind = spec::detect_document_kind(doc, file);
-      validate_document(doc, file, kind);
+      validate_document(doc, file, kind, opt.sets);
       std::cout << "ok: " << file << " (" << kind << ")\n";
     } catch (const UserError& e) {
       std::cerr << "rpbc: error: " << one_line(e.what()) << '\n';

@@ -8,7 +8,10 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "model/model_loader.hpp"
 #include "spec/error.hpp"
+#include "spec/experiment_loader.hpp"
+#include "spec/semantic_checks.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"rpbc: model, simulate and check controllers of robotic chains", "rpbc"};
@@ -19,8 +22,13 @@ int main(int argc, char** argv) {
   rpbc::cli::Context ctx;
   for (const auto add : rpbc::cli::kCommands) add(app, ctx);
 
-  // Semantic checks (rpbc::spec::register_semantic_check) are registered here, before parsing,
-  // by the modules that own them.
+  // Semantic checks: what a schema cannot express, run by `rpbc validate` after the schema.
+  rpbc::spec::register_semantic_check("model", &rpbc::model::check_model_semantics);
+  rpbc::spec::register_semantic_check(
+      "spec", [](const nlohmann::json& doc, const std::filesystem::path& file) {
+        // Building the experiment runs every check: names, gains, reference, plant, preload.
+        (void)rpbc::spec::build_experiment(doc, file.string(), file.parent_path());
+      });
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

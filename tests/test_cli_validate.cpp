@@ -11,6 +11,7 @@
 #include <rpbc/version.hpp>
 #include <sstream>
 #include <string>
+#include <system_error>
 
 #include "spec/schema.hpp"
 
@@ -24,10 +25,19 @@ struct Run {
   std::string out, err;
 };
 
-fs::path temp_dir() {
-  const auto dir = fs::temp_directory_path() / ("rpbc_test_cli_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
+// One directory per test process, removed when the process exits.
+struct TempDir {
+  fs::path path = fs::temp_directory_path() / ("rpbc_test_cli_" + std::to_string(::getpid()));
+  TempDir() { fs::create_directories(path); }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+const fs::path& temp_dir() {
+  static const TempDir dir;
+  return dir.path;
 }
 
 std::string read_all(const fs::path& p) {
@@ -157,7 +167,8 @@ TEST_CASE("cli: validate applies --set before validating", "[cli][validate]") {
   CHECK(run_rpbc("validate " + file + " --set /name=renamed").exit_code == 0);
   const Run r = run_rpbc("validate " + file + " --set /joints/0/link/mass=-2");
   CHECK(r.exit_code == 2);
-  CHECK_THAT(r.err, Catch::Contains("/joints/0/link/mass: value -2 is below the minimum 0"));
+  CHECK_THAT(r.err, Catch::Contains("/joints/0/link/mass: value -2 is below the minimum 0") &&
+                        Catch::Contains("the value comes from --set /joints/0/link/mass=-2"));
   const Run bad = run_rpbc("validate " + file + " --set nopointer=1");
   CHECK(bad.exit_code == 2);
   CHECK_THAT(bad.err, Catch::Contains("rpbc: error: --set: "));

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <system_error>
 
 #include "spec/error.hpp"
 #include "spec/json_file.hpp"
@@ -27,11 +28,20 @@ UserError user_error_of(F&& f) {
   throw std::logic_error("unreachable");
 }
 
+// One directory per test process, removed when the process exits.
+struct TempDir {
+  std::filesystem::path path = std::filesystem::temp_directory_path() /
+                               ("rpbc_test_spec_json_" + std::to_string(::getpid()));
+  TempDir() { std::filesystem::create_directories(path); }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
 std::filesystem::path temp_file(const std::string& name, const std::string& content) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("rpbc_test_spec_json_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const auto path = dir / name;
+  static const TempDir dir;
+  const auto path = dir.path / name;
   std::ofstream(path, std::ios::binary) << content;
   return path;
 }

@@ -86,7 +86,7 @@ TEST_CASE("spec overrides: an assignment without '=' is an error", "[spec][overr
 
 TEST_CASE("spec overrides: the pointer must start with '/'", "[spec][overrides]") {
   CHECK_THAT(error_of("gain=2").message(), Catch::Contains("not a JSON pointer"));
-  CHECK_THROWS_AS(error_of("=2"), UserError);
+  CHECK_THROWS_AS(with({"=2"}), UserError);
 }
 
 TEST_CASE("spec overrides: a bad ~ escape is an error", "[spec][overrides]") {
@@ -100,13 +100,13 @@ TEST_CASE("spec overrides: the parent must exist", "[spec][overrides]") {
   CHECK(e.file() == "--set");
   CHECK(e.pointer() == "/controller/kp");
   CHECK_THAT(e.message(), Catch::Contains("/controller does not exist"));
-  CHECK_THROWS_AS(error_of("/links/5/mass=1"), UserError);
+  CHECK_THROWS_AS(with({"/links/5/mass=1"}), UserError);
 }
 
 TEST_CASE("spec overrides: bad array indices are errors", "[spec][overrides]") {
   CHECK_THAT(error_of("/links/3=1").message(), Catch::Contains("not an index"));
-  CHECK_THROWS_AS(error_of("/links/x=1"), UserError);
-  CHECK_THROWS_AS(error_of("/links/01=1"), UserError);
+  CHECK_THROWS_AS(with({"/links/x=1"}), UserError);
+  CHECK_THROWS_AS(with({"/links/01=1"}), UserError);
 }
 
 TEST_CASE("spec overrides: a scalar has no members", "[spec][overrides]") {

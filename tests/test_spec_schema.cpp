@@ -1,7 +1,9 @@
 // lib/spec/schema: validation errors as one human message with file, pointer and hint; default
 // filling; kind detection; semantic-check registry. Uses tests/data/schemas/robot.schema.json so
 // that it does not depend on the shipped schemas.
+#include <algorithm>
 #include <catch2/catch.hpp>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 
@@ -272,4 +274,42 @@ TEST_CASE("spec schema: registered semantic checks run for their schema only", "
   });
   CHECK(e.pointer() == "/bad");
   CHECK_NOTHROW(spec::check_semantics("test_semantic_other", json{{"bad", 1}}, "c.json"));
+}
+
+TEST_CASE("spec schema: defaults pick the oneOf branch whose required keys are present",
+          "[spec][schema][defaults]") {
+  const json schema = json::parse(R"({
+    "type": "object",
+    "properties": {"geometry": {"oneOf": [
+      {"type": "object", "additionalProperties": false, "required": ["mdh"],
+       "properties": {"mdh": {"type": "object", "properties": {"a": {"default": 0}}}}},
+      {"type": "object", "additionalProperties": false, "required": ["origin"],
+       "properties": {"origin": {"type": "object"}, "axis": {"default": [0, 0, 1]}}}
+    ]}}
+  })");
+  json mdh = {{"geometry", {{"mdh", json::object()}}}};
+  spec::apply_schema_defaults_json(mdh, schema);
+  CHECK(mdh["geometry"] == json({{"mdh", {{"a", 0}}}}));
+  json origin = {{"geometry", {{"origin", json::object()}}}};
+  spec::apply_schema_defaults_json(origin, schema);
+  CHECK(origin["geometry"]["axis"] == json::array({0, 0, 1}));
+}
+
+TEST_CASE("spec schema: shipped models stay valid after default filling",
+          "[spec][schema][defaults]") {
+  const auto names = spec::schema_names();
+  if (std::find(names.begin(), names.end(), "model") == names.end()) return;
+  for (const char* model : {"planar_2link", "spatial_3dof", "prosthesis_test_robot"}) {
+    const std::string path =
+        std::string(RPBC_SOURCE_DIR) + "/experiments/models/" + model + ".json";
+    if (!std::filesystem::exists(path)) continue;
+    INFO(path);
+    json doc = spec::load_json_file(path);
+    spec::apply_schema_defaults(doc, "model");
+    CHECK_NOTHROW(spec::validate_against_schema(doc, "model", path));
+    for (const auto& joint : doc["joints"]) {
+      if (joint["geometry"].contains("mdh")) CHECK(joint["geometry"]["mdh"].contains("d"));
+      CHECK(joint["link"]["inertia"].contains("Ixy"));
+    }
+  }
 }

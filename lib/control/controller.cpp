@@ -28,7 +28,7 @@ void evaluate_control_law(const model::Model& model, const model::Parameterizati
                           const Controller& controller, model::Workspace& ws, const VectorN& q,
                           const VectorN& qd, const VectorN& z, const VectorN& T_e,
                           const VectorN& q_d, const VectorN& qd_d, const VectorN& qdd_d,
-                          ControlSignals& s) {
+                          ControlSignals& s, const ParamVector* held_delta_theta) {
   const ControllerConfig& cfg = controller.config;
   const CompensatorGains& g = controller.gains;
   const int n = model.dof();
@@ -52,6 +52,7 @@ void evaluate_control_law(const model::Model& model, const model::Parameterizati
   model::base_regressor(model, params, ws, qd, s.v, s.a, s.Y_std, s.Y);
   s.Ytr.noalias() = s.Y.transpose() * s.r;
   s.Ytr_norm = robust_adjustment(cfg.law, cfg.rho, cfg.epsilon, s.Ytr, s.delta_theta);
+  if (held_delta_theta) s.delta_theta = *held_delta_theta;
   s.in_deadzone = cfg.law == RobustLaw::Deadzone && s.Ytr_norm <= cfg.epsilon;
   // Eq. 4: u = Y(q, q̇, v, a)(Θ₀ + δΘ) − K r + T_fb
   s.u.noalias() = s.Y * (controller.theta0 + s.delta_theta);

@@ -23,6 +23,10 @@ struct ControllerConfig {
   RobustLaw law = RobustLaw::Deadzone;
   double rho = 0;      // bound on ‖Θ − Θ₀‖ (base parameters)
   double epsilon = 100;  // deadzone width on ‖Yᵀr‖
+  // Switching law only: δΘ is evaluated every switching_hold_s seconds and held in between
+  // (a sampled implementation; the exact law's chattering at r = 0 would stall any
+  // error-controlled integrator). 0 evaluates it continuously.
+  double switching_hold_s = 1e-5;
   ForceFeedthrough feedthrough = ForceFeedthrough::Full;
 };
 
@@ -54,7 +58,7 @@ void evaluate_control_law(const model::Model& model, const model::Parameterizati
                           const Controller& controller, model::Workspace& ws, const VectorN& q,
                           const VectorN& qd, const VectorN& z, const VectorN& T_e,
                           const VectorN& q_d, const VectorN& qd_d, const VectorN& qdd_d,
-                          ControlSignals& out);
+                          ControlSignals& out, const ParamVector* held_delta_theta = nullptr);
 
 // V = ½ rᵀ M r + q̃_MCᵀ Λ K q̃_MC (the paper's Lyapunov function), with M the plant's.
 double lyapunov_function(const Controller& controller, const MatrixN& M, const ControlSignals& s);

@@ -17,6 +17,9 @@ struct ClosedLoopWorkspace {
   std::vector<contact::PointContact> contacts;
   VectorN q, qd, z, q_d, qd_d, qdd_d, T_e, qdd;
   bool mass_matrix_ok = true;
+  // The sampled switching law's δΘ, set by the driver at each hold instant.
+  bool hold_robust_term = false;
+  ParamVector held_delta_theta;
 };
 
 // Evaluates everything at (t, x) and writes ẋ (may be null). After the call the workspace

@@ -101,6 +101,17 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink) {
       sink->row(row);
     }
   };
+  // The sampled switching law: evaluate δΘ at the hold instants and keep it in between.
+  const auto& cfg = e.controller.config;
+  const bool sampled = cfg.law == control::RobustLaw::Switching && cfg.switching_hold_s > 0;
+  auto latch_robust_term = [&](double t, const double* state) {
+    ws.hold_robust_term = false;
+    evaluate_closed_loop(e, ws, t, state, nullptr);
+    ws.held_delta_theta = ws.signals.delta_theta;
+    ws.hold_robust_term = true;
+  };
+  long hold_index = 1;
+  if (sampled) latch_robust_term(0.0, x.data());
   record(0.0, x.data());
 
   const double dt = 1.0 / e.output_rate_hz;
@@ -108,7 +119,9 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink) {
   long k = 1;
   double t_reached = 0;
   while (k <= n_out) {
-    const double t_out = k == n_out ? e.duration_s : k * dt;
+    const double t_sample = k == n_out ? e.duration_s : k * dt;
+    const double t_hold = sampled ? hold_index * cfg.switching_hold_s : INFINITY;
+    const double t_out = std::min(t_sample, t_hold);
     const AdvanceResult step = integrator.advance(t_out);
     const double* state = integrator.state();
     t_reached = step.t;
@@ -133,6 +146,14 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink) {
         if (dirs[p] != 0) metrics.add_contact_event(p, dirs[p]);
       std::vector<double> x_event(state, state + e.n_states());
       integrator.reinit(step.t, x_event.data());
+      continue;
+    }
+    if (t_out == t_hold) {
+      std::vector<double> x_hold(state, state + e.n_states());
+      if (t_hold == t_sample) record(t_out, x_hold.data()), ++k;
+      latch_robust_term(t_out, x_hold.data());
+      integrator.reinit(t_out, x_hold.data());
+      ++hold_index;
       continue;
     }
     record(t_out, state);

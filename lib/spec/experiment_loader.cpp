@@ -220,6 +220,7 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
   cfg.rho = robust.contains("rho") ? robust["rho"].get<double>()
                                    : robust["rho_relative"].get<double>() * theta0.norm();
   cfg.epsilon = robust["epsilon"];
+  cfg.switching_hold_s = robust["switching_hold_s"];
   cfg.feedthrough = c["force_feedthrough"] == "full" ? control::ForceFeedthrough::Full
                                                      : control::ForceFeedthrough::ImpedanceJoints;
   e.controller = control::make_controller(cfg, m.dof(), theta0);

@@ -145,6 +145,25 @@ void validate_compiled(const json& doc, const json& schema_doc, const valijson::
   report_first_error(doc, schema_doc, results, file_label);
 }
 
+// Stricter than schema_plausible, for a document already validated: the branch's required keys
+// are present and, if it allows no other keys, every key is one of its properties.
+bool branch_fits(const json& root, const json& branch, const json& value) {
+  if (!detail::schema_plausible(root, branch, value)) return false;
+  if (!value.is_object()) return true;
+  if (auto req = branch.find("required"); req != branch.end() && req->is_array()) {
+    for (const auto& name : *req) {
+      if (name.is_string() && !value.contains(name.get<std::string>())) return false;
+    }
+  }
+  if (auto extra = branch.find("additionalProperties"); extra != branch.end() && *extra == false) {
+    const json* props = branch.contains("properties") ? &branch.at("properties") : nullptr;
+    for (const auto& [key, member] : value.items()) {
+      if (props == nullptr || !props->contains(key)) return false;
+    }
+  }
+  return true;
+}
+
 void fill_defaults(const json& root, const json& node, json& value, int depth) {
   constexpr int kMaxDepth = 64;  // same bound as the input nesting limit
   const json* s = detail::resolve_ref(root, node);
@@ -189,7 +208,7 @@ void fill_defaults(const json& root, const json& node, json& value, int depth) {
     int count = 0;
     for (const auto& branch : *it) {
       const json* b = detail::resolve_ref(root, branch);
-      if (b != nullptr && b->is_object() && detail::schema_plausible(root, *b, value)) {
+      if (b != nullptr && b->is_object() && branch_fits(root, *b, value)) {
         only = &branch;
         ++count;
       }

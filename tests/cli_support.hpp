@@ -1,0 +1,54 @@
+#pragma once
+// Running the rpbc executable from tests: exit code, stdout and stderr.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace rpbc::test {
+
+struct Run {
+  int exit_code;
+  std::string out, err;
+};
+
+inline std::filesystem::path cli_temp_dir() {
+  const auto dir = std::filesystem::temp_directory_path() / ("rpbc_test_cli_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+inline std::string read_all(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+inline std::filesystem::path write_temp_file(const std::string& name, const std::string& content) {
+  const auto path = cli_temp_dir() / name;
+  std::ofstream(path, std::ios::binary) << content;
+  return path;
+}
+
+inline std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+inline Run run_rpbc(const std::string& args) {
+  const auto out = cli_temp_dir() / "stdout.txt", err = cli_temp_dir() / "stderr.txt";
+  const std::string cmd = shell_quote(RPBC_BINARY) + " " + args + " >" + shell_quote(out.string()) +
+                          " 2>" + shell_quote(err.string());
+  const int status = std::system(cmd.c_str());
+  REQUIRE(WIFEXITED(status));
+  return {WEXITSTATUS(status), read_all(out), read_all(err)};
+}
+
+}  // namespace rpbc::test

@@ -1,0 +1,167 @@
+// The closed loop of the paper on the shipped prosthesis robot: properties the theory
+// promises (Section II) and the study's trends (Section IV), checked on short runs.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "io/json_output.hpp"
+#include "io/run_report.hpp"
+#include "model/kinematics.hpp"
+#include "model/regressor.hpp"
+#include "sim/simulate.hpp"
+#include "spec/experiment_loader.hpp"
+#include "test_support.hpp"
+
+using namespace rpbc;
+
+namespace {
+spec::LoadedSpec paper(const std::string& which, std::vector<std::string> sets = {}) {
+  sets.push_back("/output/timeseries=false");
+  return spec::load_experiment(test::source_path("experiments/paper_" + which + "_impedance.json"), sets);
+}
+}  // namespace
+
+TEST_CASE("with exact parameters and no contact every tracking error decays", "[sim]") {
+  const auto spec = paper("low", {"/plant/kind=\"nominal\"", "/environment/kind=\"none\"", "/duration_s=2",
+                                  "/reference/joints/hip/offset={\"offset\": 0}",
+                                  "/integrator/rtol=1e-9", "/integrator/atol=1e-11"});
+  const sim::RunResult r = sim::simulate(spec.experiment);
+  REQUIRE(r.ok);
+  for (const auto& j : r.joints) {
+    INFO(j.name << ": peak square error " << j.peak_square_error);
+    // Started on the reference with exact Θ₀ and no force, the loop stays on it up to the
+    // integration tolerance.
+    CHECK(j.peak_square_error < 1e-14);
+  }
+}
+
+TEST_CASE("the closed-loop right-hand side satisfies Eq. 11 with full feed-through", "[sim]") {
+  // M ṙ + C r + K r = Y(Θ̂ − Θ): evaluate both sides at a perturbed state.
+  const auto spec = paper("high");
+  const sim::Experiment& e = spec.experiment;
+  sim::ClosedLoopWorkspace ws(e);
+  std::vector<double> x(e.n_states()), xdot(e.n_states());
+  sim::initial_state(e, x.data());
+  for (int i = 0; i < e.n_states(); ++i) x[i] += 1e-3 * std::sin(3.0 * i + 1.0);
+  const double t = 0.37, h = 1e-6;
+  sim::evaluate_closed_loop(e, ws, t, x.data(), xdot.data());
+  const VectorN r0 = ws.signals.r;
+  const MatrixN M = ws.model_ws.M;
+  const ParamVector theta_hat = e.controller.theta0 + ws.signals.delta_theta;
+  const RegressorMatrix Y = ws.signals.Y;
+  const VectorN K = e.controller.config.K;
+  // ṙ by a central difference along the trajectory.
+  std::vector<double> xp(x), xm(x);
+  for (int i = 0; i < e.n_states(); ++i) xp[i] += h * xdot[i], xm[i] -= h * xdot[i];
+  sim::evaluate_closed_loop(e, ws, t + h, xp.data(), nullptr);
+  const VectorN rp = ws.signals.r;
+  sim::evaluate_closed_loop(e, ws, t - h, xm.data(), nullptr);
+  const VectorN rm = ws.signals.r;
+  const VectorN r_dot = (rp - rm) / (2 * h);
+  // C(q, q̇) r from the plant's parameters.
+  model::Workspace mws(e.model);
+  VectorN q = Eigen::Map<const Eigen::VectorXd>(x.data(), e.dof());
+  VectorN qd = Eigen::Map<const Eigen::VectorXd>(x.data() + e.dof(), e.dof());
+  model::update_kinematics(e.model, mws, q);
+  RegressorMatrix Ys;
+  model::standard_regressor(e.model, e.params.layout, mws, qd, r0, VectorN::Zero(e.dof()), Ys);
+  VectorN g_plus_R = Ys * e.plant.pi;  // C r + g + R
+  model::standard_regressor(e.model, e.params.layout, mws, qd, VectorN::Zero(e.dof()), VectorN::Zero(e.dof()), Ys);
+  const VectorN Cr = g_plus_R - Ys * e.plant.pi;
+  const VectorN lhs = M * r_dot + Cr + K.cwiseProduct(r0);
+  const VectorN rhs = Y * (theta_hat - e.plant.theta);
+  INFO("lhs " << lhs.transpose() << "\nrhs " << rhs.transpose());
+  CHECK((lhs - rhs).norm() <= 1e-5 * (1 + rhs.norm()));
+}
+
+TEST_CASE("with contact and a small epsilon the attained impedance matches the target", "[sim]") {
+  // ε is in the mixed units of ‖Yᵀr‖ and acts as a gain (model card): ε = 10 keeps the law in
+  // its linear zone. (ε = 1 was measured to leave the ankle's attained I 15 % off.)
+  const auto spec = paper("high", {"/controller/robust/epsilon=10", "/duration_s=3"});
+  const sim::RunResult r = sim::simulate(spec.experiment);
+  REQUIRE(r.ok);
+  REQUIRE(r.impedance.size() == 2);
+  for (const auto& f : r.impedance) {
+    INFO(f.joint << " attained I " << f.attained[0] << " b " << f.attained[1] << " k " << f.attained[2]);
+    REQUIRE(f.identifiable);
+    for (int k = 0; k < 3; ++k) CHECK(f.relative_error[k] < 0.03);
+  }
+}
+
+TEST_CASE("V does not increase under the switching law when rho bounds the error", "[sim][slow]") {
+  // The switching law sampled and held (the exact law stalls any error-controlled solver);
+  // the plant's ‖Θ − Θ₀‖ = 0.1‖Θ₀‖ = ρ. V starts at 0 on the reference and, were δΘ exact,
+  // would stay there: what it gains is the hold's error, which vanishes with the hold time.
+  auto vmax = [&](const char* hold) {
+    const auto spec = paper("low", {"/controller/robust/law=\"switching\"", "/duration_s=0.01",
+                                    "/output/rate_hz=20000",
+                                    std::string("/controller/robust/switching_hold_s=") + hold});
+    REQUIRE(spec.plant.relative_norm <= 0.1 + 1e-12);
+    const sim::RunResult r = sim::simulate(spec.experiment);
+    REQUIRE(r.ok);
+    return r.lyapunov_max;
+  };
+  const double v_fine = vmax("1e-6"), v_coarse = vmax("4e-6");
+  INFO("V max: hold 1e-6 s " << v_fine << ", hold 4e-6 s " << v_coarse);
+  CHECK(v_fine < 1e-5);  // the deadzone law's V reaches ~1e-2 on this task
+  CHECK(v_fine < 0.5 * v_coarse);
+}
+
+TEST_CASE("halving the tolerances changes the summary metrics by well under 1 %", "[sim][slow]") {
+  const auto a = sim::simulate(paper("low", {"/duration_s=2.5"}).experiment);
+  const auto b = sim::simulate(paper("low", {"/duration_s=2.5", "/integrator/rtol=5e-7", "/integrator/atol=5e-9"}).experiment);
+  REQUIRE(a.ok);
+  REQUIRE(b.ok);
+  auto rel = [](double x, double y) { return std::abs(x - y) / std::max(std::abs(x), 1e-300); };
+  for (std::size_t j = 0; j < a.joints.size(); ++j) {
+    if (!a.joints[j].impedance_controlled) continue;  // MC errors sit at the tolerance floor
+    INFO(a.joints[j].name);
+    CHECK(rel(a.joints[j].peak_square_error, b.joints[j].peak_square_error) < 0.01);
+    CHECK(rel(a.joints[j].max_abs_torque, b.joints[j].max_abs_torque) < 0.01);
+  }
+  for (std::size_t c = 0; c < a.contacts.size(); ++c)
+    CHECK(rel(a.contacts[c].peak_normal_force_N, b.contacts[c].peak_normal_force_N) < 0.01);
+  CHECK(rel(a.energy_consumed_J, b.energy_consumed_J) < 0.01);
+}
+
+TEST_CASE("the same spec and seed give byte-identical summaries", "[sim]") {
+  const auto spec = paper("low", {"/duration_s=1"});
+  const std::string s1 = io::dump_json(io::summary_json(spec, sim::simulate(spec.experiment)));
+  const auto spec2 = paper("low", {"/duration_s=1"});
+  const std::string s2 = io::dump_json(io::summary_json(spec2, sim::simulate(spec2.experiment)));
+  CHECK(s1 == s2);
+}
+
+TEST_CASE("an unstable target impedance ends with a failed status and a reason", "[sim]") {
+  const auto spec = paper("low", {"/controller/impedance/ankle/k=-20000", "/duration_s=5"});
+  const sim::RunResult r = sim::simulate(spec.experiment);
+  CHECK_FALSE(r.ok);
+  CHECK(r.status == "failed");
+  CHECK_FALSE(r.reason.empty());
+  CHECK(r.end_time_s < 5.0);
+}
+
+TEST_CASE("the paper's trend: stiffer impedance, smaller ankle error, larger toe force", "[sim][slow]") {
+  const auto low = sim::simulate(paper("low", {"/duration_s=2.5"}).experiment);
+  const auto high = sim::simulate(paper("high", {"/duration_s=2.5"}).experiment);
+  REQUIRE(low.ok);
+  REQUIRE(high.ok);
+  auto joint = [](const sim::RunResult& r, const std::string& n) {
+    for (const auto& j : r.joints) if (j.name == n) return j;
+    FAIL("no joint " << n);
+    return sim::JointMetrics{};
+  };
+  auto point = [](const sim::RunResult& r, const std::string& n) {
+    for (const auto& c : r.contacts) if (c.name == n) return c;
+    FAIL("no point " << n);
+    return sim::ContactMetrics{};
+  };
+  CHECK(joint(high, "ankle").peak_square_error < 0.5 * joint(low, "ankle").peak_square_error);
+  CHECK(point(high, "toe").peak_normal_force_N > 1.5 * point(low, "toe").peak_normal_force_N);
+  for (const char* mc : {"hip", "thigh"}) {
+    CHECK(joint(low, mc).peak_square_error < 1e-7);
+    CHECK(joint(high, mc).peak_square_error < 1e-7);
+  }
+  // One heel and one toe touchdown per stride (T = 1.1 s): no bouncing.
+  CHECK(point(low, "toe").touchdowns <= 3);
+  CHECK(point(low, "heel").touchdowns <= 3);
+}
