@@ -11,7 +11,7 @@ namespace {
 std::string paper_low() { return shell_quote(source_path("experiments/paper_low_impedance.json").string()); }
 }  // namespace
 
-TEST_CASE("simulate writes summary, manifest and timeseries; checks set the exit code", "[cli]") {
+TEST_CASE("simulate writes summary, manifest and timeseries, and checks set the exit code", "[cli]") {
   const fs::path out = cli_temp_dir() / "sim_ok";
   fs::remove_all(out);
   const Run ok = run_rpbc("simulate " + paper_low() + " --out " + shell_quote(out.string()) +
