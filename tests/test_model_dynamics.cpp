@@ -73,6 +73,27 @@ TEST_CASE("Slotine-Li torque equals M a + C v + g + R", "[model]") {
   }
 }
 
+TEST_CASE("the O(n) product Y transpose r equals the regressor's transpose times r", "[model]") {
+  for (const char* name : test::kShippedModels) {
+    Fixture f(name);
+    Workspace ws(f.m);
+    std::mt19937_64 rng(13);
+    RegressorMatrix Y;
+    ParamVector w;
+    for (int s = 0; s < kStates; ++s) {
+      const auto x = test::random_state(f.m, rng);
+      const VectorN r = x.a - x.v;
+      update_kinematics(f.m, ws, x.q);
+      standard_regressor(f.m, f.params.layout, ws, x.qd, x.v, x.a, Y);
+      reference_pass(f.m, ws, x.qd, x.v, x.a);
+      regressor_transpose_times(f.m, f.params.layout, ws, x.qd, r, w);
+      const ParamVector expected = Y.transpose() * r;
+      INFO(name << " state " << s);
+      CHECK((w - expected).norm() <= 1e-10 * (1.0 + expected.norm()));
+    }
+  }
+}
+
 TEST_CASE("base regressor reproduces the standard one", "[model]") {
   for (const char* name : test::kShippedModels) {
     Fixture f(name);

@@ -39,11 +39,13 @@ TEST_CASE("the closed-loop right-hand side satisfies Eq. 11 with full feed-throu
   const auto spec = paper("high");
   const sim::Experiment& e = spec.experiment;
   sim::ClosedLoopWorkspace ws(e);
+  ws.signals.want_regressor = true;
   std::vector<double> x(e.n_states()), xdot(e.n_states());
   sim::initial_state(e, x.data());
   for (int i = 0; i < e.n_states(); ++i) x[i] += 1e-3 * std::sin(3.0 * i + 1.0);
   const double t = 0.37, h = 1e-6;
   sim::evaluate_closed_loop(e, ws, t, x.data(), xdot.data());
+  sim::evaluate_closed_loop(e, ws, t, x.data(), nullptr);  // the diagnostics: Y
   const VectorN r0 = ws.signals.r;
   const MatrixN M = ws.model_ws.M;
   const ParamVector theta_hat = e.controller.theta0 + ws.signals.delta_theta;

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "model/dynamics.hpp"
 #include "model/regressor.hpp"
 
 namespace rpbc::control {
@@ -28,7 +29,8 @@ void evaluate_control_law(const model::Model& model, const model::Parameterizati
                           const Controller& controller, model::Workspace& ws, const VectorN& q,
                           const VectorN& qd, const VectorN& z, const VectorN& T_e,
                           const VectorN& q_d, const VectorN& qd_d, const VectorN& qdd_d,
-                          ControlSignals& s, const ParamVector* held_delta_theta) {
+                          ControlSignals& s, const ParamVector* held_delta_theta,
+                          bool diagnostics) {
   const ControllerConfig& cfg = controller.config;
   const CompensatorGains& g = controller.gains;
   const int n = model.dof();
@@ -49,13 +51,27 @@ void evaluate_control_law(const model::Model& model, const model::Parameterizati
     }
   }
   s.r = qd - s.v;  // Eqs. 7, 10
-  model::base_regressor(model, params, ws, qd, s.v, s.a, s.Y_std, s.Y);
-  s.Ytr.noalias() = s.Y.transpose() * s.r;
+  // One forward pass serves Yᵀr and Y·Θ̂; the regressor itself is never formed.
+  model::reference_pass(model, ws, qd, s.v, s.a);
+  model::regressor_transpose_times(model, params.layout, ws, qd, s.r, s.Ytr_std);
+  const auto& base = params.base;
+  s.Ytr.resize(base.size());
+  for (int k = 0; k < base.size(); ++k) s.Ytr[k] = s.Ytr_std[base.independent[k]];
   s.Ytr_norm = robust_adjustment(cfg.law, cfg.rho, cfg.epsilon, s.Ytr, s.delta_theta);
   if (held_delta_theta) s.delta_theta = *held_delta_theta;
   s.in_deadzone = cfg.law == RobustLaw::Deadzone && s.Ytr_norm <= cfg.epsilon;
-  // Eq. 4: u = Y(q, q̇, v, a)(Θ₀ + δΘ) − K r + T_fb
-  s.u.noalias() = s.Y * (controller.theta0 + s.delta_theta);
+  // Eq. 4: u = Y(q, q̇, v, a)(Θ₀ + δΘ) − K r + T_fb, with Y·Θ̂ as a backward pass on the
+  // standard vector equivalent to Θ̂.
+  s.pi_hat.setZero(params.layout.size);
+  for (int k = 0; k < base.size(); ++k)
+    s.pi_hat[base.independent[k]] = controller.theta0[k] + s.delta_theta[k];
+  model::torque_from_pass(model, params.layout, s.pi_hat, ws, qd, s.u);
+  if (diagnostics) {
+    s.pi_hat.setZero(params.layout.size);
+    for (int k = 0; k < base.size(); ++k) s.pi_hat[base.independent[k]] = s.delta_theta[k];
+    model::torque_from_pass(model, params.layout, s.pi_hat, ws, qd, s.robust_torque);
+  }
+  if (s.want_regressor) model::base_regressor(model, params, ws, qd, s.v, s.a, s.Y_std, s.Y);
   s.u -= cfg.K.cwiseProduct(s.r);
   if (cfg.feedthrough == ForceFeedthrough::Full) {
     s.u += T_e;

@@ -46,10 +46,16 @@ struct ControlSignals {
   VectorN v, a, r;                              // paper Eqs. 5–10
   VectorN compensator_rate;                     // ż (Eq. 3), per IC joint
   VectorN u;                                    // control torque (Eq. 4)
-  ParamVector Ytr, delta_theta;                 // Yᵀr and δΘ
+  ParamVector Ytr, delta_theta;                 // Yᵀr and δΘ (base parameters)
   double Ytr_norm = 0;
   bool in_deadzone = false;
-  RegressorMatrix Y_std, Y;  // standard and base regressor at (q, q̇, v, a)
+  // Diagnostics, filled only when asked (not needed to integrate): the base regressor and the
+  // robust term's torque Y·δΘ.
+  bool want_regressor = false;  // set to also form Y (inspection, tests)
+  RegressorMatrix Y_std, Y;
+  VectorN robust_torque;
+  // Scratch for the O(n) path.
+  ParamVector Ytr_std, pi_hat;
 };
 
 // Evaluates the law at (q, q̇, z) with the measured T_e and reference (q_d, q̇_d, q̈_d). Needs
@@ -58,7 +64,8 @@ void evaluate_control_law(const model::Model& model, const model::Parameterizati
                           const Controller& controller, model::Workspace& ws, const VectorN& q,
                           const VectorN& qd, const VectorN& z, const VectorN& T_e,
                           const VectorN& q_d, const VectorN& qd_d, const VectorN& qdd_d,
-                          ControlSignals& out, const ParamVector* held_delta_theta = nullptr);
+                          ControlSignals& out, const ParamVector* held_delta_theta = nullptr,
+                          bool diagnostics = false);
 
 // V = ½ rᵀ M r + q̃_MCᵀ Λ K q̃_MC (the paper's Lyapunov function), with M the plant's.
 double lyapunov_function(const Controller& controller, const MatrixN& M, const ControlSignals& s);

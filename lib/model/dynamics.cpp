@@ -22,11 +22,21 @@ void friction_torque(const Model& model, const ParameterLayout& layout, const Pa
   }
 }
 
+void reference_pass(const Model& model, Workspace& ws, const VectorN& qd, const VectorN& v,
+                    const VectorN& a, bool gravity) {
+  detail::reference_pass(model, ws, qd, v, a, gravity);
+}
+
 void slotine_li_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                        Workspace& ws, const VectorN& qd, const VectorN& v, const VectorN& a,
                        VectorN& tau, TorqueTerms terms) {
-  const int n = model.dof();
   detail::reference_pass(model, ws, qd, v, a, terms.gravity);
+  torque_from_pass(model, layout, pi, ws, qd, tau, terms);
+}
+
+void torque_from_pass(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                      Workspace& ws, const VectorN& qd, VectorN& tau, TorqueTerms terms) {
+  const int n = model.dof();
   for (int i = 0; i < n; ++i)
     ws.f[i] = detail::slotine_li_body_force(body_params(pi, i), ws.V[i], ws.Vr[i], ws.Ar[i]);
   tau.resize(n);
@@ -46,14 +56,14 @@ void slotine_li_torque(const Model& model, const ParameterLayout& layout, const 
 
 void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, MatrixN& M) {
   const int n = model.dof();
-  for (int i = 0; i < n; ++i) ws.Ic[i] = spatial::inertia_matrix(body_params(pi, i));
-  for (int i = n - 1; i > 0; --i) {
-    const Mat6 X = ws.X[i].motion_matrix();
-    ws.Ic[i - 1].noalias() += X.transpose() * ws.Ic[i] * X;
-  }
+  // Composite inertias as 10-parameter vectors: Xᵀ I X of a child is its parameters expressed
+  // in the parent frame (spatial::to_parent), far cheaper than 6×6 products.
+  for (int i = 0; i < n; ++i) ws.Ic_params[i] = body_params(pi, i);
+  for (int i = n - 1; i > 0; --i)
+    ws.Ic_params[i - 1] += spatial::to_parent(ws.X[i], ws.Ic_params[i]);
   M.resize(n, n);
   for (int i = 0; i < n; ++i) {
-    Vec6 F = ws.Ic[i] * ws.S[i];
+    Vec6 F = spatial::inertia_times(ws.Ic_params[i], ws.S[i]);
     M(i, i) = ws.S[i].dot(F);
     for (int j = i; j > 0; --j) {
       F = ws.X[j].apply_transpose_force(F);

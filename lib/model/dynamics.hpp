@@ -19,6 +19,14 @@ void slotine_li_torque(const Model& model, const ParameterLayout& layout, const 
                        Workspace& ws, const VectorN& qd, const VectorN& v, const VectorN& a,
                        VectorN& tau, TorqueTerms terms = {});
 
+// The two halves of slotine_li_torque, for callers that reuse one forward pass (the control
+// law computes Yᵀr and Y·Θ̂ from the same pass): reference_pass fills ws.V, ws.Vr, ws.Ar;
+// torque_from_pass runs the backward pass with parameters π.
+void reference_pass(const Model& model, Workspace& ws, const VectorN& qd, const VectorN& v,
+                    const VectorN& a, bool gravity = true);
+void torque_from_pass(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                      Workspace& ws, const VectorN& qd, VectorN& tau, TorqueTerms terms = {});
+
 // M(q) by the composite-rigid-body algorithm.
 void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, MatrixN& M);
 

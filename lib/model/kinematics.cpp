@@ -13,7 +13,7 @@ Workspace::Workspace(const Model& model)
       Ar(dof),
       f(dof),
       Phi(dof),
-      Ic(dof),
+      Ic_params(dof),
       M(dof, dof),
       tau(dof),
       zero(VectorN::Zero(dof)),

@@ -33,6 +33,27 @@ void standard_regressor(const Model& model, const ParameterLayout& layout, Works
   }
 }
 
+void regressor_transpose_times(const Model& model, const ParameterLayout& layout, Workspace& ws,
+                               const VectorN& qd, const VectorN& r, ParamVector& w) {
+  const int n = model.dof();
+  w.setZero(layout.size);
+  Vec6 nu = Vec6::Zero();
+  for (int i = 0; i < n; ++i) {
+    nu = ws.X[i].apply_motion(nu) + ws.S[i] * r[i];
+    const Vec6 &V = ws.V[i], &Vr = ws.Vr[i];
+    // ν·f_i = ν·I(Ar + ½V×Vr) + ½ν·(V×*(I Vr)) + ½ν·(Vr×*(I V)), and ν·(a×*f) = −(a×ν)·f.
+    w.segment<kParamsPerBody>(kParamsPerBody * i) =
+        spatial::inertia_bilinear_gradient(nu, ws.Ar[i] + 0.5 * spatial::cross_motion(V, Vr)) -
+        0.5 * spatial::inertia_bilinear_gradient(spatial::cross_motion(V, nu), Vr) -
+        0.5 * spatial::inertia_bilinear_gradient(spatial::cross_motion(Vr, nu), V);
+  }
+  for (int i = 0; i < n; ++i) {
+    if (layout.viscous_index[i] >= 0) w[layout.viscous_index[i]] = qd[i] * r[i];
+    if (layout.coulomb_index[i] >= 0)
+      w[layout.coulomb_index[i]] = std::tanh(qd[i] / model.friction[i].coulomb_velocity) * r[i];
+  }
+}
+
 void base_regressor(const Model& model, const Parameterization& params, Workspace& ws,
                     const VectorN& qd, const VectorN& v, const VectorN& a, RegressorMatrix& Y_std,
                     RegressorMatrix& Y_base) {

@@ -10,6 +10,12 @@ namespace rpbc::model {
 void standard_regressor(const Model& model, const ParameterLayout& layout, Workspace& ws,
                         const VectorN& qd, const VectorN& v, const VectorN& a, RegressorMatrix& Y);
 
+// w = Y(q, q̇, v, a)ᵀ r for the standard regressor without forming Y, in O(n): with ν_i the
+// body velocity that joint rates r would produce, body i's block is Φ_iᵀ ν_i. Needs
+// reference_pass (dynamics.hpp) for the same q̇, v, a.
+void regressor_transpose_times(const Model& model, const ParameterLayout& layout, Workspace& ws,
+                               const VectorN& qd, const VectorN& r, ParamVector& w);
+
 // Base regressor (n × base.size): the independent columns of the standard one.
 void base_regressor(const Model& model, const Parameterization& params, Workspace& ws,
                     const VectorN& qd, const VectorN& v, const VectorN& a, RegressorMatrix& Y_std,

@@ -2,6 +2,7 @@
 // Spatial (6D) algebra in Featherstone's convention, in body coordinates.
 // Motion vectors are (angular, linear) = (ω, v); force vectors are (moment, force) = (n, f).
 #include <Eigen/Geometry>
+#include <cmath>
 
 #include "model/types.hpp"
 
@@ -98,6 +99,40 @@ inline Mat6 inertia_matrix(const BodyParams& p) {
   return I;
 }
 
+// The parameters of a child body's inertia expressed in its parent's frame (Xᵀ I X), with
+// X the parent→child transform: h' = m r + Eᵀh, I' = Eᵀ I_o E + m(|r|²1 − r rᵀ)
+// + 2(r·h')1 − r h'ᵀ − h' rᵀ with h' here the rotated first moment Eᵀh (no division by m).
+inline BodyParams to_parent(const Transform& X, const BodyParams& p) {
+  const double m = p[0];
+  const Vec3 hr = X.E.transpose() * p.segment<3>(1);
+  const Mat3 Ir = X.E.transpose() * rotational_inertia(p) * X.E;
+  const Vec3& r = X.r;
+  const Mat3 shift = m * (r.squaredNorm() * Mat3::Identity() - r * r.transpose()) +
+                     2 * r.dot(hr) * Mat3::Identity() - r * hr.transpose() - hr * r.transpose();
+  const Mat3 I = Ir + shift;
+  BodyParams out;
+  out[0] = m;
+  out.segment<3>(1) = m * r + hr;
+  out[4] = I(0, 0), out[5] = I(0, 1), out[6] = I(0, 2);
+  out[7] = I(1, 1), out[8] = I(1, 2), out[9] = I(2, 2);
+  return out;
+}
+
+// g(β, γ) with β·(I γ) = g(β, γ)·π: the gradient of the inertia bilinear form in π.
+inline BodyParams inertia_bilinear_gradient(const Vec6& beta, const Vec6& gamma) {
+  const Vec3 bw = beta.head<3>(), bv = beta.tail<3>(), gw = gamma.head<3>(), gv = gamma.tail<3>();
+  BodyParams g;
+  g[0] = bv.dot(gv);
+  g.segment<3>(1) = gv.cross(bw) - gw.cross(bv);
+  g[4] = bw[0] * gw[0];
+  g[5] = bw[0] * gw[1] + bw[1] * gw[0];
+  g[6] = bw[0] * gw[2] + bw[2] * gw[0];
+  g[7] = bw[1] * gw[1];
+  g[8] = bw[1] * gw[2] + bw[2] * gw[1];
+  g[9] = bw[2] * gw[2];
+  return g;
+}
+
 // Φ(V) with I·V = Φ(V)·π: the 6×10 matrix that makes the product linear in the parameters.
 using BodyRegressor = Eigen::Matrix<double, 6, 10>;
 inline BodyRegressor inertia_regressor(const Vec6& V) {
@@ -112,9 +147,15 @@ inline BodyRegressor inertia_regressor(const Vec6& V) {
   return Phi;
 }
 
-// Rotation about a unit axis (Rodrigues).
+// Rotation about a unit axis (Rodrigues), with one sincos.
 inline Mat3 axis_rotation(const Vec3& axis, double angle) {
-  return Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+  const double c = std::cos(angle), s = std::sin(angle), t = 1 - c;
+  const double x = axis.x(), y = axis.y(), z = axis.z();
+  Mat3 R;
+  R << t * x * x + c, t * x * y - s * z, t * x * z + s * y,  //
+      t * x * y + s * z, t * y * y + c, t * y * z - s * x,   //
+      t * x * z - s * y, t * y * z + s * x, t * z * z + c;
+  return R;
 }
 
 }  // namespace rpbc::spatial

@@ -22,7 +22,7 @@ struct Workspace {
   // acceleration Ar (with a, including gravity), body force f.
   std::vector<Vec6> V, Vr, Ar, f;
   std::vector<spatial::BodyRegressor> Phi;
-  std::vector<Mat6> Ic;  // composite inertias (CRBA)
+  std::vector<spatial::BodyParams> Ic_params;  // composite inertias (CRBA), as parameters
   // Joint-space buffers.
   MatrixN M;
   VectorN tau, zero, unit;

@@ -30,7 +30,8 @@ void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t
   e.reference.evaluate(t, ws.q_d, ws.qd_d, ws.qdd_d);
   control::evaluate_control_law(e.model, e.params, e.controller, ws.model_ws, ws.q, ws.qd, ws.z,
                                 ws.T_e, ws.q_d, ws.qd_d, ws.qdd_d, ws.signals,
-                                ws.hold_robust_term ? &ws.held_delta_theta : nullptr);
+                                ws.hold_robust_term ? &ws.held_delta_theta : nullptr,
+                                /*diagnostics=*/xdot == nullptr);
   // Plant: M q̈ + C q̇ + g + R + T_e = u (Eq. 1) with the true parameters.
   model::forward_dynamics(e.model, e.params.layout, e.plant.pi, ws.model_ws, ws.qd,
                           ws.signals.u - ws.T_e, ws.qdd);

@@ -22,7 +22,8 @@ struct ClosedLoopWorkspace {
   ParamVector held_delta_theta;
 };
 
-// Evaluates everything at (t, x) and writes ẋ (may be null). After the call the workspace
+// Evaluates everything at (t, x) and writes ẋ; with xdot null it computes the diagnostics too
+// (regressor, robust torque) for outputs and metrics. After the call the workspace
 // holds the signals (u, r, contact forces, q̈, plant M in model_ws.M).
 void evaluate_closed_loop(const Experiment& experiment, ClosedLoopWorkspace& ws, double t,
                           const double* x, double* xdot);

@@ -64,7 +64,7 @@ void MetricsAccumulator::add_sample(const Experiment& e, const ClosedLoopWorkspa
   partial_.lyapunov_max = std::max(partial_.lyapunov_max, V);
   partial_.max_Ytr_norm = std::max(partial_.max_Ytr_norm, s.Ytr_norm);
   partial_.max_robust_torque =
-      std::max(partial_.max_robust_torque, (s.Y * s.delta_theta).cwiseAbs().maxCoeff());
+      std::max(partial_.max_robust_torque, s.robust_torque.cwiseAbs().maxCoeff());
   if (s.in_deadzone) ++deadzone_samples_;
   const Eigen::SelfAdjointEigenSolver<MatrixN> eig(ws.model_ws.M, Eigen::EigenvaluesOnly);
   partial_.min_mass_matrix_eigenvalue =

@@ -245,7 +245,7 @@ void OdeIntegrator::reinit(double t, const double* x) {
   std::fill(m.root_dirs.begin(), m.root_dirs.end(), 0);
 }
 
-AdvanceResult OdeIntegrator::advance(double t_out) {
+AdvanceResult OdeIntegrator::advance(double t_out, double t_stop) {
   Impl& m = *impl_;
   std::fill(m.root_dirs.begin(), m.root_dirs.end(), 0);
   if (t_out == m.t) return {AdvanceStatus::Reached, m.t, {}};
@@ -258,7 +258,9 @@ AdvanceResult OdeIntegrator::advance(double t_out) {
   if (!m.last_message.empty()) m.last_message.clear();
   // Fails only if CVODE's internal time is already past t_out (after a root return); CVODE then
   // interpolates back to t_out, which is what we want.
-  if (CVodeSetStopTime(m.mem, t_out) != CV_SUCCESS) m.last_message.clear();
+  // t_stop < t_out means "stop at t_out"; a later t_stop lets CVODE step past t_out and
+  // interpolate back, which saves the steps a stop at every output would cost.
+  if (CVodeSetStopTime(m.mem, t_stop >= t_out ? t_stop : t_out) != CV_SUCCESS) m.last_message.clear();
 
   double t_reached = m.t;
   const int flag = CVode(m.mem, t_out, m.y, &t_reached, CV_NORMAL);
@@ -285,6 +287,17 @@ AdvanceResult OdeIntegrator::advance(double t_out) {
   if (m.hnil_warnings > 0) reason += "; step size underflow (t + h == t)";
   if (!m.last_message.empty()) reason += " [CVODE: " + m.last_message + "]";
   return {AdvanceStatus::Failed, m.t, std::move(reason)};
+}
+
+void OdeIntegrator::interpolated_derivative(double* xdot) const {
+  Impl& m = *impl_;
+  N_Vector dky = N_VNew_Serial(m.system.n_states, m.ctx);
+  if (CVodeGetDky(m.mem, m.t, 1, dky) == CV_SUCCESS) {
+    std::copy(NV_DATA_S(dky), NV_DATA_S(dky) + m.system.n_states, xdot);
+  } else {
+    std::fill(xdot, xdot + m.system.n_states, NAN);
+  }
+  N_VDestroy(dky);
 }
 
 const double* OdeIntegrator::state() const {

@@ -71,12 +71,15 @@ class OdeIntegrator {
 
   // Start a new run: re-initialises CVODE in place and zeroes the statistics.
   void reset(double t0, const double* x0);
-  // Integrate to t_out (never past it: the stop time is t_out), or to the first root.
-  AdvanceResult advance(double t_out);
+  // Integrate to t_out, or to the first root. CVODE never steps past t_stop (default: t_out).
+  AdvanceResult advance(double t_out, double t_stop = -1);
   // Restart after a discontinuity (e.g. a velocity jump at a root), keeping the statistics.
   void reinit(double t, const double* x);
 
   const double* state() const;
+  // ẋ at the last returned time from CVODE's interpolating polynomial (CVodeGetDky): unlike
+  // f(t, x) at an interpolated x, its error is not amplified by the system's stiffness.
+  void interpolated_derivative(double* xdot) const;
   double time() const;
   int n_states() const;
   const OdeStatistics& statistics() const;

@@ -92,8 +92,14 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink) {
   MetricsAccumulator metrics(e);
   RunResult result;
   if (sink) sink->header(timeseries_columns(e));
-  auto record = [&](double t, const double* state) {
+  std::vector<double> xdot_interp(e.n_states());
+  auto record = [&](double t, const double* state, bool interpolated) {
     evaluate_closed_loop(e, ws, t, state, nullptr);
+    if (interpolated) {
+      // Between steps the state is interpolated; take q̈ from the same polynomial.
+      integrator.interpolated_derivative(xdot_interp.data());
+      for (int j = 0; j < e.dof(); ++j) ws.qdd[j] = xdot_interp[e.dof() + j];
+    }
     const double V = control::lyapunov_function(e.controller, ws.model_ws.M, ws.signals);
     metrics.add_sample(e, ws, t, V);
     if (sink) {
@@ -112,7 +118,7 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink) {
   };
   long hold_index = 1;
   if (sampled) latch_robust_term(0.0, x.data());
-  record(0.0, x.data());
+  record(0.0, x.data(), false);
 
   const double dt = 1.0 / e.output_rate_hz;
   const long n_out = std::max(1L, std::lround(e.duration_s * e.output_rate_hz));
@@ -122,7 +128,8 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink) {
     const double t_sample = k == n_out ? e.duration_s : k * dt;
     const double t_hold = sampled ? hold_index * cfg.switching_hold_s : INFINITY;
     const double t_out = std::min(t_sample, t_hold);
-    const AdvanceResult step = integrator.advance(t_out);
+    // Outputs are interpolated; only the hold instants (and the end) stop the solver.
+    const AdvanceResult step = integrator.advance(t_out, std::min(t_hold, e.duration_s));
     const double* state = integrator.state();
     t_reached = step.t;
     if (step.status == AdvanceStatus::Failed) {
@@ -150,13 +157,13 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink) {
     }
     if (t_out == t_hold) {
       std::vector<double> x_hold(state, state + e.n_states());
-      if (t_hold == t_sample) record(t_out, x_hold.data()), ++k;
+      if (t_hold == t_sample) record(t_out, x_hold.data(), false), ++k;
       latch_robust_term(t_out, x_hold.data());
       integrator.reinit(t_out, x_hold.data());
       ++hold_index;
       continue;
     }
-    record(t_out, state);
+    record(t_out, state, true);
     ++k;
   }
   result.end_time_s = t_reached;

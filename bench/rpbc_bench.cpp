@@ -1,0 +1,105 @@
+// rpbc's benchmark suite: prints one JSON record with the cost of the dynamics terms and the
+// control law per call (the 4-DOF prosthesis robot), the closed-loop right-hand side, and the
+// paper's 5 s simulation (wall time, steps, RHS evaluations, real-time factor). Every figure is
+// the median of repeated runs. Usage: rpbc_bench [SOURCE_DIR] (default: the current directory).
+#include <sys/resource.h>
+
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <rpbc/version.hpp>
+
+#include "bench_support.hpp"
+#include "contact/belt.hpp"
+#include "model/dynamics.hpp"
+#include "model/kinematics.hpp"
+#include "model/regressor.hpp"
+#include "sim/simulate.hpp"
+#include "spec/experiment_loader.hpp"
+
+using namespace rpbc;
+
+int main(int argc, char** argv) {
+  const std::filesystem::path root = argc > 1 ? argv[1] : ".";
+  const spec::LoadedSpec spec = spec::load_experiment(root / "experiments/paper_low_impedance.json",
+                                                      {"/output/timeseries=false"});
+  const sim::Experiment& e = spec.experiment;
+  const model::Model& m = e.model;
+  const auto& layout = e.params.layout;
+  const ParamVector& pi = e.plant.pi;
+  model::Workspace ws(m);
+  const int n = m.dof();
+  VectorN q(n), qd(n), v(n), a(n), tau(n), qdd(n), Te(n);
+  q << 0.02, 0.3, 0.4, -0.1;
+  qd << 0.1, -0.5, 1.2, 0.7;
+  v << 0.2, -0.4, 1.0, 0.5;
+  a << 1.0, -2.0, 3.0, 0.5;
+  MatrixN M;
+  RegressorMatrix Y, Yb;
+  const long N = 200000;
+  nlohmann::json per_call;
+  per_call["kinematics"] = bench::median_ns_per_call([&] { model::update_kinematics(m, ws, q); bench::keep(ws.p_world); }, N);
+  model::update_kinematics(m, ws, q);
+  per_call["mass_matrix"] = bench::median_ns_per_call([&] { model::mass_matrix(m, pi, ws, M); bench::keep(M); }, N);
+  const VectorN zero = VectorN::Zero(n);
+  per_call["coriolis_times_v"] = bench::median_ns_per_call(
+      [&] { model::slotine_li_torque(m, layout, pi, ws, qd, v, zero, tau, {false, false}); bench::keep(tau); }, N);
+  per_call["gravity"] = bench::median_ns_per_call([&] { model::gravity_torque(m, layout, pi, ws, tau); bench::keep(tau); }, N);
+  per_call["slotine_li_torque"] = bench::median_ns_per_call(
+      [&] { model::slotine_li_torque(m, layout, pi, ws, qd, v, a, tau); bench::keep(tau); }, N);
+  per_call["standard_regressor"] = bench::median_ns_per_call(
+      [&] { model::standard_regressor(m, layout, ws, qd, v, a, Y); bench::keep(Y); }, N);
+  per_call["base_regressor"] = bench::median_ns_per_call(
+      [&] { model::base_regressor(m, e.params, ws, qd, v, a, Y, Yb); bench::keep(Yb); }, N);
+  per_call["forward_dynamics"] = bench::median_ns_per_call(
+      [&] { model::forward_dynamics(m, layout, pi, ws, qd, a, qdd); bench::keep(qdd); }, N);
+  std::vector<contact::PointContact> contacts(e.environment.points.size());
+  VectorN q_contact = q;
+  q_contact[0] = -0.05;
+  model::update_kinematics(m, ws, q_contact);
+  per_call["contact_forces"] = bench::median_ns_per_call(
+      [&] { contact::contact_forces(m, ws, e.environment, qd, contacts.data(), Te); bench::keep(Te); }, N);
+  control::ControlSignals signals;
+  VectorN z = VectorN::Constant(e.n_impedance(), 0.01);
+  per_call["control_law"] = bench::median_ns_per_call(
+      [&] {
+        control::evaluate_control_law(m, e.params, e.controller, ws, q, qd, z, Te, q, v, a, signals);
+        bench::keep(signals.u);
+      },
+      N);
+  sim::ClosedLoopWorkspace cws(e);
+  std::vector<double> x(e.n_states()), xdot(e.n_states());
+  sim::initial_state(e, x.data());
+  x[0] -= 0.01;
+  per_call["closed_loop_rhs"] = bench::median_ns_per_call(
+      [&] { sim::evaluate_closed_loop(e, cws, 0.3, x.data(), xdot.data()); bench::keep(xdot); }, N);
+
+  // The paper's 5 s case, repeated.
+  std::vector<double> walls;
+  sim::RunResult last;
+  for (int r = 0; r < 7; ++r) {
+    last = sim::simulate(e);
+    walls.push_back(last.wall_time_s);
+  }
+  std::nth_element(walls.begin(), walls.begin() + 3, walls.end());
+  const double wall = walls[3];
+  struct rusage usage {};
+  getrusage(RUSAGE_SELF, &usage);
+
+  nlohmann::json out;
+  out["rpbc_bench"] = "1";
+  out["commit"] = kGitCommit;
+  out["compiler"] = kCompiler;
+  out["model"] = m.name;
+  out["ns_per_call"] = per_call;
+  out["paper_low_impedance_5s"] = {{"status", last.status},
+                                   {"wall_time_ms", wall * 1e3},
+                                   {"real_time_factor", e.duration_s / wall},
+                                   {"steps", last.solver.steps},
+                                   {"rhs_evals", last.solver.rhs_evals},
+                                   {"rhs_evals_jacobian", last.solver.rhs_evals_jacobian},
+                                   {"root_evals", last.solver.root_evals},
+                                   {"output_samples", last.samples}};
+  out["peak_rss_MiB"] = usage.ru_maxrss / 1024.0;
+  std::cout << out.dump(2) << '\n';
+  return 0;
+}
