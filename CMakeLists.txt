@@ -75,3 +75,9 @@ if(RPBC_BUILD_TESTS)
   add_dependencies(rpbc_tests rpbc)
   catch_discover_tests(rpbc_tests EXTRA_ARGS -w NoTests)
 endif()
+
+if(RPBC_BUILD_TESTS)
+  # The field reference in docs/ is generated from the schemas: fail when it is stale.
+  add_test(NAME "docs: field references match the schemas"
+           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/schema_docs.py --check)
+endif()
