@@ -37,32 +37,72 @@ int main(int argc, char** argv) {
   RegressorMatrix Y, Yb;
   const long N = 200000;
   nlohmann::json per_call;
-  per_call["kinematics"] = bench::median_ns_per_call([&] { model::update_kinematics(m, ws, q); bench::keep(ws.p_world); }, N);
+  per_call["kinematics"] = bench::median_ns_per_call(
+      [&] {
+        model::update_kinematics(m, ws, q);
+        bench::keep(ws.p_world);
+      },
+      N);
   model::update_kinematics(m, ws, q);
-  per_call["mass_matrix"] = bench::median_ns_per_call([&] { model::mass_matrix(m, pi, ws, M); bench::keep(M); }, N);
+  per_call["mass_matrix"] = bench::median_ns_per_call(
+      [&] {
+        model::mass_matrix(m, pi, ws, M);
+        bench::keep(M);
+      },
+      N);
   const VectorN zero = VectorN::Zero(n);
   per_call["coriolis_times_v"] = bench::median_ns_per_call(
-      [&] { model::slotine_li_torque(m, layout, pi, ws, qd, v, zero, tau, {false, false}); bench::keep(tau); }, N);
-  per_call["gravity"] = bench::median_ns_per_call([&] { model::gravity_torque(m, layout, pi, ws, tau); bench::keep(tau); }, N);
+      [&] {
+        model::slotine_li_torque(m, layout, pi, ws, qd, v, zero, tau, {false, false});
+        bench::keep(tau);
+      },
+      N);
+  per_call["gravity"] = bench::median_ns_per_call(
+      [&] {
+        model::gravity_torque(m, layout, pi, ws, tau);
+        bench::keep(tau);
+      },
+      N);
   per_call["slotine_li_torque"] = bench::median_ns_per_call(
-      [&] { model::slotine_li_torque(m, layout, pi, ws, qd, v, a, tau); bench::keep(tau); }, N);
+      [&] {
+        model::slotine_li_torque(m, layout, pi, ws, qd, v, a, tau);
+        bench::keep(tau);
+      },
+      N);
   per_call["standard_regressor"] = bench::median_ns_per_call(
-      [&] { model::standard_regressor(m, layout, ws, qd, v, a, Y); bench::keep(Y); }, N);
+      [&] {
+        model::standard_regressor(m, layout, ws, qd, v, a, Y);
+        bench::keep(Y);
+      },
+      N);
   per_call["base_regressor"] = bench::median_ns_per_call(
-      [&] { model::base_regressor(m, e.params, ws, qd, v, a, Y, Yb); bench::keep(Yb); }, N);
+      [&] {
+        model::base_regressor(m, e.params, ws, qd, v, a, Y, Yb);
+        bench::keep(Yb);
+      },
+      N);
   per_call["forward_dynamics"] = bench::median_ns_per_call(
-      [&] { model::forward_dynamics(m, layout, pi, ws, qd, a, qdd); bench::keep(qdd); }, N);
+      [&] {
+        model::forward_dynamics(m, layout, pi, ws, qd, a, qdd);
+        bench::keep(qdd);
+      },
+      N);
   std::vector<contact::PointContact> contacts(e.environment.points.size());
   VectorN q_contact = q;
   q_contact[0] = -0.05;
   model::update_kinematics(m, ws, q_contact);
   per_call["contact_forces"] = bench::median_ns_per_call(
-      [&] { contact::contact_forces(m, ws, e.environment, qd, contacts.data(), Te); bench::keep(Te); }, N);
+      [&] {
+        contact::contact_forces(m, ws, e.environment, qd, contacts.data(), Te);
+        bench::keep(Te);
+      },
+      N);
   control::ControlSignals signals;
   VectorN z = VectorN::Constant(e.n_impedance(), 0.01);
   per_call["control_law"] = bench::median_ns_per_call(
       [&] {
-        control::evaluate_control_law(m, e.params, e.controller, ws, q, qd, z, Te, q, v, a, signals);
+        control::evaluate_control_law(m, e.params, e.controller, ws, q, qd, z, Te, q, v, a,
+                                      signals);
         bench::keep(signals.u);
       },
       N);
@@ -71,7 +111,11 @@ int main(int argc, char** argv) {
   sim::initial_state(e, x.data());
   x[0] -= 0.01;
   per_call["closed_loop_rhs"] = bench::median_ns_per_call(
-      [&] { sim::evaluate_closed_loop(e, cws, 0.3, x.data(), xdot.data()); bench::keep(xdot); }, N);
+      [&] {
+        sim::evaluate_closed_loop(e, cws, 0.3, x.data(), xdot.data());
+        bench::keep(xdot);
+      },
+      N);
 
   // The paper's 5 s case, repeated.
   std::vector<double> walls;

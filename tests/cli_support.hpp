@@ -18,7 +18,8 @@ struct Run {
 };
 
 inline std::filesystem::path cli_temp_dir() {
-  const auto dir = std::filesystem::temp_directory_path() / ("rpbc_test_cli_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("rpbc_test_cli_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return dir;
 }

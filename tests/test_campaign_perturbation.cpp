@@ -11,7 +11,8 @@ using namespace rpbc;
 TEST_CASE("perturbed plants have the exact norm, are physical and repeatable", "[campaign]") {
   const auto m = model::load_model_file(test::model_path("prosthesis_test_robot"));
   const auto p = model::make_parameterization(m);
-  const ParamVector theta0 = model::base_from_standard(p.base, model::standard_parameters(m, p.layout));
+  const ParamVector theta0 =
+      model::base_from_standard(p.base, model::standard_parameters(m, p.layout));
   int redraws = 0;
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {
     campaign::PerturbationSpec spec;
@@ -34,7 +35,8 @@ TEST_CASE("perturbed plants have the exact norm, are physical and repeatable", "
 TEST_CASE("a plant with negative inertia is rejected", "[campaign]") {
   const auto m = model::load_model_file(test::model_path("prosthesis_test_robot"));
   const auto p = model::make_parameterization(m);
-  const ParamVector theta0 = model::base_from_standard(p.base, model::standard_parameters(m, p.layout));
+  const ParamVector theta0 =
+      model::base_from_standard(p.base, model::standard_parameters(m, p.layout));
   ParamVector bad = theta0;
   bad[9] = -0.01;  // ankle.Izz
   CHECK_FALSE(campaign::physical_violation(m, p, theta0, bad).empty());

@@ -8,14 +8,18 @@ using namespace rpbc::test;
 namespace fs = std::filesystem;
 
 namespace {
-std::string paper_low() { return shell_quote(source_path("experiments/paper_low_impedance.json").string()); }
+std::string paper_low() {
+  return shell_quote(source_path("experiments/paper_low_impedance.json").string());
+}
 }  // namespace
 
-TEST_CASE("simulate writes summary, manifest and timeseries, and checks set the exit code", "[cli]") {
+TEST_CASE("simulate writes summary, manifest and timeseries, and checks set the exit code",
+          "[cli]") {
   const fs::path out = cli_temp_dir() / "sim_ok";
   fs::remove_all(out);
   const Run ok = run_rpbc("simulate " + paper_low() + " --out " + shell_quote(out.string()) +
-                          " --set /duration_s=0.5 --set '/checks=[{\"metric\": \"/contacts/toe/peak_normal_force_N\", \"max\": 2500}]'" +
+                          " --set /duration_s=0.5 --set '/checks=[{\"metric\": "
+                          "\"/contacts/toe/peak_normal_force_N\", \"max\": 2500}]'" +
                           " --junit " + shell_quote((out / "junit.xml").string()));
   INFO(ok.err);
   REQUIRE(ok.exit_code == 0);
@@ -31,13 +35,15 @@ TEST_CASE("simulate writes summary, manifest and timeseries, and checks set the 
   CHECK(read_all(out / "junit.xml").find("failures=\"0\"") != std::string::npos);
 
   // Existing results are not overwritten silently.
-  const Run again = run_rpbc("simulate " + paper_low() + " --out " + shell_quote(out.string()) + " --set /duration_s=0.5");
+  const Run again = run_rpbc("simulate " + paper_low() + " --out " + shell_quote(out.string()) +
+                             " --set /duration_s=0.5");
   CHECK(again.exit_code == 2);
   CHECK(again.err.find("--force") != std::string::npos);
 
   // A failing check: exit 3, the verdict in the summary and the JUnit report.
   const Run failing = run_rpbc("simulate " + paper_low() + " --out " + shell_quote(out.string()) +
-                               " --force --set /duration_s=0.5 --set '/checks=[{\"metric\": \"/contacts/toe/peak_normal_force_N\", \"max\": 1}]'" +
+                               " --force --set /duration_s=0.5 --set '/checks=[{\"metric\": "
+                               "\"/contacts/toe/peak_normal_force_N\", \"max\": 1}]'" +
                                " --junit " + shell_quote((out / "junit.xml").string()));
   CHECK(failing.exit_code == 3);
   const auto failed_summary = nlohmann::json::parse(read_all(out / "summary.json"));
@@ -59,7 +65,8 @@ TEST_CASE("simulate rejects bad specs with file, pointer and exit 2 before any w
       {"/environment/contact_points=[\"hell\"]", "/environment/contact_points/0"},
   };
   for (const auto& c : cases) {
-    const Run r = run_rpbc("simulate " + paper_low() + " --out " + shell_quote(out.string()) + " --set " + shell_quote(c.set));
+    const Run r = run_rpbc("simulate " + paper_low() + " --out " + shell_quote(out.string()) +
+                           " --set " + shell_quote(c.set));
     INFO(c.set << " -> " << r.err);
     CHECK(r.exit_code == 2);
     CHECK(r.err.find(c.pointer) != std::string::npos);
@@ -81,13 +88,15 @@ TEST_CASE("an unstable setting exits 3 with the reason and still writes its repo
 }
 
 TEST_CASE("rpbc model prints the dynamics terms of a state", "[cli]") {
-  const Run r = run_rpbc("model " + shell_quote(model_path("planar_2link").string()) + " --q 0.3,-0.2 --qd 1,2");
+  const Run r = run_rpbc("model " + shell_quote(model_path("planar_2link").string()) +
+                         " --q 0.3,-0.2 --qd 1,2");
   REQUIRE(r.exit_code == 0);
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["model"]["dof"] == 2);
   CHECK(j["M"].size() == 2);
   CHECK(j["base_parameters"].size() > 0);
   CHECK(j["contact_points"][0]["name"] == "tip");
-  const Run bad = run_rpbc("model " + shell_quote(model_path("planar_2link").string()) + " --q 0.3");
+  const Run bad =
+      run_rpbc("model " + shell_quote(model_path("planar_2link").string()) + " --q 0.3");
   CHECK(bad.exit_code == 2);
 }

@@ -13,6 +13,7 @@
 #include <string>
 #include <system_error>
 
+#include "cli_support.hpp"
 #include "spec/schema.hpp"
 
 namespace {
@@ -20,53 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Run {
-  int exit_code;
-  std::string out, err;
-};
-
-// One directory per test process, removed when the process exits.
-struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("rpbc_test_cli_" + std::to_string(::getpid()));
-  TempDir() { fs::create_directories(path); }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
-
-const fs::path& temp_dir() {
-  static const TempDir dir;
-  return dir.path;
-}
-
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-fs::path write_file(const std::string& name, const std::string& content) {
-  const auto path = temp_dir() / name;
-  std::ofstream(path, std::ios::binary) << content;
-  return path;
-}
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-Run run_rpbc(const std::string& args) {
-  const auto out = temp_dir() / "stdout.txt", err = temp_dir() / "stderr.txt";
-  const std::string cmd =
-      quote(RPBC_BINARY) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
-  const int status = std::system(cmd.c_str());
-  REQUIRE(WIFEXITED(status));
-  return {WEXITSTATUS(status), read_all(out), read_all(err)};
-}
+using namespace rpbc::test;
 
 const fs::path kModelSchema = fs::path(RPBC_SOURCE_DIR) / "schemas/model.schema.json";
 const fs::path kShippedModel = fs::path(RPBC_SOURCE_DIR) / "experiments/models/planar_2link.json";
@@ -85,8 +40,8 @@ TEST_CASE("cli: no subcommand is a usage error", "[cli]") {
 }
 
 TEST_CASE("cli: validate reports malformed JSON with file and line", "[cli][validate]") {
-  const auto path = write_file("malformed.json", "{\n  \"rpbc_model\": \"1\",\n  oops\n}");
-  const Run r = run_rpbc("validate " + quote(path.string()));
+  const auto path = write_temp_file("malformed.json", "{\n  \"rpbc_model\": \"1\",\n  oops\n}");
+  const Run r = run_rpbc("validate " + shell_quote(path.string()));
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.err,
              Catch::StartsWith("rpbc: error: " + path.string() + ": invalid JSON at line 3"));
@@ -94,8 +49,8 @@ TEST_CASE("cli: validate reports malformed JSON with file and line", "[cli][vali
 }
 
 TEST_CASE("cli: validate needs a kind key", "[cli][validate]") {
-  const auto path = write_file("nokind.json", R"({"name": "x"})");
-  const Run r = run_rpbc("validate " + quote(path.string()));
+  const auto path = write_temp_file("nokind.json", R"({"name": "x"})");
+  const Run r = run_rpbc("validate " + shell_quote(path.string()));
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.err, Catch::Contains(path.string()) && Catch::Contains("\"rpbc_model\"") &&
                         Catch::Contains("\"rpbc_spec\""));
@@ -135,14 +90,14 @@ TEST_CASE("cli: validate accepts a shipped model and rejects broken copies", "[c
     WARN("schemas/model.schema.json or the shipped model is missing: skipped");
     return;
   }
-  const Run ok = run_rpbc("validate " + quote(kShippedModel.string()));
+  const Run ok = run_rpbc("validate " + shell_quote(kShippedModel.string()));
   CHECK(ok.exit_code == 0);
   CHECK(ok.out == "ok: " + kShippedModel.string() + " (model)\n");
 
   json doc = json::parse(read_all(kShippedModel));
   doc["joints"][0]["link"]["mass"] = "heavy";
-  const auto bad_type = write_file("bad_type.json", doc.dump(2));
-  const Run r1 = run_rpbc("validate " + quote(bad_type.string()));
+  const auto bad_type = write_temp_file("bad_type.json", doc.dump(2));
+  const Run r1 = run_rpbc("validate " + shell_quote(bad_type.string()));
   CHECK(r1.exit_code == 2);
   CHECK_THAT(r1.err, Catch::Contains(bad_type.string() +
                                      ": /joints/0/link/mass: expected number, got string"));
@@ -150,8 +105,9 @@ TEST_CASE("cli: validate accepts a shipped model and rejects broken copies", "[c
   doc = json::parse(read_all(kShippedModel));
   doc["joints"][0]["link"]["mas"] = doc["joints"][0]["link"]["mass"];
   doc["joints"][0]["link"].erase("mass");
-  const auto typo = write_file("typo.json", doc.dump(2));
-  const Run r2 = run_rpbc("validate " + quote(typo.string()) + " " + quote(kShippedModel.string()));
+  const auto typo = write_temp_file("typo.json", doc.dump(2));
+  const Run r2 = run_rpbc("validate " + shell_quote(typo.string()) + " " +
+                          shell_quote(kShippedModel.string()));
   CHECK(r2.exit_code == 2);  // every file is checked; any failure fails the run
   CHECK_THAT(r2.err, Catch::Contains("/joints/0/link/mas: unknown key \"mas\"") &&
                          Catch::Contains("did you mean \"mass\"?"));
@@ -163,7 +119,7 @@ TEST_CASE("cli: validate applies --set before validating", "[cli][validate]") {
     WARN("schemas/model.schema.json or the shipped model is missing: skipped");
     return;
   }
-  const std::string file = quote(kShippedModel.string());
+  const std::string file = shell_quote(kShippedModel.string());
   CHECK(run_rpbc("validate " + file + " --set /name=renamed").exit_code == 0);
   const Run r = run_rpbc("validate " + file + " --set /joints/0/link/mass=-2");
   CHECK(r.exit_code == 2);

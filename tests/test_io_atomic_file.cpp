@@ -10,6 +10,7 @@
 
 #include "io/atomic_file.hpp"
 #include "spec/error.hpp"
+#include "test_support.hpp"
 
 namespace fs = std::filesystem;
 using rpbc::io::AtomicFile;
@@ -17,17 +18,7 @@ using rpbc::io::write_file_atomically;
 
 namespace {
 
-// A fresh directory per test case, removed afterwards.
-struct ScratchDir {
-  fs::path path;
-  explicit ScratchDir(const std::string& name)
-      : path(fs::temp_directory_path() /
-             ("rpbc_test_io_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~ScratchDir() { fs::remove_all(path); }
-};
+using rpbc::test::ScratchDir;
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -8,22 +8,14 @@
 
 #include "io/output_dir.hpp"
 #include "spec/error.hpp"
+#include "test_support.hpp"
 
 namespace fs = std::filesystem;
 using rpbc::io::prepare_output_dir;
 
 namespace {
 
-struct ScratchDir {
-  fs::path path;
-  explicit ScratchDir(const std::string& name)
-      : path(fs::temp_directory_path() /
-             ("rpbc_test_io_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~ScratchDir() { fs::remove_all(path); }
-};
+using rpbc::test::ScratchDir;
 
 const std::vector<std::string> kFiles = {"summary.json", "timeseries.csv"};
 

@@ -87,7 +87,8 @@ TEST_CASE("two-link arm matches its textbook M, C and g", "[model]") {
     mass_matrix(m, pi, ws, M);
     coriolis_matrix(m, layout, pi, ws, x.qd, C);
     gravity_torque(m, layout, pi, ws, g);
-    const double d11 = m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2 + 2 * l1 * lc2 * std::cos(q2)) + I1 + I2;
+    const double d11 =
+        m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2 + 2 * l1 * lc2 * std::cos(q2)) + I1 + I2;
     const double d12 = m2 * (lc2 * lc2 + l1 * lc2 * std::cos(q2)) + I2;
     const double d22 = m2 * lc2 * lc2 + I2;
     const double h = -m2 * l1 * lc2 * std::sin(q2);
@@ -98,7 +99,8 @@ TEST_CASE("two-link arm matches its textbook M, C and g", "[model]") {
     CHECK(std::abs(C(0, 1) - h * (dq1 + dq2)) < 1e-12);
     CHECK(std::abs(C(1, 0) + h * dq1) < 1e-12);
     CHECK(std::abs(C(1, 1)) < 1e-12);
-    CHECK(std::abs(g[0] - ((m1 * lc1 + m2 * l1) * g0 * std::cos(q1) + m2 * lc2 * g0 * std::cos(q1 + q2))) < 1e-12);
+    CHECK(std::abs(g[0] - ((m1 * lc1 + m2 * l1) * g0 * std::cos(q1) +
+                           m2 * lc2 * g0 * std::cos(q1 + q2))) < 1e-12);
     CHECK(std::abs(g[1] - m2 * lc2 * g0 * std::cos(q1 + q2)) < 1e-12);
   }
 }

@@ -16,13 +16,14 @@ using namespace rpbc;
 namespace {
 spec::LoadedSpec paper(const std::string& which, std::vector<std::string> sets = {}) {
   sets.push_back("/output/timeseries=false");
-  return spec::load_experiment(test::source_path("experiments/paper_" + which + "_impedance.json"), sets);
+  return spec::load_experiment(test::source_path("experiments/paper_" + which + "_impedance.json"),
+                               sets);
 }
 }  // namespace
 
 TEST_CASE("with exact parameters and no contact every tracking error decays", "[sim]") {
-  const auto spec = paper("low", {"/plant/kind=\"nominal\"", "/environment/kind=\"none\"", "/duration_s=2",
-                                  "/reference/joints/hip/offset={\"offset\": 0}",
+  const auto spec = paper("low", {"/plant/kind=\"nominal\"", "/environment/kind=\"none\"",
+                                  "/duration_s=2", "/reference/joints/hip/offset={\"offset\": 0}",
                                   "/integrator/rtol=1e-9", "/integrator/atol=1e-11"});
   const sim::RunResult r = sim::simulate(spec.experiment);
   REQUIRE(r.ok);
@@ -67,7 +68,8 @@ TEST_CASE("the closed-loop right-hand side satisfies Eq. 11 with full feed-throu
   RegressorMatrix Ys;
   model::standard_regressor(e.model, e.params.layout, mws, qd, r0, VectorN::Zero(e.dof()), Ys);
   VectorN g_plus_R = Ys * e.plant.pi;  // C r + g + R
-  model::standard_regressor(e.model, e.params.layout, mws, qd, VectorN::Zero(e.dof()), VectorN::Zero(e.dof()), Ys);
+  model::standard_regressor(e.model, e.params.layout, mws, qd, VectorN::Zero(e.dof()),
+                            VectorN::Zero(e.dof()), Ys);
   const VectorN Cr = g_plus_R - Ys * e.plant.pi;
   const VectorN lhs = M * r_dot + Cr + K.cwiseProduct(r0);
   const VectorN rhs = Y * (theta_hat - e.plant.theta);
@@ -83,7 +85,8 @@ TEST_CASE("with contact and a small epsilon the attained impedance matches the t
   REQUIRE(r.ok);
   REQUIRE(r.impedance.size() == 2);
   for (const auto& f : r.impedance) {
-    INFO(f.joint << " attained I " << f.attained[0] << " b " << f.attained[1] << " k " << f.attained[2]);
+    INFO(f.joint << " attained I " << f.attained[0] << " b " << f.attained[1] << " k "
+                 << f.attained[2]);
     REQUIRE(f.identifiable);
     for (int k = 0; k < 3; ++k) CHECK(f.relative_error[k] < 0.03);
   }
@@ -94,9 +97,9 @@ TEST_CASE("V does not increase under the switching law when rho bounds the error
   // the plant's ‖Θ − Θ₀‖ = 0.1‖Θ₀‖ = ρ. V starts at 0 on the reference and, were δΘ exact,
   // would stay there: what it gains is the hold's error, which vanishes with the hold time.
   auto vmax = [&](const char* hold) {
-    const auto spec = paper("low", {"/controller/robust/law=\"switching\"", "/duration_s=0.01",
-                                    "/output/rate_hz=20000",
-                                    std::string("/controller/robust/switching_hold_s=") + hold});
+    const auto spec = paper(
+        "low", {"/controller/robust/law=\"switching\"", "/duration_s=0.01", "/output/rate_hz=20000",
+                std::string("/controller/robust/switching_hold_s=") + hold});
     REQUIRE(spec.plant.relative_norm <= 0.1 + 1e-12);
     const sim::RunResult r = sim::simulate(spec.experiment);
     REQUIRE(r.ok);
@@ -110,7 +113,9 @@ TEST_CASE("V does not increase under the switching law when rho bounds the error
 
 TEST_CASE("halving the tolerances changes the summary metrics by well under 1 %", "[sim][slow]") {
   const auto a = sim::simulate(paper("low", {"/duration_s=2.5"}).experiment);
-  const auto b = sim::simulate(paper("low", {"/duration_s=2.5", "/integrator/rtol=5e-7", "/integrator/atol=5e-9"}).experiment);
+  const auto b = sim::simulate(
+      paper("low", {"/duration_s=2.5", "/integrator/rtol=5e-7", "/integrator/atol=5e-9"})
+          .experiment);
   REQUIRE(a.ok);
   REQUIRE(b.ok);
   auto rel = [](double x, double y) { return std::abs(x - y) / std::max(std::abs(x), 1e-300); };
@@ -142,18 +147,21 @@ TEST_CASE("an unstable target impedance ends with a failed status and a reason",
   CHECK(r.end_time_s < 5.0);
 }
 
-TEST_CASE("the paper's trend: stiffer impedance, smaller ankle error, larger toe force", "[sim][slow]") {
+TEST_CASE("the paper's trend: stiffer impedance, smaller ankle error, larger toe force",
+          "[sim][slow]") {
   const auto low = sim::simulate(paper("low", {"/duration_s=2.5"}).experiment);
   const auto high = sim::simulate(paper("high", {"/duration_s=2.5"}).experiment);
   REQUIRE(low.ok);
   REQUIRE(high.ok);
   auto joint = [](const sim::RunResult& r, const std::string& n) {
-    for (const auto& j : r.joints) if (j.name == n) return j;
+    for (const auto& j : r.joints)
+      if (j.name == n) return j;
     FAIL("no joint " << n);
     return sim::JointMetrics{};
   };
   auto point = [](const sim::RunResult& r, const std::string& n) {
-    for (const auto& c : r.contacts) if (c.name == n) return c;
+    for (const auto& c : r.contacts)
+      if (c.name == n) return c;
     FAIL("no point " << n);
     return sim::ContactMetrics{};
   };

@@ -10,6 +10,7 @@
 
 #include "spec/error.hpp"
 #include "spec/json_file.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -17,16 +18,7 @@ using rpbc::UserError;
 using rpbc::spec::load_json_file;
 using rpbc::spec::parse_json_text;
 
-template <class F>
-UserError user_error_of(F&& f) {
-  try {
-    f();
-  } catch (const UserError& e) {
-    return e;
-  }
-  FAIL("expected a rpbc::UserError");
-  throw std::logic_error("unreachable");
-}
+using rpbc::test::user_error_of;
 
 // One directory per test process, removed when the process exits.
 struct TempDir {

@@ -6,6 +6,7 @@
 
 #include "spec/error.hpp"
 #include "spec/overrides.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -13,16 +14,7 @@ using nlohmann::json;
 using rpbc::UserError;
 using rpbc::spec::apply_overrides;
 
-template <class F>
-UserError user_error_of(F&& f) {
-  try {
-    f();
-  } catch (const UserError& e) {
-    return e;
-  }
-  FAIL("expected a rpbc::UserError");
-  throw std::logic_error("unreachable");
-}
+using rpbc::test::user_error_of;
 
 json base() {
   return json::parse(R"({"name": "arm", "gain": 1, "links": [{"mass": 1}], "opt": {}})");

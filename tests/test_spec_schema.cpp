@@ -11,6 +11,7 @@
 #include "spec/json_file.hpp"
 #include "spec/schema.hpp"
 #include "spec/semantic_checks.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -18,16 +19,7 @@ using nlohmann::json;
 using rpbc::UserError;
 namespace spec = rpbc::spec;
 
-template <class F>
-UserError user_error_of(F&& f) {
-  try {
-    f();
-  } catch (const UserError& e) {
-    return e;
-  }
-  FAIL("expected a rpbc::UserError");
-  throw std::logic_error("unreachable");
-}
+using rpbc::test::user_error_of;
 
 const json& robot_schema() {
   static const json schema =

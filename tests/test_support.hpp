@@ -1,10 +1,15 @@
 #pragma once
 // Shared helpers for the test suite: paths to shipped files and seeded random states.
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
 #include <filesystem>
 #include <random>
+#include <stdexcept>
 #include <string>
 
 #include "model/chain.hpp"
+#include "spec/error.hpp"
 
 namespace rpbc::test {
 
@@ -32,6 +37,30 @@ inline RandomState random_state(const model::Model& m, std::mt19937_64& rng) {
     s.qd[i] = 2 * u(rng), s.v[i] = 2 * u(rng), s.a[i] = 5 * u(rng);
   }
   return s;
+}
+
+// A fresh directory per test case, removed afterwards.
+struct ScratchDir {
+  std::filesystem::path path;
+  explicit ScratchDir(const std::string& name)
+      : path(std::filesystem::temp_directory_path() /
+             ("rpbc_test_" + name + "_" + std::to_string(::getpid()))) {
+    std::filesystem::remove_all(path);
+    std::filesystem::create_directories(path);
+  }
+  ~ScratchDir() { std::filesystem::remove_all(path); }
+};
+
+// The UserError that f() throws; fails the test when it throws none.
+template <class F>
+UserError user_error_of(F&& f) {
+  try {
+    f();
+  } catch (const UserError& e) {
+    return e;
+  }
+  FAIL("expected a rpbc::UserError");
+  throw std::logic_error("unreachable");
 }
 
 }  // namespace rpbc::test

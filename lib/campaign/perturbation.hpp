@@ -22,10 +22,10 @@ struct PerturbationSpec {
 };
 
 struct PerturbedPlant {
-  ParamVector theta;       // Θ
-  int redraws = 0;         // non-physical draws rejected before this one
-  bool physical = false;   // false only when max_redraws was exhausted
-  std::string rejection;   // why the last rejected draw was not physical
+  ParamVector theta;      // Θ
+  int redraws = 0;        // non-physical draws rejected before this one
+  bool physical = false;  // false only when max_redraws was exhausted
+  std::string rejection;  // why the last rejected draw was not physical
 };
 
 // Physical plausibility of base parameters Θ: friction coefficients non-negative, lumped

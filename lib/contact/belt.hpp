@@ -13,12 +13,12 @@
 namespace rpbc::contact {
 
 struct BeltParameters {
-  double stiffness_N_per_m = 7.0e4;   // K_belt, per point
-  double damping_Ns_per_m = 0.0;      // c_belt, acts only while penetrating and moving down
-  double friction_coefficient = 0.5;  // μ
+  double stiffness_N_per_m = 7.0e4;     // K_belt, per point
+  double damping_Ns_per_m = 0.0;        // c_belt, acts only while penetrating and moving down
+  double friction_coefficient = 0.5;    // μ
   double slip_velocity_m_per_s = 0.05;  // v_s, smoothing of the friction sign
-  double belt_speed_m_per_s = 1.25;   // v_belt; the surface moves at −v_belt along x
-  double surface_height_m = 0.0;      // z_belt
+  double belt_speed_m_per_s = 1.25;     // v_belt; the surface moves at −v_belt along x
+  double surface_height_m = 0.0;        // z_belt
 };
 
 struct Environment {

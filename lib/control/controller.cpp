@@ -41,8 +41,8 @@ void evaluate_control_law(const model::Model& model, const model::Parameterizati
   for (int j = 0; j < n; ++j) {
     const int c = controller.ic_slot[j];
     const double e = s.tracking_error[j], e_dot = s.tracking_error_rate[j];
-    s.v[j] = qd_d[j] - cfg.Lambda[j] * e;        // Eqs. 5, 8
-    s.a[j] = qdd_d[j] - cfg.Lambda[j] * e_dot;   // Eqs. 6, 9
+    s.v[j] = qd_d[j] - cfg.Lambda[j] * e;       // Eqs. 5, 8
+    s.a[j] = qdd_d[j] - cfg.Lambda[j] * e_dot;  // Eqs. 6, 9
     if (c >= 0) {
       // Eq. 3: ż = A z + K_p q̃ + K_d q̃̇ + K_f T_I
       s.compensator_rate[c] = g.A[c] * z[c] + g.K_p[c] * e + g.K_d[c] * e_dot + g.K_f[c] * T_e[j];

@@ -15,13 +15,13 @@ namespace rpbc::control {
 enum class ForceFeedthrough { Full, ImpedanceJoints };
 
 struct ControllerConfig {
-  std::vector<int> impedance_joints;  // joint indices of the IC set, in joint order
-  VectorN K;                          // diag K, per joint
-  VectorN Lambda;                     // diag Λ = diag(Λ_M, Λ_I), per joint
+  std::vector<int> impedance_joints;    // joint indices of the IC set, in joint order
+  VectorN K;                            // diag K, per joint
+  VectorN Lambda;                       // diag Λ = diag(Λ_M, Λ_I), per joint
   std::vector<TargetImpedance> target;  // per IC joint
-  VectorN A;                          // diag A (Hurwitz: every entry < 0), per IC joint
+  VectorN A;                            // diag A (Hurwitz: every entry < 0), per IC joint
   RobustLaw law = RobustLaw::Deadzone;
-  double rho = 0;      // bound on ‖Θ − Θ₀‖ (base parameters)
+  double rho = 0;        // bound on ‖Θ − Θ₀‖ (base parameters)
   double epsilon = 100;  // deadzone width on ‖Yᵀr‖
   // Switching law only: δΘ is evaluated every switching_hold_s seconds and held in between
   // (a sampled implementation; the exact law's chattering at r = 0 would stall any

@@ -23,9 +23,12 @@ nlohmann::json solver_json(const sim::OdeStatistics& s) {
 
 const char* law_name(control::RobustLaw law) {
   switch (law) {
-    case control::RobustLaw::Deadzone: return "deadzone";
-    case control::RobustLaw::Switching: return "switching";
-    default: return "none";
+    case control::RobustLaw::Deadzone:
+      return "deadzone";
+    case control::RobustLaw::Switching:
+      return "switching";
+    default:
+      return "none";
   }
 }
 }  // namespace
@@ -61,7 +64,8 @@ nlohmann::json summary_json(const spec::LoadedSpec& spec, const sim::RunResult& 
   nlohmann::json imp = nlohmann::json::object();
   for (const auto& f : r.impedance) {
     auto triple = [](const double* v) {
-      return nlohmann::json{{"I", finite_or_null(v[0])}, {"b", finite_or_null(v[1])}, {"k", finite_or_null(v[2])}};
+      return nlohmann::json{
+          {"I", finite_or_null(v[0])}, {"b", finite_or_null(v[1])}, {"k", finite_or_null(v[2])}};
     };
     imp[f.joint] = {{"target", triple(f.target)},
                     {"attained", triple(f.attained)},
@@ -82,7 +86,8 @@ nlohmann::json summary_json(const spec::LoadedSpec& spec, const sim::RunResult& 
   s["robust"] = {{"law", law_name(cfg.law)},
                  {"rho", finite_or_null(cfg.rho)},
                  {"epsilon", finite_or_null(cfg.epsilon)},
-                 {"force_feedthrough", cfg.feedthrough == control::ForceFeedthrough::Full ? "full" : "impedance_joints"},
+                 {"force_feedthrough",
+                  cfg.feedthrough == control::ForceFeedthrough::Full ? "full" : "impedance_joints"},
                  {"deadzone_fraction", finite_or_null(r.deadzone_fraction)},
                  {"max_Ytr_norm", finite_or_null(r.max_Ytr_norm)},
                  {"max_robust_torque", finite_or_null(r.max_robust_torque)}};
@@ -105,8 +110,12 @@ std::vector<CheckOutcome> evaluate_checks(nlohmann::json& summary,
       CheckOutcome o{c.name, c.metric, value, cmp, bound, passed, ""};
       if (!v.is_number()) o.message = "the metric has no value (the run failed)";
       out.push_back(o);
-      list.push_back({{"name", c.name}, {"metric", c.metric}, {"value", finite_or_null(value)},
-                      {"comparison", cmp}, {"bound", bound}, {"passed", passed}});
+      list.push_back({{"name", c.name},
+                      {"metric", c.metric},
+                      {"value", finite_or_null(value)},
+                      {"comparison", cmp},
+                      {"bound", bound},
+                      {"passed", passed}});
     };
     if (c.has_max) add("<=", c.max, v.is_number() && value <= c.max);
     if (c.has_min) add(">=", c.min, v.is_number() && value >= c.min);
@@ -146,7 +155,8 @@ void validate_check_metrics(const spec::LoadedSpec& spec) {
 }
 
 nlohmann::json manifest_json(const spec::LoadedSpec& spec, const sim::RunResult& r,
-                             const std::string& started_utc, const std::vector<WrittenFile>& files) {
+                             const std::string& started_utc,
+                             const std::vector<WrittenFile>& files) {
   nlohmann::json m;
   m["rpbc_manifest"] = "1";
   m["spec_file"] = spec.path.string();

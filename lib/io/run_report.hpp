@@ -25,7 +25,6 @@ struct WrittenFile {
 };
 
 nlohmann::json manifest_json(const spec::LoadedSpec& spec, const sim::RunResult& result,
-                             const std::string& started_utc,
-                             const std::vector<WrittenFile>& files);
+                             const std::string& started_utc, const std::vector<WrittenFile>& files);
 
 }  // namespace rpbc::io

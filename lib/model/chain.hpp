@@ -23,9 +23,9 @@ struct Joint {
 
 // Physical inertial data of the body moved by a joint, in that body's frame.
 struct Body {
-  double mass = 0;                               // kg
-  Vec3 com = Vec3::Zero();                       // m, centre of mass in the body frame
-  Mat3 inertia_about_com = Mat3::Zero();         // kg·m², about the COM, body axes
+  double mass = 0;                        // kg
+  Vec3 com = Vec3::Zero();                // m, centre of mass in the body frame
+  Mat3 inertia_about_com = Mat3::Zero();  // kg·m², about the COM, body axes
 };
 
 // Joint friction R(q̇) = f_v·q̇ + f_c·tanh(q̇ / coulomb_velocity): Coulomb friction is
@@ -33,14 +33,14 @@ struct Body {
 struct Friction {
   bool has_viscous = false;
   bool has_coulomb = false;
-  double viscous = 0;            // N·s/m or N·m·s/rad
-  double coulomb = 0;            // N or N·m
+  double viscous = 0;              // N·s/m or N·m·s/rad
+  double coulomb = 0;              // N or N·m
   double coulomb_velocity = 0.01;  // m/s or rad/s, smoothing width of the Coulomb term
 };
 
 struct ContactPoint {
   std::string name;
-  int body = 0;                 // index of the joint whose body carries the point
+  int body = 0;                  // index of the joint whose body carries the point
   Vec3 position = Vec3::Zero();  // m, in that body's frame
 };
 
@@ -48,13 +48,13 @@ struct Model {
   std::string name;
   std::string description;
   std::vector<Joint> joints;
-  std::vector<Body> bodies;       // bodies[i] is moved by joints[i]
+  std::vector<Body> bodies;        // bodies[i] is moved by joints[i]
   std::vector<Friction> friction;  // friction[i] acts at joints[i]
   std::vector<ContactPoint> contact_points;
   Vec3 gravity = Vec3(0, 0, -9.81);  // m/s², in the world (base) frame
 
   int dof() const { return static_cast<int>(joints.size()); }
-  int joint_index(const std::string& joint_name) const;   // -1 when absent
+  int joint_index(const std::string& joint_name) const;    // -1 when absent
   int contact_index(const std::string& point_name) const;  // -1 when absent
 };
 

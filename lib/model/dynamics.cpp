@@ -100,8 +100,7 @@ void forward_dynamics(const Model& model, const ParameterLayout& layout, const P
   qdd = ws.mass_ldlt.solve(u_minus_Te - ws.tau);
 }
 
-double kinetic_energy(const Model& model, const ParamVector& pi, Workspace& ws,
-                      const VectorN& qd) {
+double kinetic_energy(const Model& model, const ParamVector& pi, Workspace& ws, const VectorN& qd) {
   mass_matrix(model, pi, ws, ws.M);
   return 0.5 * qd.dot(ws.M * qd);
 }

@@ -46,8 +46,7 @@ void forward_dynamics(const Model& model, const ParameterLayout& layout, const P
                       Workspace& ws, const VectorN& qd, const VectorN& u_minus_Te, VectorN& qdd);
 
 // ½ q̇ᵀ M q̇ and the gravitational potential, for energy checks.
-double kinetic_energy(const Model& model, const ParamVector& pi, Workspace& ws,
-                      const VectorN& qd);
+double kinetic_energy(const Model& model, const ParamVector& pi, Workspace& ws, const VectorN& qd);
 double potential_energy(const Model& model, const ParamVector& pi, const Workspace& ws);
 
 }  // namespace rpbc::model

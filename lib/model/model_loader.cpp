@@ -17,7 +17,9 @@ namespace {
 constexpr double kDegToRad = M_PI / 180.0;
 constexpr double kMaxComDistance_m = 10.0;
 
-Vec3 vec3(const nlohmann::json& j) { return Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>()); }
+Vec3 vec3(const nlohmann::json& j) {
+  return Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+}
 
 std::string ptr(const std::string& base, std::size_t i, const std::string& rest = "") {
   return base + "/" + std::to_string(i) + rest;
@@ -102,7 +104,8 @@ Model build_model(const nlohmann::json& raw, const std::string& file) {
     Joint joint;
     joint.name = jj["name"].get<std::string>();
     if (!names.insert(joint.name).second)
-      throw UserError(file, ptr("/joints", i, "/name"), "duplicate joint name \"" + joint.name + "\"");
+      throw UserError(file, ptr("/joints", i, "/name"),
+                      "duplicate joint name \"" + joint.name + "\"");
     joint.type = jj["type"] == "revolute" ? JointType::Revolute : JointType::Prismatic;
     read_geometry(jj["geometry"], joint, file, ptr("/joints", i, "/geometry"));
     m.joints.push_back(joint);

@@ -40,8 +40,8 @@ ParamVector standard_parameters(const Model& model, const ParameterLayout& layou
   for (int i = 0; i < model.dof(); ++i) {
     const Body& b = model.bodies[i];
     // Parallel-axis theorem: I_o = I_c + m (|c|² 1 − c cᵀ).
-    const Mat3 I_o =
-        b.inertia_about_com + b.mass * (b.com.squaredNorm() * Mat3::Identity() - b.com * b.com.transpose());
+    const Mat3 I_o = b.inertia_about_com +
+                     b.mass * (b.com.squaredNorm() * Mat3::Identity() - b.com * b.com.transpose());
     auto p = pi.segment<kParamsPerBody>(kParamsPerBody * i);
     p[0] = b.mass;
     p.segment<3>(1) = b.mass * b.com;
@@ -113,8 +113,10 @@ BaseParameters identify_base_parameters(const Model& model, const ParameterLayou
     for (int c = 0; c < p; ++c) {
       const double kc = base.K(k, c);
       if (kc == 0.0) continue;
-      if (!first) expr << (kc < 0 ? " - " : " + ");
-      else if (kc < 0) expr << "-";
+      if (!first)
+        expr << (kc < 0 ? " - " : " + ");
+      else if (kc < 0)
+        expr << "-";
       if (std::abs(kc) != 1.0) expr << std::abs(kc) << "*";
       expr << layout.names[c];
       first = false;

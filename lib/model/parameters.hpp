@@ -17,15 +17,15 @@ namespace rpbc::model {
 
 struct ParameterLayout {
   int n_bodies = 0;
-  int size = 0;                     // number of standard parameters
-  std::vector<int> viscous_index;   // per joint, index in π or -1
-  std::vector<int> coulomb_index;   // per joint, index in π or -1
-  std::vector<std::string> names;   // "thigh.m", "thigh.mx", …, "knee.fv", "knee.fc"
+  int size = 0;                    // number of standard parameters
+  std::vector<int> viscous_index;  // per joint, index in π or -1
+  std::vector<int> coulomb_index;  // per joint, index in π or -1
+  std::vector<std::string> names;  // "thigh.m", "thigh.mx", …, "knee.fv", "knee.fc"
 };
 
 struct BaseParameters {
-  std::vector<int> independent;     // standard index of each base parameter's column
-  Eigen::MatrixXd K;                // n_base × n_standard: Θ_b = K·π
+  std::vector<int> independent;          // standard index of each base parameter's column
+  Eigen::MatrixXd K;                     // n_base × n_standard: Θ_b = K·π
   std::vector<std::string> names;        // name of the independent standard parameter
   std::vector<std::string> expressions;  // e.g. "thigh.mx + 0.448*knee.m + 0.448*ankle.m"
   int size() const { return static_cast<int>(independent.size()); }

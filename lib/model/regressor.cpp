@@ -7,8 +7,7 @@
 namespace rpbc::model {
 
 void standard_regressor(const Model& model, const ParameterLayout& layout, Workspace& ws,
-                        const VectorN& qd, const VectorN& v, const VectorN& a,
-                        RegressorMatrix& Y) {
+                        const VectorN& qd, const VectorN& v, const VectorN& a, RegressorMatrix& Y) {
   const int n = model.dof();
   detail::reference_pass(model, ws, qd, v, a, true);
   Y.setZero(n, layout.size);
@@ -23,7 +22,8 @@ void standard_regressor(const Model& model, const ParameterLayout& layout, Works
     for (int j = i;; --j) {
       Y.block(j, kParamsPerBody * i, 1, kParamsPerBody).noalias() = ws.S[j].transpose() * Phi;
       if (j == 0) break;
-      for (int c = 0; c < kParamsPerBody; ++c) Phi.col(c) = ws.X[j].apply_transpose_force(Phi.col(c));
+      for (int c = 0; c < kParamsPerBody; ++c)
+        Phi.col(c) = ws.X[j].apply_transpose_force(Phi.col(c));
     }
   }
   for (int i = 0; i < n; ++i) {

@@ -6,7 +6,7 @@
 namespace rpbc {
 
 inline constexpr int kMaxDof = 32;
-inline constexpr int kParamsPerBody = 10;  // m, m*c (3), inertia about the body origin (6)
+inline constexpr int kParamsPerBody = 10;       // m, m*c (3), inertia about the body origin (6)
 inline constexpr int kMaxFrictionPerJoint = 2;  // viscous, Coulomb
 inline constexpr int kMaxStandardParams = kMaxDof * (kParamsPerBody + kMaxFrictionPerJoint);
 inline constexpr int kMaxContactPoints = 16;

@@ -119,20 +119,22 @@ void MetricsAccumulator::finish(const Experiment& e, RunResult& result) const {
     fit.samples = fit_samples_[c];
     // Solve on a column-scaled system: q̃̈, q̃̇ and q̃ differ by orders of magnitude.
     const Eigen::Vector3d scale = fit_AtA_[c].diagonal().cwiseSqrt().cwiseMax(1e-300);
-    const Eigen::Matrix3d As = scale.asDiagonal().inverse() * fit_AtA_[c] * scale.asDiagonal().inverse();
+    const Eigen::Matrix3d As =
+        scale.asDiagonal().inverse() * fit_AtA_[c] * scale.asDiagonal().inverse();
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(As);
     fit.identifiable = fit.samples >= 10 && fit_yty_[c] > 0 &&
                        eig.eigenvalues().minCoeff() > 1e-10 * eig.eigenvalues().maxCoeff();
     if (fit.identifiable) {
       const Eigen::Vector3d xs = As.ldlt().solve(scale.asDiagonal().inverse() * fit_Aty_[c]);
       const Eigen::Vector3d x = scale.asDiagonal().inverse() * xs;
-      const double sse = std::max(0.0, fit_yty_[c] - 2 * x.dot(fit_Aty_[c]) + x.dot(fit_AtA_[c] * x));
+      const double sse =
+          std::max(0.0, fit_yty_[c] - 2 * x.dot(fit_Aty_[c]) + x.dot(fit_AtA_[c] * x));
       fit.fit_residual_rms = std::sqrt(sse / fit.samples);
       for (int k = 0; k < 3; ++k) {
         fit.attained[k] = x[k];
-        fit.relative_error[k] =
-            fit.target[k] != 0 ? std::abs(x[k] - fit.target[k]) / std::abs(fit.target[k])
-                               : std::abs(x[k]);
+        fit.relative_error[k] = fit.target[k] != 0
+                                    ? std::abs(x[k] - fit.target[k]) / std::abs(fit.target[k])
+                                    : std::abs(x[k]);
       }
     }
     result.impedance.push_back(fit);

@@ -260,7 +260,8 @@ AdvanceResult OdeIntegrator::advance(double t_out, double t_stop) {
   // interpolates back to t_out, which is what we want.
   // t_stop < t_out means "stop at t_out"; a later t_stop lets CVODE step past t_out and
   // interpolate back, which saves the steps a stop at every output would cost.
-  if (CVodeSetStopTime(m.mem, t_stop >= t_out ? t_stop : t_out) != CV_SUCCESS) m.last_message.clear();
+  if (CVodeSetStopTime(m.mem, t_stop >= t_out ? t_stop : t_out) != CV_SUCCESS)
+    m.last_message.clear();
 
   double t_reached = m.t;
   const int flag = CVode(m.mem, t_out, m.y, &t_reached, CV_NORMAL);

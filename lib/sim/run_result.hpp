@@ -14,7 +14,7 @@ struct JointMetrics {
   double peak_square_error = 0;  // max_t q̃², the paper's metric [rad² or m²]
   double rms_error = 0;
   double max_abs_error = 0;
-  double max_abs_torque = 0;     // max_t |u| [N·m or N]
+  double max_abs_torque = 0;          // max_t |u| [N·m or N]
   double torque_total_variation = 0;  // Σ |u(t_k) − u(t_{k−1})| over output samples: chattering
 };
 
@@ -30,12 +30,12 @@ struct ContactMetrics {
 // I q̃̈ + b q̃̇ + k q̃ = −T_I over the samples after the start transient.
 struct ImpedanceFit {
   std::string joint;
-  double target[3] = {0, 0, 0};    // I, b, k
+  double target[3] = {0, 0, 0};  // I, b, k
   double attained[3] = {0, 0, 0};
   double relative_error[3] = {0, 0, 0};
-  double fit_residual_rms = 0;     // N·m
+  double fit_residual_rms = 0;  // N·m
   int samples = 0;
-  bool identifiable = false;       // false when T_I never excited the joint
+  bool identifiable = false;  // false when T_I never excited the joint
 };
 
 struct RunResult {
@@ -53,7 +53,7 @@ struct RunResult {
   double lyapunov_max_increase = 0;  // largest V(t_k) − V(t_{k−1}) between output samples
   double deadzone_fraction = 0;      // share of samples with ‖Yᵀr‖ ≤ ε
   double max_Ytr_norm = 0;
-  double max_robust_torque = 0;      // max_t ‖Y δΘ‖∞ [N·m]
+  double max_robust_torque = 0;  // max_t ‖Y δΘ‖∞ [N·m]
   double min_mass_matrix_eigenvalue = 0;
   long samples = 0;
   OdeStatistics solver;

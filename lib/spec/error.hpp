@@ -38,8 +38,8 @@ class UserError : public std::runtime_error {
 
 // Exit codes shared by every subcommand.
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitUserError = 2;     // bad input: nothing was run
-inline constexpr int kExitCheckFailed = 3;   // ran, but a run failed or a check did not pass
+inline constexpr int kExitUserError = 2;    // bad input: nothing was run
+inline constexpr int kExitCheckFailed = 3;  // ran, but a run failed or a check did not pass
 inline constexpr int kExitInternalError = 70;
 
 }  // namespace rpbc

@@ -81,25 +81,27 @@ reference::Reference build_reference(const nlohmann::json& ref, const model::Mod
       out.channels.push_back(reference::Channel::constant(jr["value"].get<double>()));
     } else if (kind == "sinusoid") {
       out.channels.push_back(reference::Channel::sinusoid(
-          jr["mean"].get<double>(), jr["amplitude"].get<double>(),
-          jr["frequency_hz"].get<double>(), jr["phase_deg"].get<double>() * M_PI / 180.0));
+          jr["mean"].get<double>(), jr["amplitude"].get<double>(), jr["frequency_hz"].get<double>(),
+          jr["phase_deg"].get<double>() * M_PI / 180.0));
     } else {
       if (!ref.contains("gait_csv"))
-        throw UserError(file, "/reference", "joint \"" + name + "\" uses kind gait but no gait_csv is given");
+        throw UserError(file, "/reference",
+                        "joint \"" + name + "\" uses kind gait but no gait_csv is given");
       if (!jr.contains("column"))
         throw UserError(file, ptr, "missing required key \"column\" for kind gait");
       if (!table)
         table = std::make_unique<reference::GaitTable>(
             reference::load_gait_csv(resolve(base_dir, ref["gait_csv"].get<std::string>())));
-      reference::Channel ch = reference::fit_gait_channel(
-          *table, jr["column"].get<std::string>(), harmonics, period);
+      reference::Channel ch =
+          reference::fit_gait_channel(*table, jr["column"].get<std::string>(), harmonics, period);
       const double user_scale = jr["scale"].get<double>();
       ch.scale *= user_scale;
       ch.offset *= user_scale;
       if (jr.contains("offset")) {
         const auto& off = jr["offset"];
         if (off.contains("offset") == off.contains("preload_m"))
-          throw UserError(file, ptr + "/offset", "give exactly one of \"offset\" and \"preload_m\"");
+          throw UserError(file, ptr + "/offset",
+                          "give exactly one of \"offset\" and \"preload_m\"");
         // q_d = scale·(h − mean(h)) + offset: the mean-removed signal plus a chosen offset.
         ch = reference::Channel::fourier(ch.series, ch.scale, 0.0);
         if (off.contains("offset")) {
@@ -113,10 +115,12 @@ reference::Reference build_reference(const nlohmann::json& ref, const model::Mod
     }
   }
   if (offset_joint >= 0) {
-    const double offset = solve_preload_offset(m, env, out, offset_joint, preload, period, file,
-                                               "/reference/joints/" + m.joints[offset_joint].name + "/offset/preload_m");
+    const double offset = solve_preload_offset(
+        m, env, out, offset_joint, preload, period, file,
+        "/reference/joints/" + m.joints[offset_joint].name + "/offset/preload_m");
     out.set_offset(offset_joint, offset);
-    const auto more = reference_contact_warnings(m, env, out, period, ref["stance_fraction"].get<double>());
+    const auto more =
+        reference_contact_warnings(m, env, out, period, ref["stance_fraction"].get<double>());
     warnings.insert(warnings.end(), more.begin(), more.end());
   }
   return out;
@@ -163,7 +167,8 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
         e.environment.points.push_back(idx);
       }
     } else {
-      for (int i = 0; i < static_cast<int>(m.contact_points.size()); ++i) e.environment.points.push_back(i);
+      for (int i = 0; i < static_cast<int>(m.contact_points.size()); ++i)
+        e.environment.points.push_back(i);
     }
   }
 
@@ -177,14 +182,16 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
   for (std::size_t i = 0; i < ic_names.size(); ++i) {
     const std::string ptr = "/controller/impedance_controlled/" + std::to_string(i);
     if (!ic.insert(require_joint(m, ic_names[i].get<std::string>(), file, ptr)).second)
-      throw UserError(file, ptr, "joint \"" + ic_names[i].get<std::string>() + "\" is listed twice");
+      throw UserError(file, ptr,
+                      "joint \"" + ic_names[i].get<std::string>() + "\" is listed twice");
   }
   cfg.impedance_joints.assign(ic.begin(), ic.end());
   cfg.K = per_joint(c["K"], m, file, "/controller/K", all, 0);
   cfg.Lambda = per_joint(c["Lambda"], m, file, "/controller/Lambda", all, 0);
   for (int j = 0; j < m.dof(); ++j) {
     if (!(cfg.K[j] > 0))
-      throw UserError(file, "/controller/K/" + m.joints[j].name, "K must be positive", "the paper's Table I uses 155–300");
+      throw UserError(file, "/controller/K/" + m.joints[j].name, "K must be positive",
+                      "the paper's Table I uses 155–300");
     if (!(cfg.Lambda[j] > 0))
       throw UserError(file, "/controller/Lambda/" + m.joints[j].name, "Λ must be positive");
   }
@@ -194,18 +201,21 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
   for (auto it = imp.begin(); it != imp.end(); ++it) {
     const int j = require_joint(m, it.key(), file, "/controller/impedance/" + it.key());
     if (!ic.count(j))
-      throw UserError(file, "/controller/impedance/" + it.key(),
-                      "joint \"" + it.key() + "\" is motion-controlled, so it has no target impedance",
-                      "list it in /controller/impedance_controlled");
+      throw UserError(
+          file, "/controller/impedance/" + it.key(),
+          "joint \"" + it.key() + "\" is motion-controlled, so it has no target impedance",
+          "list it in /controller/impedance_controlled");
   }
   for (auto it = c["A"].begin(); it != c["A"].end(); ++it)
     if (!ic.count(m.joint_index(it.key())))
-      throw UserError(file, "/controller/A/" + it.key(), "A is defined only for impedance-controlled joints");
+      throw UserError(file, "/controller/A/" + it.key(),
+                      "A is defined only for impedance-controlled joints");
   for (std::size_t s = 0; s < cfg.impedance_joints.size(); ++s) {
     const int j = cfg.impedance_joints[s];
     const std::string& name = m.joints[j].name;
     if (!imp.contains(name))
-      throw UserError(file, "/controller/impedance", "no target impedance for joint \"" + name + "\"",
+      throw UserError(file, "/controller/impedance",
+                      "no target impedance for joint \"" + name + "\"",
                       "give {\"I\": …, \"b\": …, \"k\": …}");
     control::TargetImpedance t{imp[name]["I"], imp[name]["b"], imp[name]["k"]};
     cfg.target.push_back(t);
@@ -215,8 +225,9 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
   }
   const auto& robust = c["robust"];
   const std::string law = robust["law"];
-  cfg.law = law == "deadzone" ? control::RobustLaw::Deadzone
-            : law == "switching" ? control::RobustLaw::Switching : control::RobustLaw::None;
+  cfg.law = law == "deadzone"    ? control::RobustLaw::Deadzone
+            : law == "switching" ? control::RobustLaw::Switching
+                                 : control::RobustLaw::None;
   cfg.rho = robust.contains("rho") ? robust["rho"].get<double>()
                                    : robust["rho_relative"].get<double>() * theta0.norm();
   cfg.epsilon = robust["epsilon"];
@@ -242,8 +253,9 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
     ps.max_redraws = plant["max_redraws"];
     const auto drawn = campaign::draw_perturbed_plant(m, e.params, theta0, ps);
     if (!drawn.physical)
-      throw UserError(file, "/plant", "no physical plant in " + std::to_string(ps.max_redraws + 1) +
-                                          " draws (last: " + drawn.rejection + ")",
+      throw UserError(file, "/plant",
+                      "no physical plant in " + std::to_string(ps.max_redraws + 1) +
+                          " draws (last: " + drawn.rejection + ")",
                       "lower relative_norm or use direction scaled_gaussian");
     e.plant.theta = drawn.theta;
     e.plant.pi = model::standard_from_base(e.params.base, e.params.layout, drawn.theta);
@@ -258,13 +270,16 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
       const auto pos = std::find(names.begin(), names.end(), it.key());
       if (pos == names.end()) {
         const auto close = suggest_closest(it.key(), names);
-        throw UserError(file, "/plant/base_parameters/" + it.key(), "no base parameter named \"" + it.key() + "\"",
-                        close.empty() ? "run `rpbc model` to list them" : "did you mean \"" + close.front() + "\"?");
+        throw UserError(file, "/plant/base_parameters/" + it.key(),
+                        "no base parameter named \"" + it.key() + "\"",
+                        close.empty() ? "run `rpbc model` to list them"
+                                      : "did you mean \"" + close.front() + "\"?");
       }
       e.plant.theta[pos - names.begin()] = it.value().get<double>();
     }
     const std::string why = campaign::physical_violation(m, e.params, theta0, e.plant.theta);
-    if (!why.empty()) throw UserError(file, "/plant/base_parameters", "the plant is not physical: " + why);
+    if (!why.empty())
+      throw UserError(file, "/plant/base_parameters", "the plant is not physical: " + why);
     e.plant.pi = model::standard_from_base(e.params.base, e.params.layout, e.plant.theta);
   }
   out.plant.relative_norm = (e.plant.theta - theta0).norm() / theta0.norm();
@@ -302,7 +317,8 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
   return out;
 }
 
-LoadedSpec load_experiment(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
+LoadedSpec load_experiment(const std::filesystem::path& path,
+                           const std::vector<std::string>& overrides) {
   nlohmann::json doc = load_json_file(path);
   apply_overrides(doc, overrides, "--set");
   validate_against_schema(doc, "spec", path.string());

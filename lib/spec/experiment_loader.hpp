@@ -21,9 +21,9 @@ struct Check {
 };
 
 struct PlantInfo {
-  std::string kind;         // nominal, perturbed, explicit
+  std::string kind;  // nominal, perturbed, explicit
   std::uint64_t seed = 0;
-  int redraws = 0;          // non-physical draws rejected
+  int redraws = 0;           // non-physical draws rejected
   double relative_norm = 0;  // ‖Θ − Θ₀‖ / ‖Θ₀‖ attained
 };
 

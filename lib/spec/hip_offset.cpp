@@ -13,8 +13,8 @@ namespace {
 constexpr int kStrideSamples = 2000;
 
 // min over the stride and the points of the gap above the belt, for offset o.
-double lowest_gap(const model::Model& m, const contact::Environment& env,
-                  reference::Reference ref, int joint, double o, double period) {
+double lowest_gap(const model::Model& m, const contact::Environment& env, reference::Reference ref,
+                  int joint, double o, double period) {
   ref.set_offset(joint, o);
   model::Workspace ws(m);
   VectorN q(m.dof()), qd(m.dof()), qdd(m.dof());
@@ -56,8 +56,8 @@ double solve_preload_offset(const model::Model& m, const contact::Environment& e
 
 std::vector<std::string> reference_contact_warnings(const model::Model& m,
                                                     const contact::Environment& env,
-                                                    const reference::Reference& ref,
-                                                    double period, double stance_fraction) {
+                                                    const reference::Reference& ref, double period,
+                                                    double stance_fraction) {
   std::vector<std::string> warnings;
   model::Workspace ws(m);
   VectorN q(m.dof()), qd(m.dof()), qdd(m.dof());
@@ -86,14 +86,14 @@ std::vector<std::string> reference_contact_warnings(const model::Model& m,
     const std::string& name = m.contact_points[env.points[k]].name;
     if (deepest_swing[k] < 0) {
       std::ostringstream os;
-      os << "contact point " << name << " scuffs the belt in mid-swing (" << -deepest_swing[k] * 1000
-         << " mm deep): the preload is too large";
+      os << "contact point " << name << " scuffs the belt in mid-swing ("
+         << -deepest_swing[k] * 1000 << " mm deep): the preload is too large";
       warnings.push_back(os.str());
     }
     if (deepest_stance[k] >= 0) {
       std::ostringstream os;
-      os << "contact point " << name << " never touches the belt in stance (" << deepest_stance[k] * 1000
-         << " mm above at best): the preload is too small";
+      os << "contact point " << name << " never touches the belt in stance ("
+         << deepest_stance[k] * 1000 << " mm above at best): the preload is too small";
       warnings.push_back(os.str());
     }
   }
