@@ -175,3 +175,37 @@ TEST_CASE("the paper's trend: stiffer impedance, smaller ankle error, larger toe
   CHECK(point(low, "toe").touchdowns <= 3);
   CHECK(point(low, "heel").touchdowns <= 3);
 }
+
+TEST_CASE("any joint split works on other robots: all-MC and all-IC", "[sim]") {
+  const auto path = test::source_path("experiments/planar_2link_sinusoid.json");
+  const auto mc = spec::load_experiment(path, {"/output/timeseries=false"});
+  const auto ic =
+      spec::load_experiment(path, {"/output/timeseries=false",
+                                   "/controller/impedance_controlled=[\"shoulder\",\"elbow\"]",
+                                   "/controller/"
+                                   "impedance={\"shoulder\":{\"I\":0.5,\"b\":10,\"k\":40},"
+                                   "\"elbow\":{\"I\":0.2,\"b\":5,\"k\":20}}"});
+  for (const auto* s : {&mc, &ic}) {
+    const sim::RunResult r = sim::simulate(s->experiment);
+    REQUIRE(r.ok);
+    for (const auto& j : r.joints) CHECK(j.peak_square_error < 1e-4);
+  }
+  // The spatial 3-DOF arm (full inertia tensors, Coulomb friction) under the same controller.
+  nlohmann::json doc = nlohmann::json::parse(test::read_all_text(path));
+  doc["model"] = "models/spatial_3dof.json";
+  doc["reference"]["joints"] = {
+      {"waist", {{"kind", "sinusoid"}, {"amplitude", 0.6}, {"frequency_hz", 0.3}}},
+      {"shoulder",
+       {{"kind", "sinusoid"}, {"mean", -0.4}, {"amplitude", 0.3}, {"frequency_hz", 0.5}}},
+      {"elbow", {{"kind", "constant"}, {"value", 0.8}}}};
+  doc["controller"]["K"] = {{"waist", 60}, {"shoulder", 80}, {"elbow", 40}};
+  doc["controller"]["Lambda"] = {{"waist", 20}, {"shoulder", 20}, {"elbow", 20}};
+  doc["controller"]["impedance_controlled"] = {"elbow"};
+  doc["controller"]["impedance"] = {{"elbow", {{"I", 0.3}, {"b", 8}, {"k", 30}}}};
+  doc["output"]["timeseries"] = false;
+  doc["checks"] = nlohmann::json::array();
+  const auto arm = spec::build_experiment(doc, "spatial", path.parent_path());
+  const sim::RunResult r = sim::simulate(arm.experiment);
+  REQUIRE(r.ok);
+  for (const auto& j : r.joints) CHECK(j.peak_square_error < 1e-3);
+}

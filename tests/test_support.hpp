@@ -4,6 +4,8 @@
 
 #include <catch2/catch.hpp>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -37,6 +39,11 @@ inline RandomState random_state(const model::Model& m, std::mt19937_64& rng) {
     s.qd[i] = 2 * u(rng), s.v[i] = 2 * u(rng), s.a[i] = 5 * u(rng);
   }
   return s;
+}
+
+inline std::string read_all_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 // A fresh directory per test case, removed afterwards.
