@@ -63,6 +63,11 @@ TEST_CASE("simulate rejects bad specs with file, pointer and exit 2 before any w
       {"/controller/robust/law=\"fuzzy\"", "/controller/robust/law"},
       {"/checks=[{\"metric\": \"/joints/ankle/nope\", \"max\": 1}]", "/checks/0/metric"},
       {"/environment/contact_points=[\"hell\"]", "/environment/contact_points/0"},
+      {"/environment/contact_points=[\"heel\",\"heel\"]", "/environment/contact_points/1"},
+      {"/reference/joints/knee/column=\"knee_dg\"", "/reference/joints/knee/column"},
+      {"/reference/harmonics=40", "/reference/harmonics"},
+      {"/controller/robust={\"law\":\"switching\",\"switching_hold_s\":1e-12}",
+       "/controller/robust/switching_hold_s"},
   };
   for (const auto& c : cases) {
     const Run r = run_rpbc("simulate " + paper_low() + " --out " + shell_quote(out.string()) +

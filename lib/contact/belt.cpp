@@ -14,13 +14,14 @@ void contact_forces(const model::Model& model, model::Workspace& ws, const Envir
     const model::ContactPoint& cp = model.contact_points[env.points[k]];
     PointContact& c = contacts[k];
     c.position = model::point_position(ws, cp.body, cp.position);
-    model::point_jacobian(model, ws, cp.body, cp.position, ws.J);
-    c.velocity = ws.J * qd;
     c.penetration_m = std::max(0.0, belt.surface_height_m - c.position.z());
     c.normal_force_N = 0;
     c.tangential_force_N = 0;
     c.lateral_force_N = 0;
-    if (c.penetration_m <= 0) continue;
+    c.velocity.setZero();
+    if (c.penetration_m <= 0) continue;  // no force: the Jacobian is not needed
+    model::point_jacobian(model, ws, cp.body, cp.position, ws.J);
+    c.velocity = ws.J * qd;
     c.normal_force_N = belt.stiffness_N_per_m * c.penetration_m +
                        belt.damping_Ns_per_m * std::max(0.0, -c.velocity.z());
     // Slip of the point relative to the belt surface, in the belt plane; friction opposes it

@@ -97,8 +97,12 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink) {
     evaluate_closed_loop(e, ws, t, state, nullptr);
     if (interpolated) {
       // Between steps the state is interpolated; take q̈ from the same polynomial.
+      // Right after a restart no step exists to interpolate: keep f(t, x)'s q̈ then.
       integrator.interpolated_derivative(xdot_interp.data());
-      for (int j = 0; j < e.dof(); ++j) ws.qdd[j] = xdot_interp[e.dof() + j];
+      bool finite = true;
+      for (int j = 0; j < e.dof(); ++j) finite = finite && std::isfinite(xdot_interp[e.dof() + j]);
+      if (finite)
+        for (int j = 0; j < e.dof(); ++j) ws.qdd[j] = xdot_interp[e.dof() + j];
     }
     const double V = control::lyapunov_function(e.controller, ws.model_ws.M, ws.signals);
     metrics.add_sample(e, ws, t, V);
@@ -127,7 +131,9 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink) {
   while (k <= n_out) {
     const double t_sample = k == n_out ? e.duration_s : k * dt;
     const double t_hold = sampled ? hold_index * cfg.switching_hold_s : INFINITY;
-    const double t_out = std::min(t_sample, t_hold);
+    // A hold instant within rounding of a sample is that sample (both are k·Δ products).
+    const bool coincide = std::abs(t_hold - t_sample) <= 1e-12 * std::max(1.0, t_sample);
+    const double t_out = coincide ? t_sample : std::min(t_sample, t_hold);
     // Outputs are interpolated; only the hold instants (and the end) stop the solver.
     const AdvanceResult step = integrator.advance(t_out, std::min(t_hold, e.duration_s));
     const double* state = integrator.state();
@@ -155,9 +161,9 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink) {
       integrator.reinit(step.t, x_event.data());
       continue;
     }
-    if (t_out == t_hold) {
+    if (coincide || t_out == t_hold) {
       std::vector<double> x_hold(state, state + e.n_states());
-      if (t_hold == t_sample) record(t_out, x_hold.data(), false), ++k;
+      if (coincide) record(t_out, x_hold.data(), false), ++k;
       latch_robust_term(t_out, x_hold.data());
       integrator.reinit(t_out, x_hold.data());
       ++hold_index;

@@ -92,8 +92,21 @@ reference::Reference build_reference(const nlohmann::json& ref, const model::Mod
       if (!table)
         table = std::make_unique<reference::GaitTable>(
             reference::load_gait_csv(resolve(base_dir, ref["gait_csv"].get<std::string>())));
-      reference::Channel ch =
-          reference::fit_gait_channel(*table, jr["column"].get<std::string>(), harmonics, period);
+      const std::string column = jr["column"].get<std::string>();
+      if (!table->has_column(column)) {
+        const auto close = suggest_closest(column, table->column_names());
+        std::string all;
+        for (const auto& c : table->column_names()) all += (all.empty() ? "" : ", ") + c;
+        throw UserError(
+            file, ptr + "/column", "the gait CSV has no column \"" + column + "\"",
+            (close.empty() ? "" : "did you mean \"" + close.front() + "\"? ") + "columns: " + all);
+      }
+      if (2 * harmonics + 1 > static_cast<int>(table->rows()))
+        throw UserError(file, "/reference/harmonics",
+                        std::to_string(harmonics) + " harmonics need at least " +
+                            std::to_string(2 * harmonics + 1) + " rows; the gait CSV has " +
+                            std::to_string(table->rows()));
+      reference::Channel ch = reference::fit_gait_channel(*table, column, harmonics, period);
       const double user_scale = jr["scale"].get<double>();
       ch.scale *= user_scale;
       ch.offset *= user_scale;
@@ -107,6 +120,10 @@ reference::Reference build_reference(const nlohmann::json& ref, const model::Mod
         if (off.contains("offset")) {
           ch.offset = off["offset"].get<double>();
         } else {
+          if (offset_joint >= 0)
+            throw UserError(file, ptr + "/offset/preload_m",
+                            "only one joint can have its offset solved from a preload",
+                            "joint \"" + m.joints[offset_joint].name + "\" already has one");
           offset_joint = j;
           preload = off["preload_m"].get<double>();
         }
@@ -164,6 +181,10 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
                           "no contact point named \"" + pts[i].get<std::string>() + "\"",
                           close.empty() ? "" : "did you mean \"" + close.front() + "\"?");
         }
+        if (std::find(e.environment.points.begin(), e.environment.points.end(), idx) !=
+            e.environment.points.end())
+          throw UserError(file, "/environment/contact_points/" + std::to_string(i),
+                          "contact point \"" + pts[i].get<std::string>() + "\" is listed twice");
         e.environment.points.push_back(idx);
       }
     } else {
@@ -232,6 +253,11 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
                                    : robust["rho_relative"].get<double>() * theta0.norm();
   cfg.epsilon = robust["epsilon"];
   cfg.switching_hold_s = robust["switching_hold_s"];
+  if (cfg.law == control::RobustLaw::Switching && cfg.switching_hold_s > 0 &&
+      doc["duration_s"].get<double>() / cfg.switching_hold_s > 1e8)
+    throw UserError(file, "/controller/robust/switching_hold_s",
+                    "more than 1e8 hold instants over the run: it would not finish",
+                    "each hold restarts the solver (about 0.1 ms); use 1e-5 s or more");
   cfg.feedthrough = c["force_feedthrough"] == "full" ? control::ForceFeedthrough::Full
                                                      : control::ForceFeedthrough::ImpedanceJoints;
   e.controller = control::make_controller(cfg, m.dof(), theta0);
@@ -299,6 +325,9 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
     throw UserError(file, "/output/rate_hz", "duration × rate gives more than 1e8 output samples",
                     "lower /output/rate_hz");
   e.impedance_fit_start_s = doc["output"]["impedance_fit_start_s"];
+  if (e.n_impedance() > 0 && e.impedance_fit_start_s >= e.duration_s)
+    out.warnings.push_back(
+        "impedance_fit_start_s is not before the end of the run: no attained impedance");
   out.write_timeseries = doc["output"]["timeseries"];
 
   const auto& checks = doc["checks"];
