@@ -96,8 +96,8 @@ void forward_dynamics(const Model& model, const ParameterLayout& layout, const P
   ws.zero.setZero(model.dof());
   slotine_li_torque(model, layout, pi, ws, qd, qd, ws.zero, ws.tau);  // C q̇ + g + R
   mass_matrix(model, pi, ws, ws.M);
-  ws.mass_ldlt.compute(ws.M);
-  qdd = ws.mass_ldlt.solve(u_minus_Te - ws.tau);
+  ws.mass_llt.compute(ws.M);
+  qdd = ws.mass_llt.solve(u_minus_Te - ws.tau);
 }
 
 double kinetic_energy(const Model& model, const ParamVector& pi, Workspace& ws, const VectorN& qd) {

@@ -19,7 +19,7 @@ Workspace::Workspace(const Model& model)
       zero(VectorN::Zero(dof)),
       unit(VectorN::Zero(dof)),
       J(3, dof),
-      mass_ldlt(dof) {}
+      mass_llt(dof) {}
 
 void update_kinematics(const Model& model, Workspace& ws, const VectorN& q) {
   Mat3 R_parent = Mat3::Identity();

@@ -27,7 +27,7 @@ struct Workspace {
   MatrixN M;
   VectorN tau, zero, unit;
   Jacobian3 J;
-  Eigen::LDLT<MatrixN> mass_ldlt;
+  Eigen::LLT<MatrixN> mass_llt;  // M is symmetric positive definite: Cholesky, no pivoting
 };
 
 }  // namespace rpbc::model

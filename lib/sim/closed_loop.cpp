@@ -35,9 +35,8 @@ void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t
   // Plant: M q̈ + C q̇ + g + R + T_e = u (Eq. 1) with the true parameters.
   model::forward_dynamics(e.model, e.params.layout, e.plant.pi, ws.model_ws, ws.qd,
                           ws.signals.u - ws.T_e, ws.qdd);
-  ws.mass_matrix_ok = ws.model_ws.mass_ldlt.info() == Eigen::Success &&
-                      ws.model_ws.mass_ldlt.isPositive() &&
-                      ws.model_ws.mass_ldlt.vectorD().minCoeff() > 0;
+  // Cholesky fails exactly when the plant's M is not positive definite.
+  ws.mass_matrix_ok = ws.model_ws.mass_llt.info() == Eigen::Success;
   if (!xdot) return;
   for (int i = 0; i < n; ++i) {
     xdot[i] = x[n + i];
