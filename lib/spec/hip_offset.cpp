@@ -40,13 +40,20 @@ double solve_preload_offset(const model::Model& m, const contact::Environment& e
   double lo = -10.0, hi = 10.0;
   double g_lo = lowest_gap(m, env, ref, joint, lo, period) + preload_m;
   double g_hi = lowest_gap(m, env, ref, joint, hi, period) + preload_m;
+  if (m.joints[joint].type != model::JointType::Prismatic)
+    throw UserError(file, pointer, "a preload offset needs a prismatic joint (the hip slide)",
+                    "give the offset of joint \"" + m.joints[joint].name + "\" directly");
+  if (g_lo > 0 && g_hi < 0) {  // the slide's axis points down: raising o lowers the foot
+    std::swap(lo, hi);
+    std::swap(g_lo, g_hi);
+  }
   if (!(g_lo < 0 && g_hi > 0))
     throw UserError(file, pointer,
                     "no offset of joint \"" + m.joints[joint].name +
                         "\" within ±10 gives this preload: the joint does not raise the contact "
                         "points",
                     "use the preload on the vertical hip joint, or give the offset directly");
-  for (int it = 0; it < 200 && hi - lo > 1e-12; ++it) {
+  for (int it = 0; it < 200 && std::abs(hi - lo) > 1e-12; ++it) {
     const double mid = 0.5 * (lo + hi);
     const double g = lowest_gap(m, env, ref, joint, mid, period) + preload_m;
     (g < 0 ? lo : hi) = mid;
