@@ -8,6 +8,7 @@
 #include "model/kinematics.hpp"
 #include "spec/error.hpp"
 #include "spec/json_file.hpp"
+#include "spec/name_hint.hpp"
 #include "spec/schema.hpp"
 
 namespace rpbc::model {
@@ -133,12 +134,9 @@ Model build_model(const nlohmann::json& raw, const std::string& file) {
     const std::string link = points[i]["link"].get<std::string>();
     cp.body = m.joint_index(link);
     if (cp.body < 0) {
-      const auto close = spec::suggest_closest(link, joint_names);
-      std::string hint = close.empty() ? "" : "did you mean \"" + close.front() + "\"? ";
-      std::string all;
-      for (const auto& n : joint_names) all += (all.empty() ? "" : ", ") + n;
       throw UserError(file, ptr("/contact_points", i, "/link"),
-                      "no joint named \"" + link + "\" carries a link", hint + "joints: " + all);
+                      "no joint named \"" + link + "\" carries a link",
+                      spec::name_hint(link, joint_names, "joints"));
     }
     cp.position = vec3(points[i]["position"]);
     m.contact_points.push_back(cp);

@@ -10,6 +10,7 @@
 #include "spec/error.hpp"
 #include "spec/hip_offset.hpp"
 #include "spec/json_file.hpp"
+#include "spec/name_hint.hpp"
 #include "spec/overrides.hpp"
 #include "spec/schema.hpp"
 
@@ -29,10 +30,8 @@ int require_joint(const model::Model& m, const std::string& name, const std::str
   if (idx >= 0) return idx;
   std::vector<std::string> names;
   for (const auto& j : m.joints) names.push_back(j.name);
-  const auto close = suggest_closest(name, names);
   throw UserError(file, pointer, "no joint named \"" + name + "\" in model " + m.name,
-                  (close.empty() ? "" : "did you mean \"" + close.front() + "\"? ") +
-                      "joints: " + joint_list(m));
+                  name_hint(name, names, "joints"));
 }
 
 // A per-joint number map that must name real joints; `required` joints must all be present.
@@ -94,12 +93,8 @@ reference::Reference build_reference(const nlohmann::json& ref, const model::Mod
             reference::load_gait_csv(resolve(base_dir, ref["gait_csv"].get<std::string>())));
       const std::string column = jr["column"].get<std::string>();
       if (!table->has_column(column)) {
-        const auto close = suggest_closest(column, table->column_names());
-        std::string all;
-        for (const auto& c : table->column_names()) all += (all.empty() ? "" : ", ") + c;
-        throw UserError(
-            file, ptr + "/column", "the gait CSV has no column \"" + column + "\"",
-            (close.empty() ? "" : "did you mean \"" + close.front() + "\"? ") + "columns: " + all);
+        throw UserError(file, ptr + "/column", "the gait CSV has no column \"" + column + "\"",
+                        name_hint(column, table->column_names(), "columns"));
       }
       if (2 * harmonics + 1 > static_cast<int>(table->rows()))
         throw UserError(file, "/reference/harmonics",
@@ -176,10 +171,9 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
         if (idx < 0) {
           std::vector<std::string> names;
           for (const auto& cp : m.contact_points) names.push_back(cp.name);
-          const auto close = suggest_closest(pts[i].get<std::string>(), names);
           throw UserError(file, "/environment/contact_points/" + std::to_string(i),
                           "no contact point named \"" + pts[i].get<std::string>() + "\"",
-                          close.empty() ? "" : "did you mean \"" + close.front() + "\"?");
+                          name_hint(pts[i].get<std::string>(), names, "contact points"));
         }
         if (std::find(e.environment.points.begin(), e.environment.points.end(), idx) !=
             e.environment.points.end())
@@ -295,11 +289,9 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
       const auto& names = e.params.base.names;
       const auto pos = std::find(names.begin(), names.end(), it.key());
       if (pos == names.end()) {
-        const auto close = suggest_closest(it.key(), names);
         throw UserError(file, "/plant/base_parameters/" + it.key(),
                         "no base parameter named \"" + it.key() + "\"",
-                        close.empty() ? "run `rpbc model` to list them"
-                                      : "did you mean \"" + close.front() + "\"?");
+                        name_hint(it.key(), names, "base parameters (see `rpbc model`)"));
       }
       e.plant.theta[pos - names.begin()] = it.value().get<double>();
     }
