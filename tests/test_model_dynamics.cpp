@@ -163,6 +163,22 @@ TEST_CASE("Mdot - 2C is skew-symmetric and C is the Christoffel matrix", "[model
   }
 }
 
+TEST_CASE("the Newton-Euler bias equals the Slotine-Li pass with v = qd and a = 0", "[model]") {
+  for (const char* name : test::kShippedModels) {
+    Fixture f(name);
+    Workspace ws(f.m);
+    std::mt19937_64 rng(14);
+    VectorN bias, tau;
+    for (int s = 0; s < kStates; ++s) {
+      const auto x = test::random_state(f.m, rng);
+      update_kinematics(f.m, ws, x.q);
+      bias_torque(f.m, f.params.layout, f.pi, ws, x.qd, bias);
+      slotine_li_torque(f.m, f.params.layout, f.pi, ws, x.qd, x.qd, VectorN::Zero(f.m.dof()), tau);
+      CHECK((bias - tau).norm() <= 1e-11 * (1.0 + tau.norm()));
+    }
+  }
+}
+
 TEST_CASE("forward dynamics inverts the equation of motion", "[model]") {
   for (const char* name : test::kShippedModels) {
     Fixture f(name);

@@ -91,10 +91,38 @@ void gravity_torque(const Model& model, const ParameterLayout& layout, const Par
   slotine_li_torque(model, layout, pi, ws, ws.zero, ws.zero, ws.zero, g, {true, false});
 }
 
+void bias_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                 Workspace& ws, const VectorN& qd, VectorN& tau) {
+  // With v = q̇ the Slotine–Li force reduces to the plain Newton–Euler I A + V ×* (I V).
+  const int n = model.dof();
+  Vec6 V_parent = Vec6::Zero(), A_parent = Vec6::Zero();
+  A_parent.tail<3>() = -model.gravity;
+  for (int i = 0; i < n; ++i) {
+    const Vec6 V_carried = ws.X[i].apply_motion(V_parent);
+    const Vec6 vJ = ws.S[i] * qd[i];
+    ws.V[i] = V_carried + vJ;
+    ws.Ar[i] = ws.X[i].apply_motion(A_parent) + spatial::cross_motion(V_carried, vJ);
+    const spatial::BodyParams p = body_params(pi, i);
+    ws.f[i] = spatial::inertia_times(p, ws.Ar[i]) +
+              spatial::cross_force(ws.V[i], spatial::inertia_times(p, ws.V[i]));
+    V_parent = ws.V[i];
+    A_parent = ws.Ar[i];
+  }
+  tau.resize(n);
+  for (int i = n - 1; i >= 0; --i) {
+    tau[i] = ws.S[i].dot(ws.f[i]);
+    if (i > 0) ws.f[i - 1] += ws.X[i].apply_transpose_force(ws.f[i]);
+  }
+  for (int i = 0; i < n; ++i) {
+    if (layout.viscous_index[i] >= 0) tau[i] += pi[layout.viscous_index[i]] * qd[i];
+    if (layout.coulomb_index[i] >= 0)
+      tau[i] += pi[layout.coulomb_index[i]] * std::tanh(qd[i] / model.friction[i].coulomb_velocity);
+  }
+}
+
 void forward_dynamics(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                       Workspace& ws, const VectorN& qd, const VectorN& u_minus_Te, VectorN& qdd) {
-  ws.zero.setZero(model.dof());
-  slotine_li_torque(model, layout, pi, ws, qd, qd, ws.zero, ws.tau);  // C q̇ + g + R
+  bias_torque(model, layout, pi, ws, qd, ws.tau);  // C q̇ + g + R
   mass_matrix(model, pi, ws, ws.M);
   ws.mass_llt.compute(ws.M);
   qdd = ws.mass_llt.solve(u_minus_Te - ws.tau);

@@ -41,6 +41,11 @@ void gravity_torque(const Model& model, const ParameterLayout& layout, const Par
 void friction_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                      const VectorN& qd, VectorN& R);
 
+// C(q,q̇)q̇ + g(q) + R(q̇) by the plain recursive Newton–Euler pass (the Slotine–Li pass with
+// v = q̇, a = 0, at less cost).
+void bias_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                 Workspace& ws, const VectorN& qd, VectorN& tau);
+
 // q̈ = M⁻¹(u − T_e − C q̇ − g − R).
 void forward_dynamics(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                       Workspace& ws, const VectorN& qd, const VectorN& u_minus_Te, VectorN& qdd);

@@ -19,7 +19,8 @@ struct OdeIntegrator::Impl {
   OdeSystem system;
   OdeOptions options;
   SUNContext ctx = nullptr;
-  N_Vector y = nullptr;  // CVODE writes its outputs here: this is state()
+  N_Vector y = nullptr;    // CVODE writes its outputs here: this is state()
+  N_Vector dky = nullptr;  // interpolated derivative, reused for every output
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
   void* mem = nullptr;
@@ -39,6 +40,7 @@ struct OdeIntegrator::Impl {
     if (LS) SUNLinSolFree(LS);
     if (A) SUNMatDestroy(A);
     if (y) N_VDestroy(y);
+    if (dky) N_VDestroy(dky);
     if (ctx) SUNContext_Free(&ctx);
   }
 
@@ -190,10 +192,11 @@ OdeIntegrator::OdeIntegrator(const OdeSystem& system, const OdeOptions& options)
   if (SUNContext_Create(nullptr, &m.ctx) != 0) throw std::runtime_error("SUNContext_Create");
   const sunindextype n = system.n_states;
   m.y = N_VNew_Serial(n, m.ctx);
+  m.dky = N_VNew_Serial(n, m.ctx);
   m.A = m.y ? SUNDenseMatrix(n, n, m.ctx) : nullptr;
   m.LS = m.A ? SUNLinSol_Dense(m.y, m.A, m.ctx) : nullptr;
   m.mem = m.LS ? CVodeCreate(options.method == OdeMethod::Bdf ? CV_BDF : CV_ADAMS, m.ctx) : nullptr;
-  if (!m.mem) throw std::runtime_error("OdeIntegrator: SUNDIALS allocation failed");
+  if (!m.mem || !m.dky) throw std::runtime_error("OdeIntegrator: SUNDIALS allocation failed");
   N_VConst(0.0, m.y);
 
   m.check(CVodeSetErrHandlerFn(m.mem, error_handler, &m), "CVodeSetErrHandlerFn");
@@ -292,13 +295,11 @@ AdvanceResult OdeIntegrator::advance(double t_out, double t_stop) {
 
 void OdeIntegrator::interpolated_derivative(double* xdot) const {
   Impl& m = *impl_;
-  N_Vector dky = N_VNew_Serial(m.system.n_states, m.ctx);
-  if (CVodeGetDky(m.mem, m.t, 1, dky) == CV_SUCCESS) {
-    std::copy(NV_DATA_S(dky), NV_DATA_S(dky) + m.system.n_states, xdot);
+  if (CVodeGetDky(m.mem, m.t, 1, m.dky) == CV_SUCCESS) {
+    std::copy(NV_DATA_S(m.dky), NV_DATA_S(m.dky) + m.system.n_states, xdot);
   } else {
     std::fill(xdot, xdot + m.system.n_states, NAN);
   }
-  N_VDestroy(dky);
 }
 
 const double* OdeIntegrator::state() const {
