@@ -30,88 +30,72 @@ MatrixN mass_at(const Fixture& f, Workspace& ws, const VectorN& q) {
   mass_matrix(f.m, f.pi, ws, M);
   return M;
 }
+
+// Runs body(f, ws, x) at kStates seeded random states of every shipped model, with the
+// kinematics updated for x.q.
+template <class Body>
+void at_random_states(unsigned seed, Body&& body) {
+  for (const char* name : test::kShippedModels) {
+    Fixture f(name);
+    Workspace ws(f.m);
+    std::mt19937_64 rng(seed);
+    for (int s = 0; s < kStates; ++s) {
+      const auto x = test::random_state(f.m, rng);
+      update_kinematics(f.m, ws, x.q);
+      INFO(name << " state " << s);
+      body(f, ws, x);
+    }
+  }
+}
 }  // namespace
 
 TEST_CASE("regressor times parameters equals the Slotine-Li torque", "[model]") {
-  for (const char* name : test::kShippedModels) {
-    Fixture f(name);
-    Workspace ws(f.m);
-    std::mt19937_64 rng(1);
-    RegressorMatrix Y;
-    VectorN tau;
-    for (int s = 0; s < kStates; ++s) {
-      const auto x = test::random_state(f.m, rng);
-      update_kinematics(f.m, ws, x.q);
-      standard_regressor(f.m, f.params.layout, ws, x.qd, x.v, x.a, Y);
-      slotine_li_torque(f.m, f.params.layout, f.pi, ws, x.qd, x.v, x.a, tau);
-      const VectorN Ypi = Y * f.pi;
-      INFO(name << " state " << s);
-      CHECK((Ypi - tau).norm() <= 1e-10 * (1.0 + tau.norm()));
-    }
-  }
+  RegressorMatrix Y;
+  VectorN tau;
+  at_random_states(1, [&](const Fixture& f, Workspace& ws, const test::RandomState& x) {
+    standard_regressor(f.m, f.params.layout, ws, x.qd, x.v, x.a, Y);
+    slotine_li_torque(f.m, f.params.layout, f.pi, ws, x.qd, x.v, x.a, tau);
+    CHECK((Y * f.pi - tau).norm() <= 1e-10 * (1.0 + tau.norm()));
+  });
 }
 
 TEST_CASE("Slotine-Li torque equals M a + C v + g + R", "[model]") {
-  for (const char* name : test::kShippedModels) {
-    Fixture f(name);
-    Workspace ws(f.m);
-    std::mt19937_64 rng(2);
-    MatrixN M, C;
-    VectorN g, R, tau;
-    for (int s = 0; s < kStates; ++s) {
-      const auto x = test::random_state(f.m, rng);
-      update_kinematics(f.m, ws, x.q);
-      mass_matrix(f.m, f.pi, ws, M);
-      coriolis_matrix(f.m, f.params.layout, f.pi, ws, x.qd, C);
-      gravity_torque(f.m, f.params.layout, f.pi, ws, g);
-      friction_torque(f.m, f.params.layout, f.pi, x.qd, R);
-      slotine_li_torque(f.m, f.params.layout, f.pi, ws, x.qd, x.v, x.a, tau);
-      const VectorN expected = M * x.a + C * x.v + g + R;
-      INFO(name << " state " << s);
-      CHECK((expected - tau).norm() <= 1e-10 * (1.0 + tau.norm()));
-    }
-  }
+  MatrixN M, C;
+  VectorN g, R, tau;
+  at_random_states(2, [&](const Fixture& f, Workspace& ws, const test::RandomState& x) {
+    mass_matrix(f.m, f.pi, ws, M);
+    coriolis_matrix(f.m, f.params.layout, f.pi, ws, x.qd, C);
+    gravity_torque(f.m, f.params.layout, f.pi, ws, g);
+    friction_torque(f.m, f.params.layout, f.pi, x.qd, R);
+    slotine_li_torque(f.m, f.params.layout, f.pi, ws, x.qd, x.v, x.a, tau);
+    const VectorN expected = M * x.a + C * x.v + g + R;
+    CHECK((expected - tau).norm() <= 1e-10 * (1.0 + tau.norm()));
+  });
 }
 
 TEST_CASE("the O(n) product Y transpose r equals the regressor's transpose times r", "[model]") {
-  for (const char* name : test::kShippedModels) {
-    Fixture f(name);
-    Workspace ws(f.m);
-    std::mt19937_64 rng(13);
-    RegressorMatrix Y;
-    ParamVector w;
-    for (int s = 0; s < kStates; ++s) {
-      const auto x = test::random_state(f.m, rng);
-      const VectorN r = x.a - x.v;
-      update_kinematics(f.m, ws, x.q);
-      standard_regressor(f.m, f.params.layout, ws, x.qd, x.v, x.a, Y);
-      reference_pass(f.m, ws, x.qd, x.v, x.a);
-      regressor_transpose_times(f.m, f.params.layout, ws, x.qd, r, w);
-      const ParamVector expected = Y.transpose() * r;
-      INFO(name << " state " << s);
-      CHECK((w - expected).norm() <= 1e-10 * (1.0 + expected.norm()));
-    }
-  }
+  RegressorMatrix Y;
+  ParamVector w;
+  at_random_states(13, [&](const Fixture& f, Workspace& ws, const test::RandomState& x) {
+    const VectorN r = x.a - x.v;
+    standard_regressor(f.m, f.params.layout, ws, x.qd, x.v, x.a, Y);
+    reference_pass(f.m, ws, x.qd, x.v, x.a);
+    regressor_transpose_times(f.m, f.params.layout, ws, x.qd, r, w);
+    const ParamVector expected = Y.transpose() * r;
+    CHECK((w - expected).norm() <= 1e-10 * (1.0 + expected.norm()));
+  });
 }
 
 TEST_CASE("base regressor reproduces the standard one", "[model]") {
-  for (const char* name : test::kShippedModels) {
-    Fixture f(name);
-    Workspace ws(f.m);
+  RegressorMatrix Y, Yb;
+  at_random_states(3, [&](const Fixture& f, Workspace& ws, const test::RandomState& x) {
     const ParamVector theta = base_from_standard(f.params.base, f.pi);
     const ParamVector pi_equiv = standard_from_base(f.params.base, f.params.layout, theta);
-    std::mt19937_64 rng(3);
-    RegressorMatrix Y, Yb;
-    for (int s = 0; s < kStates; ++s) {
-      const auto x = test::random_state(f.m, rng);
-      update_kinematics(f.m, ws, x.q);
-      base_regressor(f.m, f.params, ws, x.qd, x.v, x.a, Y, Yb);
-      const VectorN full = Y * f.pi;
-      INFO(name << " state " << s);
-      CHECK((Yb * theta - full).norm() <= 1e-10 * (1.0 + full.norm()));
-      CHECK((Y * pi_equiv - full).norm() <= 1e-10 * (1.0 + full.norm()));
-    }
-  }
+    base_regressor(f.m, f.params, ws, x.qd, x.v, x.a, Y, Yb);
+    const VectorN full = Y * f.pi;
+    CHECK((Yb * theta - full).norm() <= 1e-10 * (1.0 + full.norm()));
+    CHECK((Y * pi_equiv - full).norm() <= 1e-10 * (1.0 + full.norm()));
+  });
 }
 
 TEST_CASE("M is symmetric positive definite", "[model]") {
@@ -164,35 +148,21 @@ TEST_CASE("Mdot - 2C is skew-symmetric and C is the Christoffel matrix", "[model
 }
 
 TEST_CASE("the Newton-Euler bias equals the Slotine-Li pass with v = qd and a = 0", "[model]") {
-  for (const char* name : test::kShippedModels) {
-    Fixture f(name);
-    Workspace ws(f.m);
-    std::mt19937_64 rng(14);
-    VectorN bias, tau;
-    for (int s = 0; s < kStates; ++s) {
-      const auto x = test::random_state(f.m, rng);
-      update_kinematics(f.m, ws, x.q);
-      bias_torque(f.m, f.params.layout, f.pi, ws, x.qd, bias);
-      slotine_li_torque(f.m, f.params.layout, f.pi, ws, x.qd, x.qd, VectorN::Zero(f.m.dof()), tau);
-      CHECK((bias - tau).norm() <= 1e-11 * (1.0 + tau.norm()));
-    }
-  }
+  VectorN bias, tau;
+  at_random_states(14, [&](const Fixture& f, Workspace& ws, const test::RandomState& x) {
+    bias_torque(f.m, f.params.layout, f.pi, ws, x.qd, bias);
+    slotine_li_torque(f.m, f.params.layout, f.pi, ws, x.qd, x.qd, VectorN::Zero(f.m.dof()), tau);
+    CHECK((bias - tau).norm() <= 1e-11 * (1.0 + tau.norm()));
+  });
 }
 
 TEST_CASE("forward dynamics inverts the equation of motion", "[model]") {
-  for (const char* name : test::kShippedModels) {
-    Fixture f(name);
-    Workspace ws(f.m);
-    std::mt19937_64 rng(6);
-    VectorN qdd, tau;
-    for (int s = 0; s < kStates; ++s) {
-      const auto x = test::random_state(f.m, rng);
-      update_kinematics(f.m, ws, x.q);
-      forward_dynamics(f.m, f.params.layout, f.pi, ws, x.qd, x.a, qdd);  // u − T_e := x.a
-      slotine_li_torque(f.m, f.params.layout, f.pi, ws, x.qd, x.qd, qdd, tau);
-      CHECK((tau - x.a).norm() <= 1e-9 * (1.0 + x.a.norm()));
-    }
-  }
+  VectorN qdd, tau;
+  at_random_states(6, [&](const Fixture& f, Workspace& ws, const test::RandomState& x) {
+    forward_dynamics(f.m, f.params.layout, f.pi, ws, x.qd, x.a, qdd);  // u − T_e := x.a
+    slotine_li_torque(f.m, f.params.layout, f.pi, ws, x.qd, x.qd, qdd, tau);
+    CHECK((tau - x.a).norm() <= 1e-9 * (1.0 + x.a.norm()));
+  });
 }
 
 TEST_CASE("point Jacobians and their derivatives match finite differences", "[model]") {
