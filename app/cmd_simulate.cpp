@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 
+#include "campaign/sample_runner.hpp"
 #include "commands.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_writer.hpp"
@@ -14,6 +15,7 @@
 #include "io/run_report.hpp"
 #include "io/sha256.hpp"
 #include "sim/simulate.hpp"
+#include "spec/campaign_loader.hpp"
 #include "spec/experiment_loader.hpp"
 
 namespace rpbc::cli {
@@ -22,6 +24,8 @@ namespace {
 struct SimulateOptions {
   std::string spec_file, out_dir, junit_file;
   std::vector<std::string> sets;
+  long sample = -1;  // ≥ 0: replay this Monte Carlo sample
+  std::string seed;  // with --sample: the campaign's master seed (sets /campaign/seed)
   bool force = false, quiet = false;
 };
 
@@ -37,10 +41,37 @@ class CsvSink : public sim::TimeseriesSink {
 };
 
 int run_simulate(const SimulateOptions& o) {
-  const spec::LoadedSpec spec = spec::load_experiment(o.spec_file, o.sets);
+  std::vector<std::string> sets = o.sets;
+  if (!o.seed.empty()) {
+    if (o.sample < 0)
+      throw UserError("", "--seed", "--seed selects a campaign's sample: give --sample too");
+    sets.push_back("/campaign/seed=" + o.seed);
+  }
+  const spec::LoadedSpec spec = spec::load_experiment(o.spec_file, sets);
   io::validate_check_metrics(spec);
+  // The experiment run: the spec's, or Monte Carlo sample i's plant and belt (as in a campaign).
+  sim::Experiment experiment_copy;
+  const sim::Experiment* experiment = &spec.experiment;
+  spec::PlantInfo plant = spec.plant;
+  std::optional<spec::LoadedCampaign> loaded_campaign;
+  std::optional<campaign::SampleDraw> draw;
+  std::string default_name = spec.experiment.name;
+  if (o.sample >= 0) {
+    loaded_campaign = spec::build_campaign(spec);
+    const auto& plan = loaded_campaign->plan;
+    if (o.sample >= plan.samples)
+      throw UserError(spec.path.string(), "/campaign/samples",
+                      "the campaign has " + std::to_string(plan.samples) +
+                          " samples, so there is no sample " + std::to_string(o.sample),
+                      "samples are numbered from 0");
+    draw = campaign::draw_sample(plan.base, plan.uncertainty, plan.seed, o.sample);
+    experiment_copy = draw->physical ? campaign::sample_experiment(plan.base, *draw) : plan.base;
+    experiment = &experiment_copy;
+    plant = campaign::sample_plant_info(plan, *draw);
+    default_name += "_sample" + std::to_string(o.sample);
+  }
   const std::filesystem::path out = o.out_dir.empty()
-                                        ? std::filesystem::path("results") / spec.experiment.name
+                                        ? std::filesystem::path("results") / default_name
                                         : std::filesystem::path(o.out_dir);
   std::vector<std::string> files{"summary.json", "manifest.json"};
   if (spec.write_timeseries) files.push_back("timeseries.csv");
@@ -50,17 +81,30 @@ int run_simulate(const SimulateOptions& o) {
   const std::string started = io::utc_timestamp_now();
   sim::RunResult result;
   std::vector<io::WrittenFile> written;
-  if (spec.write_timeseries) {
+  if (draw && !draw->physical) {
+    result.ok = false;
+    result.status = "failed";
+    result.failure = "non_physical_plant";
+    result.reason = "no physical plant in " + std::to_string(draw->redraws + 1) +
+                    " draws (last: " + draw->rejection + ")";
+  } else if (spec.write_timeseries) {
     io::AtomicFile ts(out / "timeseries.csv");
     CsvSink sink(ts.stream());
-    result = sim::simulate(spec.experiment, &sink);
+    result = sim::simulate(*experiment, &sink);
     ts.commit();
     written.push_back({"timeseries.csv", io::sha256_file_hex(out / "timeseries.csv")});
   } else {
-    result = sim::simulate(spec.experiment, nullptr);
+    result = sim::simulate(*experiment, nullptr);
   }
   result.warnings.insert(result.warnings.begin(), spec.warnings.begin(), spec.warnings.end());
-  nlohmann::json summary = io::summary_json(spec, result);
+  nlohmann::json summary = io::summary_json(*experiment, plant, result);
+  if (draw) {
+    const auto record = campaign::sample_record(loaded_campaign->plan, *draw, *experiment, result);
+    summary["sample"] = {{"index", o.sample},
+                         {"seed", draw->seed},
+                         {"master_seed", loaded_campaign->plan.seed},
+                         {"within_rho", record.within_rho}};
+  }
   const auto outcomes = io::evaluate_checks(summary, spec.checks);
   const std::string summary_text = io::dump_json(summary);
   io::write_file_atomically(out / "summary.json", summary_text);
@@ -74,7 +118,7 @@ int run_simulate(const SimulateOptions& o) {
   int failed_checks = 0;
   for (const auto& c : outcomes) failed_checks += c.passed ? 0 : 1;
   if (!o.quiet) {
-    std::cout << spec.experiment.name << ": " << result.status;
+    std::cout << default_name << ": " << result.status;
     if (!result.ok) std::cout << " (" << result.reason << ")";
     std::cout << ", " << result.solver.steps << " steps, " << result.solver.rhs_evals
               << " rhs evaluations, " << result.wall_time_s * 1e3 << " ms\n";
@@ -105,6 +149,11 @@ void add_simulate_command(CLI::App& root, Context& ctx) {
   sub->add_option("--junit", o->junit_file, "Also write the checks as a JUnit XML report");
   sub->add_flag("--force", o->force, "Overwrite results already in the output directory");
   sub->add_flag("--quiet", o->quiet, "Print nothing but warnings and errors");
+  sub->add_option("--sample", o->sample,
+                  "Replay Monte Carlo sample I of the spec's /campaign (plant and belt as in "
+                  "`rpbc montecarlo`), with its full time series")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--seed", o->seed, "With --sample: the campaign's master seed (/campaign/seed)");
   add_set_option(*sub, o->sets);
   sub->callback([o, &ctx] { ctx.exit_code = run_simulate(*o); });
 }

@@ -87,12 +87,14 @@ TEST_CASE("spec overrides: a bad ~ escape is an error", "[spec][overrides]") {
   CHECK_THAT(e.message(), Catch::Contains("invalid JSON pointer"));
 }
 
-TEST_CASE("spec overrides: the parent must exist", "[spec][overrides]") {
-  const auto e = error_of("/controller/kp=40");
+TEST_CASE("spec overrides: missing objects are created, missing array elements are not",
+          "[spec][overrides]") {
+  const auto doc = with({"/controller/gains/kp=40"});
+  CHECK(doc["controller"]["gains"]["kp"] == 40);
+  const auto e = error_of("/links/5/mass=1");
   CHECK(e.file() == "--set");
-  CHECK(e.pointer() == "/controller/kp");
-  CHECK_THAT(e.message(), Catch::Contains("/controller does not exist"));
-  CHECK_THROWS_AS(with({"/links/5/mass=1"}), UserError);
+  CHECK(e.pointer() == "/links/5/mass");
+  CHECK_THAT(e.message(), Catch::Contains("/links/5 does not exist"));
 }
 
 TEST_CASE("spec overrides: bad array indices are errors", "[spec][overrides]") {

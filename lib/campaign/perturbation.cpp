@@ -47,6 +47,13 @@ PerturbedPlant draw_perturbed_plant(const model::Model& model,
                                     const model::Parameterization& params,
                                     const ParamVector& theta0, const PerturbationSpec& spec) {
   RandomStream rng(spec.seed);
+  return draw_perturbed_plant(model, params, theta0, spec, rng);
+}
+
+PerturbedPlant draw_perturbed_plant(const model::Model& model,
+                                    const model::Parameterization& params,
+                                    const ParamVector& theta0, const PerturbationSpec& spec,
+                                    RandomStream& rng) {
   const int nb = theta0.size();
   const double target_norm = spec.relative_norm * theta0.norm();
   PerturbedPlant out;

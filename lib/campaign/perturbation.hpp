@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <string>
 
+#include "campaign/random.hpp"
 #include "model/chain.hpp"
 #include "model/parameters.hpp"
 
@@ -34,8 +35,14 @@ struct PerturbedPlant {
 std::string physical_violation(const model::Model& model, const model::Parameterization& params,
                                const ParamVector& theta0, const ParamVector& theta);
 
+// Draws from RandomStream(spec.seed).
 PerturbedPlant draw_perturbed_plant(const model::Model& model,
                                     const model::Parameterization& params,
                                     const ParamVector& theta0, const PerturbationSpec& spec);
+// Draws from `rng` (spec.seed unused), as a campaign sample does from its own stream.
+PerturbedPlant draw_perturbed_plant(const model::Model& model,
+                                    const model::Parameterization& params,
+                                    const ParamVector& theta0, const PerturbationSpec& spec,
+                                    RandomStream& rng);
 
 }  // namespace rpbc::campaign

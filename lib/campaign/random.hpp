@@ -9,10 +9,14 @@ namespace rpbc::campaign {
 class RandomStream {
  public:
   explicit RandomStream(std::uint64_t seed) : state_(seed) {}
-  // The stream of sample `index` of a campaign with `master_seed`: depends on both alone.
-  static RandomStream for_sample(std::uint64_t master_seed, std::uint64_t index) {
+  // The seed of sample `index` of a campaign with `master_seed`: a function of both alone,
+  // so a sample's numbers do not depend on threads, shards or the order of the work.
+  static std::uint64_t sample_seed(std::uint64_t master_seed, std::uint64_t index) {
     RandomStream mix(master_seed ^ (0x9E3779B97F4A7C15ULL * (index + 1)));
-    return RandomStream(mix.next_u64() ^ index);
+    return mix.next_u64() ^ index;
+  }
+  static RandomStream for_sample(std::uint64_t master_seed, std::uint64_t index) {
+    return RandomStream(sample_seed(master_seed, index));
   }
 
   std::uint64_t next_u64() {
@@ -23,6 +27,8 @@ class RandomStream {
   }
   // Uniform in (0, 1): 53 random bits, never exactly 0 or 1.
   double uniform() { return (static_cast<double>(next_u64() >> 11) + 0.5) * 0x1.0p-53; }
+  // Uniform in (−1, 1).
+  double symmetric_uniform() { return 2.0 * uniform() - 1.0; }
   double normal() {
     if (has_spare_) {
       has_spare_ = false;

@@ -34,17 +34,34 @@ const char* law_name(control::RobustLaw law) {
 }  // namespace
 
 nlohmann::json summary_json(const spec::LoadedSpec& spec, const sim::RunResult& r) {
-  const sim::Experiment& e = spec.experiment;
+  return summary_json(spec.experiment, spec.plant, r);
+}
+
+sim::RunResult skeleton_result(const sim::Experiment& e) {
+  sim::RunResult skeleton;
+  for (const auto& j : e.model.joints) skeleton.joints.push_back({j.name});
+  for (int p : e.environment.points) skeleton.contacts.push_back({e.model.contact_points[p].name});
+  for (int j : e.controller.config.impedance_joints) {
+    sim::ImpedanceFit f;
+    f.joint = e.model.joints[j].name;
+    skeleton.impedance.push_back(f);
+  }
+  return skeleton;
+}
+
+nlohmann::json summary_json(const sim::Experiment& e, const spec::PlantInfo& plant,
+                            const sim::RunResult& r) {
   nlohmann::json s;
   s["rpbc_summary"] = "1";
   s["name"] = e.name;
   s["status"] = r.status;
   s["reason"] = r.reason;
+  s["failure"] = r.failure;
   s["end_time_s"] = finite_or_null(r.end_time_s);
-  s["plant"] = {{"kind", spec.plant.kind},
-                {"seed", spec.plant.seed},
-                {"redraws", spec.plant.redraws},
-                {"relative_norm", finite_or_null(spec.plant.relative_norm)}};
+  s["plant"] = {{"kind", plant.kind},
+                {"seed", plant.seed},
+                {"redraws", plant.redraws},
+                {"relative_norm", finite_or_null(plant.relative_norm)}};
   nlohmann::json joints = nlohmann::json::object();
   for (const auto& j : r.joints)
     joints[j.name] = {{"mode", j.impedance_controlled ? "IC" : "MC"},
@@ -125,17 +142,8 @@ std::vector<CheckOutcome> evaluate_checks(nlohmann::json& summary,
 }
 
 void validate_check_metrics(const spec::LoadedSpec& spec) {
-  sim::RunResult skeleton;
   // The summary's shape depends only on the experiment: joints, points, IC joints.
-  for (const auto& j : spec.experiment.model.joints) skeleton.joints.push_back({j.name});
-  for (int p : spec.experiment.environment.points)
-    skeleton.contacts.push_back({spec.experiment.model.contact_points[p].name});
-  for (int j : spec.experiment.controller.config.impedance_joints) {
-    sim::ImpedanceFit f;
-    f.joint = spec.experiment.model.joints[j].name;
-    skeleton.impedance.push_back(f);
-  }
-  const nlohmann::json s = summary_json(spec, skeleton);
+  const nlohmann::json s = summary_json(spec, skeleton_result(spec.experiment));
   for (std::size_t i = 0; i < spec.checks.size(); ++i) {
     const auto& metric = spec.checks[i].metric;
     bool found = false;

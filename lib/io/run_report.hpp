@@ -11,6 +11,12 @@
 namespace rpbc::io {
 
 nlohmann::json summary_json(const spec::LoadedSpec& spec, const sim::RunResult& result);
+nlohmann::json summary_json(const sim::Experiment& experiment, const spec::PlantInfo& plant,
+                            const sim::RunResult& result);
+
+// A result with the experiment's shape (joints, contact points, IC joints) and zero values:
+// its summary has every metric pointer a run of this experiment will have.
+sim::RunResult skeleton_result(const sim::Experiment& experiment);
 
 // Evaluates each check against the summary; writes the verdicts into summary["checks"].
 std::vector<CheckOutcome> evaluate_checks(nlohmann::json& summary,

@@ -97,13 +97,14 @@ void MetricsAccumulator::add_contact_event(int point, int direction) {
 
 void MetricsAccumulator::finish(const Experiment& e, RunResult& result) const {
   const bool ok = result.ok;
-  const std::string status = result.status, reason = result.reason;
+  const std::string status = result.status, reason = result.reason, failure = result.failure;
   const double end_time = result.end_time_s;
   const OdeStatistics solver = result.solver;
   const double wall = result.wall_time_s;
   const auto warnings = result.warnings;
   result = partial_;
   result.ok = ok, result.status = status, result.reason = reason, result.end_time_s = end_time;
+  result.failure = failure;
   result.solver = solver, result.wall_time_s = wall, result.warnings = warnings;
   for (int j = 0; j < e.dof(); ++j)
     result.joints[j].rms_error =

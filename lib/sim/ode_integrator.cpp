@@ -251,10 +251,11 @@ void OdeIntegrator::reinit(double t, const double* x) {
 AdvanceResult OdeIntegrator::advance(double t_out, double t_stop) {
   Impl& m = *impl_;
   std::fill(m.root_dirs.begin(), m.root_dirs.end(), 0);
-  if (t_out == m.t) return {AdvanceStatus::Reached, m.t, {}};
+  if (t_out == m.t) return {AdvanceStatus::Reached, m.t, {}, {}};
   if (!(t_out > m.t))
     return {AdvanceStatus::Failed, m.t,
-            "t_out = " + fmt_time(t_out) + " is before the current time t = " + fmt_time(m.t)};
+            "t_out = " + fmt_time(t_out) + " is before the current time t = " + fmt_time(m.t),
+            "solver_error"};
   m.nonfinite_seen = m.rhs_failed_seen = false;
   m.nonfinite_retries = 0;
   m.hnil_warnings = 0;
@@ -271,16 +272,16 @@ AdvanceResult OdeIntegrator::advance(double t_out, double t_stop) {
   if (flag == CV_ROOT_RETURN) {
     m.t = t_reached;
     CVodeGetRootInfo(m.mem, m.root_dirs.data());
-    return {AdvanceStatus::Root, m.t, {}};
+    return {AdvanceStatus::Root, m.t, {}, {}};
   }
   if (flag >= 0) {
     m.t = t_out;  // CV_SUCCESS / CV_TSTOP_RETURN: t_reached == t_out
-    return {AdvanceStatus::Reached, m.t, {}};
+    return {AdvanceStatus::Reached, m.t, {}, {}};
   }
   if (flag == CV_TOO_CLOSE) {
     // Right after a restart, t_out within roundoff of t: the state cannot change measurably.
     m.t = t_out;
-    return {AdvanceStatus::Reached, m.t, {}};
+    return {AdvanceStatus::Reached, m.t, {}, {}};
   }
   m.t = t_reached;
   std::string reason = describe(m, flag, t_reached, t_out);
@@ -290,7 +291,10 @@ AdvanceResult OdeIntegrator::advance(double t_out, double t_stop) {
     reason += "; the right-hand side failed unrecoverably at t = " + fmt_time(m.rhs_failed_t);
   if (m.hnil_warnings > 0) reason += "; step size underflow (t + h == t)";
   if (!m.last_message.empty()) reason += " [CVODE: " + m.last_message + "]";
-  return {AdvanceStatus::Failed, m.t, std::move(reason)};
+  const char* kind = m.nonfinite_seen           ? "non_finite"
+                     : flag == CV_TOO_MUCH_WORK ? "too_much_work"
+                                                : "solver_error";
+  return {AdvanceStatus::Failed, m.t, std::move(reason), kind};
 }
 
 void OdeIntegrator::interpolated_derivative(double* xdot) const {

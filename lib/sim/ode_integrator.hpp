@@ -56,6 +56,7 @@ struct AdvanceResult {
   AdvanceStatus status = AdvanceStatus::Reached;
   double t = 0;        // t_out, the root time, or the last time reached before a failure
   std::string reason;  // empty unless Failed
+  std::string kind;    // Failed only: "too_much_work", "non_finite" or "solver_error"
 };
 
 class OdeIntegrator {

@@ -40,8 +40,11 @@ struct ImpedanceFit {
 
 struct RunResult {
   bool ok = true;
-  std::string status = "ok";  // "ok" or "failed"
+  std::string status = "ok";  // "ok", "failed", or "cancelled" (stopped from outside)
   std::string reason;         // why a run failed: what, when, where
+  // A failed run's category, for counting failures: "too_much_work", "non_finite",
+  // "solver_error", "non_finite_state", "diverged"; empty when ok.
+  std::string failure;
   double end_time_s = 0;
   std::vector<JointMetrics> joints;
   std::vector<ContactMetrics> contacts;

@@ -74,7 +74,7 @@ std::string state_health(const Experiment& e, const double* x, double t) {
 
 }  // namespace
 
-RunResult simulate(const Experiment& e, TimeseriesSink* sink) {
+RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<bool>* cancel) {
   const auto wall_start = std::chrono::steady_clock::now();
   ClosedLoopWorkspace ws(e);
   ClosedLoopContext ctx{&e, &ws};
@@ -129,6 +129,12 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink) {
   long k = 1;
   double t_reached = 0;
   while (k <= n_out) {
+    if (cancel && cancel->load(std::memory_order_relaxed)) {
+      result.ok = false;
+      result.status = "cancelled";
+      result.reason = "cancelled";
+      break;
+    }
     const double t_sample = k == n_out ? e.duration_s : k * dt;
     const double t_hold = sampled ? hold_index * cfg.switching_hold_s : INFINITY;
     // A hold instant within rounding of a sample is that sample (both are k·Δ products).
@@ -142,6 +148,7 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink) {
       result.ok = false;
       result.status = "failed";
       result.reason = "solver: " + step.reason;
+      result.failure = step.kind;
       break;
     }
     const std::string health = state_health(e, state, step.t);
@@ -149,6 +156,7 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink) {
       result.ok = false;
       result.status = "failed";
       result.reason = health;
+      result.failure = health.rfind("diverged", 0) == 0 ? "diverged" : "non_finite_state";
       break;
     }
     if (step.status == AdvanceStatus::Root) {

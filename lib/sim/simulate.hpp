@@ -2,6 +2,7 @@
 // One closed-loop run: integrate with CVODE from the paper's initial state, locate every
 // contact touchdown and lift-off, sample at the output rate, accumulate the metrics, and end
 // with a status (a failure is a result, never an abort).
+#include <atomic>
 #include <span>
 #include <string>
 #include <vector>
@@ -21,6 +22,9 @@ class TimeseriesSink {
 
 std::vector<std::string> timeseries_columns(const Experiment& experiment);
 
-RunResult simulate(const Experiment& experiment, TimeseriesSink* sink = nullptr);
+// `cancel`, when given, is polled at every output sample; once it is true the run stops with
+// status "cancelled" (a campaign being interrupted).
+RunResult simulate(const Experiment& experiment, TimeseriesSink* sink = nullptr,
+                   const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace rpbc::sim

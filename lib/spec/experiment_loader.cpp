@@ -322,18 +322,24 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
         "impedance_fit_start_s is not before the end of the run: no attained impedance");
   out.write_timeseries = doc["output"]["timeseries"];
 
-  const auto& checks = doc["checks"];
-  for (std::size_t i = 0; i < checks.size(); ++i) {
+  out.checks = parse_checks(doc["checks"], file, "/checks");
+  return out;
+}
+
+std::vector<Check> parse_checks(const nlohmann::json& list, const std::string& file,
+                                const std::string& pointer) {
+  std::vector<Check> out;
+  for (std::size_t i = 0; i < list.size(); ++i) {
     Check ch;
-    ch.metric = checks[i]["metric"];
-    ch.name = checks[i].value("name", ch.metric);
-    ch.has_max = checks[i].contains("max");
-    ch.has_min = checks[i].contains("min");
-    if (ch.has_max) ch.max = checks[i]["max"];
-    if (ch.has_min) ch.min = checks[i]["min"];
+    ch.metric = list[i]["metric"];
+    ch.name = list[i].value("name", ch.metric);
+    ch.has_max = list[i].contains("max");
+    ch.has_min = list[i].contains("min");
+    if (ch.has_max) ch.max = list[i]["max"];
+    if (ch.has_min) ch.min = list[i]["min"];
     if (!ch.has_max && !ch.has_min)
-      throw UserError(file, "/checks/" + std::to_string(i), "a check needs \"max\" or \"min\"");
-    out.checks.push_back(ch);
+      throw UserError(file, pointer + "/" + std::to_string(i), "a check needs \"max\" or \"min\"");
+    out.push_back(ch);
   }
   return out;
 }

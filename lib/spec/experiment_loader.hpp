@@ -37,6 +37,10 @@ struct LoadedSpec {
   bool write_timeseries = true;
 };
 
+// A checks array (schema-valid): bounds on the JSON pointers of a summary.
+std::vector<Check> parse_checks(const nlohmann::json& list, const std::string& file,
+                                const std::string& pointer);
+
 // Loads the file, applies `--set` overrides, validates and builds.
 LoadedSpec load_experiment(const std::filesystem::path& path,
                            const std::vector<std::string>& overrides = {});

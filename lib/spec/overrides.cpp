@@ -34,10 +34,20 @@ void apply_one(json& doc, const std::string& assignment, const std::string& file
   const json::json_pointer parent_ptr = pointer.parent_pointer();
   const std::string parent_text = parent_ptr.to_string();
   if (!doc.contains(parent_ptr)) {
-    throw UserError(
-        file_label, pointer_text,
-        "cannot set: " + (parent_text.empty() ? "the document" : parent_text) + " does not exist",
-        "--set changes or adds one value inside an existing object or array");
+    // Missing objects on the way are created (as `mkdir -p`), so an optional block the schema
+    // defaults need not be written out first: /campaign/perturbation/model=physical. Only
+    // below an existing object; the schema then rejects a misspelt key with a hint.
+    json::json_pointer existing = parent_ptr;
+    while (!existing.empty() && !doc.contains(existing)) existing = existing.parent_pointer();
+    if (!doc[existing].is_object())
+      throw UserError(file_label, pointer_text, "cannot set: " + parent_text + " does not exist",
+                      "--set creates missing objects only inside an existing object");
+    std::vector<std::string> tokens;
+    for (json::json_pointer p = parent_ptr; p != existing; p = p.parent_pointer())
+      tokens.insert(tokens.begin(), p.back());
+    json* node = &doc[existing];
+    for (const auto& t : tokens) node = &(*node)[t];
+    *node = json::object();
   }
   json& parent = doc[parent_ptr];
   const std::string& token = pointer.back();

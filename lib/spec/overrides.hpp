@@ -9,8 +9,9 @@ namespace rpbc::spec {
 
 // Applies each "pointer=value" in order. The value is parsed as JSON when it parses (numbers,
 // true/false/null, arrays, objects, quoted strings) and is otherwise taken as a plain string.
-// The pointer's parent must exist; a new key in an existing object is allowed (schema
-// validation afterwards rejects unknown keys) and the array index "-" appends.
+// Missing objects on the pointer's path are created below an existing object (schema
+// validation afterwards rejects unknown keys), a new key in an existing object is allowed, an
+// array index must exist or be its size, and "-" appends.
 // Errors are UserError(file_label, pointer, ...); the CLI passes "--set" as file_label.
 void apply_overrides(nlohmann::json& doc, const std::vector<std::string>& assignments,
                      const std::string& file_label);

@@ -1,0 +1,151 @@
+// `rpbc merge OUT DIR…`: combines the shard directories of one campaign (`rpbc montecarlo
+// --shard K/N`) into the exact result of the single run. Refuses shards of different specs,
+// seeds or sample counts, missing or duplicate shards, and unfinished ones.
+#include <iostream>
+#include <map>
+#include <memory>
+
+#include "commands.hpp"
+#include "io/atomic_file.hpp"
+#include "io/campaign_report.hpp"
+#include "io/output_dir.hpp"
+#include "io/provenance.hpp"
+#include "spec/experiment_loader.hpp"
+#include "spec/json_file.hpp"
+
+namespace rpbc::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct MergeOptions {
+  std::string out_dir, junit_file;
+  std::vector<std::string> shard_dirs;
+  bool force = false, quiet = false;
+};
+
+struct Shard {
+  fs::path dir;
+  nlohmann::json manifest, summary;
+};
+
+const nlohmann::json& identity_of(const Shard& s) {
+  return s.manifest["campaign"];
+}
+
+int run_merge(const MergeOptions& o) {
+  std::map<int, Shard> shards;
+  nlohmann::json first;
+  for (const auto& d : o.shard_dirs) {
+    Shard s{d, {}, {}};
+    const fs::path manifest = s.dir / "manifest.json";
+    if (!fs::exists(manifest))
+      throw UserError(d, "", "not a finished campaign: no manifest.json",
+                      fs::exists(s.dir / "samples.csv.partial")
+                          ? "it was interrupted: finish it with `rpbc montecarlo … --resume`"
+                          : "give the --out directories of `rpbc montecarlo --shard K/N`");
+    s.manifest = spec::load_json_file(manifest);
+    if (s.manifest.value("kind", "") != "montecarlo" || !s.manifest.contains("campaign"))
+      throw UserError(manifest.string(), "/kind", "not the manifest of a Monte Carlo campaign");
+    s.summary = spec::load_json_file(s.dir / "summary.json");
+    const auto& id = identity_of(s);
+    if (first.is_null()) first = id;
+    for (const char* key : {"resolved_spec_sha256", "seed", "samples", "samples_header_sha256"})
+      if (id[key] != first[key])
+        throw UserError(manifest.string(), std::string("/campaign/") + key,
+                        "this shard belongs to a different campaign than " + o.shard_dirs[0] +
+                            " (" + key + " differs)",
+                        "merge only shards of one spec, seed and sample count");
+    if (id["shard"]["count"] != first["shard"]["count"])
+      throw UserError(manifest.string(), "/campaign/shard/count",
+                      "this shard is one of " + id["shard"]["count"].dump() + ", not of " +
+                          first["shard"]["count"].dump());
+    const int k = id["shard"]["index"];
+    if (shards.count(k))
+      throw UserError(d, "", "shard " + std::to_string(k) + " is given twice",
+                      "the other one is " + shards[k].dir.string());
+    shards.emplace(k, std::move(s));
+  }
+  const int count = first["shard"]["count"];
+  std::string missing;
+  for (int k = 1; k <= count; ++k)
+    if (!shards.count(k)) missing += (missing.empty() ? "" : ", ") + std::to_string(k);
+  if (!missing.empty())
+    throw UserError("", "", "missing shard(s) " + missing + " of " + std::to_string(count));
+
+  const fs::path out(o.out_dir);
+  io::prepare_output_dir(out, o.force,
+                         {"samples.csv", "summary.json", "sensitivity.csv", "manifest.json"});
+  // Rows in shard order are rows in index order: the shards are contiguous slices.
+  {
+    io::AtomicFile merged(out / "samples.csv");
+    std::string header;
+    for (const auto& [k, s] : shards) {
+      std::ifstream in(s.dir / "samples.csv", std::ios::binary);
+      std::string line;
+      std::getline(in, line);
+      if (k == 1) merged.stream() << line << '\n', header = line;
+      if (line != header)
+        throw UserError((s.dir / "samples.csv").string(), "", "its columns differ from shard 1's");
+      while (std::getline(in, line)) merged.stream() << line << '\n';
+    }
+    merged.commit();
+  }
+  const Shard& one = shards.begin()->second;
+  const nlohmann::json& resolved = one.manifest["resolved_spec"];
+  const std::string label = one.manifest.value("spec_file", "");
+  campaign::AggregateInput in;
+  in.samples_csv = out / "samples.csv";
+  in.name = resolved["name"];
+  in.seed = first["seed"];
+  in.total_samples = first["samples"];
+  in.range = {0, in.total_samples};
+  in.rho =
+      one.summary["plants"]["rho"].is_number() ? one.summary["plants"]["rho"].get<double>() : 0.0;
+  in.run_checks = spec::parse_checks(resolved["checks"], label, "/checks");
+  in.campaign_checks =
+      spec::parse_checks(resolved["campaign"]["checks"], label, "/campaign/checks");
+  io::CampaignTiming timing;
+  nlohmann::json sources = nlohmann::json::array();
+  for (const auto& [k, s] : shards) {
+    timing.wall_time_s += s.summary["timing"]["wall_time_s"].get<double>();
+    timing.samples_computed += s.summary["timing"]["samples_computed"].get<long>();
+    timing.threads = std::max(timing.threads, s.summary["timing"]["threads"].get<int>());
+    sources.push_back(s.dir.string());
+  }
+  nlohmann::json identity = first;
+  identity["shard"] = {{"index", 1}, {"count", 1}};
+  identity["range"] = {{"first", 0}, {"end", in.total_samples}};
+  nlohmann::json manifest = {{"rpbc_manifest", "1"},
+                             {"kind", "montecarlo"},
+                             {"spec_file", label},
+                             {"resolved_spec", resolved},
+                             {"campaign", identity},
+                             {"merged_from", sources},
+                             {"started_utc", io::utc_timestamp_now()}};
+  const campaign::Aggregate agg =
+      io::write_campaign_reports(out, in, timing, manifest, o.junit_file);
+  if (!o.quiet)
+    std::cout << "merged " << count << " shards: " << agg.completed << " samples, " << agg.failed
+              << " failed; reports in " << out.string() << '\n';
+  for (const auto& c : agg.outcomes)
+    if (!c.passed) return kExitCheckFailed;
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_merge_command(CLI::App& root, Context& ctx) {
+  auto o = std::make_shared<MergeOptions>();
+  CLI::App* sub = root.add_subcommand(
+      "merge", "Combine the shard directories of a Monte Carlo campaign into one result");
+  sub->add_option("out", o->out_dir, "Output directory of the merged campaign")->required();
+  sub->add_option("shards", o->shard_dirs, "Shard directories (montecarlo --shard K/N --out …)")
+      ->required();
+  sub->add_option("--junit", o->junit_file, "Also write the checks as a JUnit XML report");
+  sub->add_flag("--force", o->force, "Overwrite results already in the output directory");
+  sub->add_flag("--quiet", o->quiet, "Print nothing but warnings and errors");
+  sub->callback([o, &ctx] { ctx.exit_code = run_merge(*o); });
+}
+
+}  // namespace rpbc::cli

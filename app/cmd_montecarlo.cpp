@@ -1,0 +1,228 @@
+// `rpbc montecarlo SPEC.json --samples N --seed S --threads T --out DIR`: a robustness
+// campaign over the spec's /campaign uncertainty. Samples stream into samples.csv.partial in
+// index order as they finish; at the end it becomes samples.csv and the aggregates are
+// written (lib/io/campaign_report.hpp). --shard K/N runs one slice for `rpbc merge`; --resume
+// continues an interrupted campaign; SIGINT/SIGTERM stop it cleanly (exit 130/143).
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "campaign/campaign_runner.hpp"
+#include "commands.hpp"
+#include "interrupt.hpp"
+#include "io/append_log.hpp"
+#include "io/atomic_file.hpp"
+#include "io/campaign_report.hpp"
+#include "io/json_output.hpp"
+#include "io/output_dir.hpp"
+#include "io/provenance.hpp"
+#include "progress.hpp"
+#include "spec/campaign_loader.hpp"
+#include "spec/json_file.hpp"
+
+namespace rpbc::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct MonteCarloOptions {
+  std::string spec_file, out_dir, junit_file, shard = "1/1", progress = "auto";
+  std::vector<std::string> sets;
+  long samples = 0;  // 0: the spec's
+  std::string seed;  // empty: the spec's
+  int threads = 0;   // 0: every hardware thread
+  bool force = false, resume = false, quiet = false;
+};
+
+constexpr const char* kPartial = "samples.csv.partial";
+constexpr const char* kPartialIdentity = "campaign.partial.json";
+
+std::pair<int, int> parse_shard(const std::string& text, long samples) {
+  int k = 0, n = 0;
+  char slash = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &k, &slash, &n, &extra) != 3 || slash != '/' || n < 1 ||
+      k < 1 || k > n)
+    throw UserError("", "--shard", "\"" + text + "\" is not K/N with 1 ≤ K ≤ N",
+                    "e.g. --shard 2/8 runs the second of eight slices");
+  if (n > samples)
+    throw UserError(
+        "", "--shard",
+        "more shards (" + std::to_string(n) + ") than samples (" + std::to_string(samples) + ")");
+  return {k, n};
+}
+
+int exit_code_of(const campaign::Aggregate& agg) {
+  for (const auto& c : agg.outcomes)
+    if (!c.passed) return kExitCheckFailed;
+  return kExitOk;
+}
+
+void print_result(const campaign::Aggregate& agg, const fs::path& out) {
+  const auto& s = agg.summary;
+  std::cout << s["name"].get<std::string>() << ": " << s["succeeded"] << " of " << s["completed"]
+            << " samples succeeded";
+  if (agg.failed > 0) {
+    std::cout << " (failed:";
+    for (auto it = s["failures"].begin(); it != s["failures"].end(); ++it)
+      std::cout << ' ' << it.key() << ' ' << it.value()["count"];
+    std::cout << ')';
+  }
+  const auto& t = s["timing"];
+  std::cout << ", " << t["samples_per_second"].get<double>() << " samples/s on " << t["threads"]
+            << " threads\n";
+  const auto& metrics = s["metrics"];
+  if (metrics.contains("contacts"))
+    for (auto it = metrics["contacts"].begin(); it != metrics["contacts"].end(); ++it) {
+      const auto& f = it.value()["peak_normal_force_N"];
+      if (f["count"].get<long>() > 0)
+        std::cout << "  " << it.key() << " peak normal force: median " << f["p50"] << " N, p95 "
+                  << f["p95"] << " N, max " << f["max"] << " N (sample " << f["max_sample"]
+                  << ")\n";
+    }
+  for (const auto& c : agg.outcomes)
+    std::cout << "  check " << c.name << ": " << c.value << ' ' << c.comparison << ' ' << c.bound
+              << (c.passed ? " passed" : " FAILED") << '\n';
+  std::cout << "  reports in " << out.string() << '\n';
+}
+
+int run_montecarlo(const MonteCarloOptions& o) {
+  std::vector<std::string> sets = o.sets;
+  if (o.samples > 0) sets.push_back("/campaign/samples=" + std::to_string(o.samples));
+  if (!o.seed.empty()) sets.push_back("/campaign/seed=" + o.seed);
+  const spec::LoadedSpec spec = spec::load_experiment(o.spec_file, sets);
+  const spec::LoadedCampaign loaded = spec::build_campaign(spec);
+  const campaign::CampaignPlan& plan = loaded.plan;
+  campaign::validate_campaign_checks(plan.layout, spec.checks, loaded.campaign_checks,
+                                     spec.path.string());
+  const auto [shard, shard_count] = parse_shard(o.shard, plan.samples);
+  const campaign::SampleRange range = campaign::shard_range(plan.samples, shard, shard_count);
+  if (o.threads < 0) throw UserError("", "--threads", "must be 0 (all) or positive");
+  const int threads = o.threads > 0
+                          ? o.threads
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+
+  fs::path out = o.out_dir.empty() ? fs::path("results") / (spec.experiment.name + "_montecarlo")
+                                   : fs::path(o.out_dir);
+  if (shard_count > 1 && o.out_dir.empty())
+    out += "_shard" + std::to_string(shard) + "of" + std::to_string(shard_count);
+  const std::string header = plan.layout.header_line();
+  const nlohmann::json identity = io::campaign_identity(spec.resolved, plan.seed, plan.samples,
+                                                        shard, shard_count, range, header);
+  const std::vector<std::string> finals{"samples.csv", "summary.json", "sensitivity.csv",
+                                        "manifest.json"};
+  std::vector<std::string> all = finals;
+  all.insert(all.end(), {kPartial, kPartialIdentity});
+  nlohmann::json manifest = {{"rpbc_manifest", "1"},
+                             {"kind", "montecarlo"},
+                             {"spec_file", spec.path.string()},
+                             {"resolved_spec", spec.resolved},
+                             {"campaign", identity},
+                             {"started_utc", io::utc_timestamp_now()}};
+  campaign::AggregateInput agg_in{out / "samples.csv",
+                                  spec.experiment.name,
+                                  plan.seed,
+                                  plan.samples,
+                                  range,
+                                  plan.base.controller.config.rho,
+                                  spec.checks,
+                                  loaded.campaign_checks};
+
+  // What is already in the directory decides between a fresh start and a resume.
+  bool reopen = false;
+  if (o.resume && fs::exists(out / "manifest.json")) {
+    const nlohmann::json old = spec::load_json_file(out / "manifest.json");
+    if (!old.contains("campaign") || old["campaign"] != identity)
+      throw UserError((out / "manifest.json").string(), "",
+                      "this directory holds a different campaign (spec, seed, samples or shard)",
+                      "use another --out, or --force to start over");
+    const campaign::Aggregate agg = campaign::aggregate_samples(agg_in);
+    if (!o.quiet) std::cout << "campaign already complete in " << out.string() << '\n';
+    return exit_code_of(agg);
+  }
+  if (o.resume && fs::exists(out / kPartialIdentity) && fs::exists(out / kPartial)) {
+    const nlohmann::json old = spec::load_json_file(out / kPartialIdentity);
+    if (old != identity)
+      throw UserError((out / kPartialIdentity).string(), "",
+                      "the interrupted campaign here is a different one (spec, seed, samples or "
+                      "shard)",
+                      "resume with the same command and options, or use --force");
+    reopen = true;
+  } else {
+    io::prepare_output_dir(out, o.force, o.resume ? finals : all);
+    // A forced restart must not leave the old campaign's reports beside the new samples.
+    if (o.force)
+      for (const auto& f : all) fs::remove(out / f);
+  }
+  for (const auto& w : spec.warnings) std::cerr << "rpbc: warning: " << w << '\n';
+
+  io::AppendLog log = [&] {
+    if (!reopen) {
+      io::write_file_atomically(out / kPartialIdentity, io::dump_json(identity));
+      return io::AppendLog::create(out / kPartial, header);
+    }
+    campaign::SampleRecord r;
+    return io::AppendLog::reopen(out / kPartial, header, [&](std::string_view line, long kept) {
+      return campaign::parse_sample_row(line, plan.layout, r).empty() &&
+             r.index == range.first + kept && r.index < range.end;
+    });
+  }();
+  const long resumed_from = range.first + log.lines();
+  if (reopen && !o.quiet)
+    std::cerr << "rpbc: resuming at sample " << resumed_from << " (" << log.lines()
+              << " already done)\n";
+
+  InterruptGuard interrupt;
+  ProgressReporter progress(parse_progress_mode(o.progress), range.end - range.first, log.lines());
+  campaign::RunOptions ro;
+  ro.threads = threads;
+  ro.stop = interrupt.flag();
+  const auto wall_start = std::chrono::steady_clock::now();
+  const campaign::RunOutcome outcome = campaign::run_samples(
+      plan, resumed_from, range.end, ro, [&](const campaign::SampleRecord& r) {
+        log.append(campaign::format_sample_row(r));
+        progress.sample_done(r.status != "ok");
+      });
+  progress.finish();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  if (outcome.interrupted) {
+    const int sig = interrupt.signal_number();
+    std::cerr << "rpbc: interrupted after sample " << outcome.next_index << " of [" << range.first
+              << ", " << range.end << "); finished samples are in " << (out / kPartial).string()
+              << "; continue with the same command and --resume\n";
+    return 128 + (sig > 0 ? sig : 2);
+  }
+  log.commit(out / "samples.csv");
+  const campaign::Aggregate agg = io::write_campaign_reports(
+      out, agg_in, {wall, outcome.next_index - resumed_from, threads}, manifest, o.junit_file);
+  fs::remove(out / kPartialIdentity);
+  if (!o.quiet) print_result(agg, out);
+  return exit_code_of(agg);
+}
+
+}  // namespace
+
+void add_montecarlo_command(CLI::App& root, Context& ctx) {
+  auto o = std::make_shared<MonteCarloOptions>();
+  CLI::App* sub = root.add_subcommand(
+      "montecarlo", "Run a Monte Carlo campaign over the spec's parameter uncertainty");
+  sub->add_option("spec", o->spec_file, "Experiment spec (JSON) with a /campaign block")
+      ->required();
+  sub->add_option("--samples", o->samples, "Number of samples (sets /campaign/samples)")
+      ->check(CLI::Range(1L, 10000000L));
+  sub->add_option("--seed", o->seed, "Master seed (sets /campaign/seed)");
+  sub->add_option("--threads", o->threads, "Worker threads (default 0: all hardware threads)");
+  sub->add_option("--out", o->out_dir, "Output directory (default: results/<name>_montecarlo)");
+  sub->add_option("--shard", o->shard, "Run only slice K of N (K/N) for `rpbc merge`");
+  sub->add_option("--progress", o->progress, "auto, bar, jsonl (stderr) or none");
+  sub->add_option("--junit", o->junit_file, "Also write the checks as a JUnit XML report");
+  sub->add_flag("--resume", o->resume, "Continue an interrupted campaign in --out");
+  sub->add_flag("--force", o->force, "Overwrite results already in the output directory");
+  sub->add_flag("--quiet", o->quiet, "Print nothing but warnings and errors");
+  add_set_option(*sub, o->sets);
+  sub->callback([o, &ctx] { ctx.exit_code = run_montecarlo(*o); });
+}
+
+}  // namespace rpbc::cli

@@ -1,0 +1,42 @@
+#include "interrupt.hpp"
+
+#include <csignal>
+
+namespace rpbc::cli {
+
+namespace {
+std::atomic<bool> g_stop{false};
+volatile std::sig_atomic_t g_signal = 0;
+struct sigaction g_old_int, g_old_term;
+
+extern "C" void on_stop_signal(int sig) {
+  g_signal = sig;
+  g_stop.store(true);
+}
+static_assert(std::atomic<bool>::is_always_lock_free, "the flag is set in a signal handler");
+}  // namespace
+
+InterruptGuard::InterruptGuard() {
+  g_stop.store(false);
+  g_signal = 0;
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &sa, &g_old_int);
+  sigaction(SIGTERM, &sa, &g_old_term);
+}
+
+InterruptGuard::~InterruptGuard() {
+  sigaction(SIGINT, &g_old_int, nullptr);
+  sigaction(SIGTERM, &g_old_term, nullptr);
+}
+
+const std::atomic<bool>* InterruptGuard::flag() const {
+  return &g_stop;
+}
+int InterruptGuard::signal_number() const {
+  return g_signal;
+}
+
+}  // namespace rpbc::cli

@@ -1,0 +1,28 @@
+#pragma once
+// Campaign progress on stderr: a one-line bar with rate and ETA when stderr is a terminal
+// (and CI is not set), JSON lines for machines (--progress jsonl), or nothing.
+#include <chrono>
+#include <string>
+
+namespace rpbc::cli {
+
+enum class ProgressMode { Auto, Bar, Jsonl, None };
+
+ProgressMode parse_progress_mode(const std::string& text);  // throws UserError
+
+class ProgressReporter {
+ public:
+  // `total` samples in this run's range, `done` of them already on disk (a resume).
+  ProgressReporter(ProgressMode mode, long total, long done);
+  void sample_done(bool failed);
+  void finish();
+
+ private:
+  void emit(bool final);
+  ProgressMode mode_;
+  long total_, done_, failed_ = 0, done_at_start_;
+  std::chrono::steady_clock::time_point start_, last_;
+  bool drew_ = false;
+};
+
+}  // namespace rpbc::cli

@@ -1,0 +1,273 @@
+#include "campaign/aggregate.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <map>
+
+#include "campaign/samples_file.hpp"
+#include "campaign/sensitivity.hpp"
+#include "campaign/statistics.hpp"
+#include "io/json_output.hpp"
+#include "io/run_report.hpp"
+#include "spec/error.hpp"
+
+namespace rpbc::campaign {
+
+namespace {
+
+// Streams the rows of samples.csv, checking the header and the index sequence.
+class SampleReader {
+ public:
+  SampleReader(const std::filesystem::path& path, const SampleRange& range)
+      : path_(path), in_(path, std::ios::binary), range_(range) {
+    if (!in_) throw UserError(path.string(), "", "cannot read the samples file");
+    std::string header;
+    std::getline(in_, header);
+    try {
+      layout_ = parse_samples_header(header);
+    } catch (const std::exception& e) {
+      throw UserError(path.string(), "", std::string("not a samples.csv: ") + e.what());
+    }
+    next_ = range.first;
+  }
+  const SamplesLayout& layout() const { return layout_; }
+
+  bool next(SampleRecord& r) {
+    std::string line;
+    if (!std::getline(in_, line)) {
+      if (next_ != range_.end)
+        throw UserError(path_.string(), "",
+                        "holds samples up to " + std::to_string(next_) + " but should hold [" +
+                            std::to_string(range_.first) + ", " + std::to_string(range_.end) + ")",
+                        "the campaign did not finish: run it again with --resume");
+      return false;
+    }
+    const std::string problem = parse_sample_row(line, layout_, r);
+    if (!problem.empty())
+      throw UserError(path_.string(), "",
+                      "row " + std::to_string(next_ - range_.first + 2) + ": " + problem);
+    if (r.index != next_)
+      throw UserError(path_.string(), "",
+                      "row " + std::to_string(next_ - range_.first + 2) + " is sample " +
+                          std::to_string(r.index) + ", expected " + std::to_string(next_));
+    ++next_;
+    return true;
+  }
+
+ private:
+  std::filesystem::path path_;
+  std::ifstream in_;
+  SampleRange range_;
+  SamplesLayout layout_;
+  long next_ = 0;
+};
+
+nlohmann::json statistics_json(const MetricStatistics& s) {
+  using io::finite_or_null;
+  const bool any = s.count > 0;
+  auto value = [&](double x) { return any ? finite_or_null(x) : nlohmann::json(nullptr); };
+  return {{"count", s.count},
+          {"mean", value(s.mean)},
+          {"std", value(s.std)},
+          {"min", value(s.min)},
+          {"max", value(s.max)},
+          {"p5", value(s.p5)},
+          {"p50", value(s.p50)},
+          {"p95", value(s.p95)},
+          {"cvar95", value(s.cvar95)},
+          {"min_sample", any ? nlohmann::json(s.min_sample) : nlohmann::json(nullptr)},
+          {"max_sample", any ? nlohmann::json(s.max_sample) : nlohmann::json(nullptr)}};
+}
+
+std::string csv_number(double x) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::string sensitivity_csv(const SamplesLayout& layout,
+                            const std::vector<MetricSensitivity>& results) {
+  std::string out = "metric,rank,factor,src,correlation,r_squared,samples,note\n";
+  for (const auto& s : results) {
+    const std::string metric = csv_field(layout.metrics[s.metric].substr(1));
+    if (!s.note.empty()) {
+      out += metric + ",,,,,," + std::to_string(s.samples) + "," + csv_field(s.note) + "\n";
+      continue;
+    }
+    int rank = 1;
+    for (const auto& f : s.factors) {
+      out += metric + "," + std::to_string(rank++) + "," + csv_field(layout.factors[f.factor]) +
+             "," + csv_number(f.src) + "," + csv_number(f.correlation) + "," +
+             csv_number(s.r_squared) + "," + std::to_string(s.samples) + ",\n";
+    }
+  }
+  return out;
+}
+
+std::vector<spec::Check> all_checks(const std::vector<spec::Check>& run,
+                                    const std::vector<spec::Check>& campaign) {
+  std::vector<spec::Check> out;
+  for (const auto& c : run) {
+    // "In every sample": a max bound on the largest value, a min bound on the smallest.
+    if (c.has_max) {
+      spec::Check k = c;
+      k.has_min = false;
+      k.metric = "/metrics" + c.metric + "/max";
+      k.name = c.name + " (every sample)";
+      out.push_back(k);
+    }
+    if (c.has_min) {
+      spec::Check k = c;
+      k.has_max = false;
+      k.metric = "/metrics" + c.metric + "/min";
+      k.name = c.name + " (every sample)";
+      out.push_back(k);
+    }
+  }
+  out.insert(out.end(), campaign.begin(), campaign.end());
+  return out;
+}
+
+}  // namespace
+
+Aggregate aggregate_samples(const AggregateInput& in) {
+  Aggregate out;
+  // Pass 1: counts, failures, plants and the sensitivity moments, row by row.
+  SampleReader reader(in.samples_csv, in.range);
+  const SamplesLayout layout = reader.layout();
+  const int n_metrics = static_cast<int>(layout.metrics.size());
+  SensitivityAccumulator sensitivity(static_cast<int>(layout.factors.size()), n_metrics);
+  struct FailureKind {
+    long count = 0, first_sample = 0;
+    std::string first_reason;
+  };
+  std::map<std::string, FailureKind> failures;
+  long within_rho = 0, redraws = 0, plants = 0;
+  double norm_min = INFINITY, norm_max = -INFINITY, norm_sum = 0;
+  SampleRecord r;
+  while (reader.next(r)) {
+    ++out.completed;
+    redraws += r.redraws;
+    if (std::isfinite(r.plant_relative_norm)) {
+      ++plants;
+      within_rho += r.within_rho ? 1 : 0;
+      norm_min = std::min(norm_min, r.plant_relative_norm);
+      norm_max = std::max(norm_max, r.plant_relative_norm);
+      norm_sum += r.plant_relative_norm;
+    }
+    if (r.status != "ok") {
+      ++out.failed;
+      auto& f = failures[r.failure];
+      if (f.count++ == 0) f.first_sample = r.index, f.first_reason = r.reason;
+      continue;
+    }
+    sensitivity.add(r.factors.data(), r.metrics.data());
+  }
+
+  nlohmann::json s;
+  s["rpbc_campaign_summary"] = "1";
+  s["name"] = in.name;
+  s["seed"] = in.seed;
+  s["samples"] = in.total_samples;
+  s["range"] = {{"first", in.range.first}, {"end", in.range.end}};
+  s["completed"] = out.completed;
+  s["succeeded"] = out.completed - out.failed;
+  s["failed"] = out.failed;
+  nlohmann::json fj = nlohmann::json::object();
+  for (const auto& [kind, f] : failures)
+    fj[kind] = {
+        {"count", f.count}, {"first_sample", f.first_sample}, {"first_reason", f.first_reason}};
+  s["failures"] = fj;
+  s["plants"] = {{"rho", io::finite_or_null(in.rho)},
+                 {"within_rho", within_rho},
+                 {"outside_rho", plants - within_rho},
+                 {"redraws", redraws},
+                 {"relative_norm",
+                  {{"min", plants ? io::finite_or_null(norm_min) : nullptr},
+                   {"mean", plants ? io::finite_or_null(norm_sum / plants) : nullptr},
+                   {"max", plants ? io::finite_or_null(norm_max) : nullptr}}}};
+
+  // Passes 2…: the metrics' distributions, a group of columns at a time.
+  nlohmann::json metrics = nlohmann::json::object();
+  const long rows = std::max(1L, out.completed);
+  const int per_pass = static_cast<int>(std::clamp(in.values_per_pass / rows, 1L, 1L << 20));
+  for (int first = 0; first < n_metrics; first += per_pass) {
+    const int last = std::min(n_metrics, first + per_pass);
+    std::vector<std::vector<double>> values(last - first);
+    std::vector<std::vector<long>> indices(last - first);
+    SampleReader pass(in.samples_csv, in.range);
+    while (pass.next(r)) {
+      if (r.status != "ok") continue;
+      for (int j = first; j < last; ++j) {
+        if (!std::isfinite(r.metrics[j])) continue;
+        values[j - first].push_back(r.metrics[j]);
+        indices[j - first].push_back(r.index);
+      }
+    }
+    for (int j = first; j < last; ++j)
+      metrics[nlohmann::json::json_pointer(layout.metrics[j])] =
+          statistics_json(describe(values[j - first], indices[j - first]));
+  }
+  s["metrics"] = metrics;
+  s["sensitivity"] = {{"file", "sensitivity.csv"},
+                      {"method", "standardised regression coefficients"}};
+  const auto results = sensitivity.results();
+  out.sensitivity_csv = sensitivity_csv(layout, results);
+
+  out.outcomes = io::evaluate_checks(s, all_checks(in.run_checks, in.campaign_checks));
+  io::CheckOutcome all_ok{
+      "all samples succeeded", "/failed", static_cast<double>(out.failed), "<=", 0.0,
+      out.failed == 0,         ""};
+  if (out.failed > 0)
+    all_ok.message = std::to_string(out.failed) + " of " + std::to_string(out.completed) +
+                     " samples failed (see /failures)";
+  out.outcomes.push_back(all_ok);
+  s["checks"].push_back({{"name", all_ok.name},
+                         {"metric", all_ok.metric},
+                         {"value", all_ok.value},
+                         {"comparison", "<="},
+                         {"bound", 0},
+                         {"passed", all_ok.passed}});
+  out.summary = std::move(s);
+  return out;
+}
+
+void validate_campaign_checks(const SamplesLayout& layout, const std::vector<spec::Check>& run,
+                              const std::vector<spec::Check>& campaign, const std::string& file) {
+  // The summary's shape without any rows: every metric present with null statistics.
+  nlohmann::json skeleton = {{"samples", 0}, {"completed", 0}, {"succeeded", 0}, {"failed", 0}};
+  skeleton["plants"] = {{"rho", 0},
+                        {"within_rho", 0},
+                        {"outside_rho", 0},
+                        {"redraws", 0},
+                        {"relative_norm", {{"min", 0}, {"mean", 0}, {"max", 0}}}};
+  for (const auto& m : layout.metrics)
+    skeleton["metrics"][nlohmann::json::json_pointer(m)] = statistics_json(MetricStatistics{});
+  for (std::size_t i = 0; i < run.size(); ++i) {
+    if (std::find(layout.metrics.begin(), layout.metrics.end(), run[i].metric) ==
+        layout.metrics.end())
+      throw UserError(file, "/checks/" + std::to_string(i) + "/metric",
+                      "no such metric in a run's summary.json: \"" + run[i].metric + "\"",
+                      "metrics look like /joints/<joint>/peak_square_error, "
+                      "/contacts/<point>/peak_normal_force_N, /energy_consumed_J");
+  }
+  for (std::size_t i = 0; i < campaign.size(); ++i) {
+    const nlohmann::json::json_pointer ptr(campaign[i].metric);
+    if (!skeleton.contains(ptr) || skeleton.at(ptr).is_object())
+      throw UserError(
+          file, "/campaign/checks/" + std::to_string(i) + "/metric",
+          "no such value in the campaign's summary.json: \"" + campaign[i].metric + "\"",
+          "campaign metrics look like /metrics/contacts/toe/peak_normal_force_N/p95, "
+          "/metrics/joints/knee/peak_square_error/max, /failed");
+  }
+}
+
+}  // namespace rpbc::campaign

@@ -1,0 +1,97 @@
+#include "io/append_log.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+
+#include "spec/error.hpp"
+
+namespace rpbc::io {
+
+namespace {
+[[noreturn]] void fail(const std::filesystem::path& p, const std::string& what) {
+  throw UserError(p.string(), "", what + ": " + std::strerror(errno));
+}
+
+void write_all(int fd, std::string_view data, const std::filesystem::path& p) {
+  while (!data.empty()) {
+    const ssize_t n = ::write(fd, data.data(), data.size());
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail(p, "cannot write");
+    }
+    data.remove_prefix(static_cast<std::size_t>(n));
+  }
+}
+}  // namespace
+
+AppendLog::AppendLog(std::filesystem::path path, int fd, long lines)
+    : path_(std::move(path)), fd_(fd), lines_(lines) {}
+
+AppendLog::AppendLog(AppendLog&& o) noexcept
+    : path_(std::move(o.path_)), fd_(o.fd_), lines_(o.lines_) {
+  o.fd_ = -1;
+}
+
+AppendLog::~AppendLog() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+AppendLog AppendLog::create(const std::filesystem::path& path, std::string_view header) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail(path, "cannot create");
+  AppendLog log(path, fd, 0);
+  write_all(fd, header, path);
+  return log;
+}
+
+AppendLog AppendLog::reopen(const std::filesystem::path& path, std::string_view header,
+                            const std::function<bool(std::string_view, long)>& accept) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, "cannot read");
+  std::string line;
+  std::getline(in, line);
+  if (!in || line + '\n' != header)
+    throw UserError(path.string(), "",
+                    "its columns are not those of this campaign (a different spec or model?)",
+                    "resume only with the command that started it, or use --force");
+  long kept = 0;
+  std::streamoff good_end = in.tellg();
+  while (std::getline(in, line)) {
+    if (in.eof()) break;  // no newline: the line being written when the run was killed
+    if (!accept(line, kept)) break;
+    ++kept;
+    good_end = in.tellg();
+  }
+  in.close();
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) fail(path, "cannot open for appending");
+  if (::ftruncate(fd, good_end) != 0 || ::lseek(fd, 0, SEEK_END) < 0) {
+    ::close(fd);
+    fail(path, "cannot truncate");
+  }
+  return AppendLog(path, fd, kept);
+}
+
+void AppendLog::append(std::string_view line) {
+  write_all(fd_, line, path_);
+  ++lines_;
+}
+
+void AppendLog::commit(const std::filesystem::path& final_path) {
+  if (::fsync(fd_) != 0) fail(path_, "cannot sync");
+  ::close(fd_);
+  fd_ = -1;
+  if (::rename(path_.c_str(), final_path.c_str()) != 0) fail(final_path, "cannot rename into");
+  const int dir = ::open(final_path.parent_path().empty() ? "." : final_path.parent_path().c_str(),
+                         O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir >= 0) {
+    ::fsync(dir);
+    ::close(dir);
+  }
+}
+
+}  // namespace rpbc::io

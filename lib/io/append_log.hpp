@@ -1,0 +1,38 @@
+#pragma once
+// A file that grows a line at a time and survives being killed: each line is written with one
+// write(2) straight to the OS, so a crash loses at most the line being written, and reopening
+// keeps only the complete lines a validator accepts. commit() fsyncs and renames it to its
+// final name, so the final name only ever holds a finished file.
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <string_view>
+
+namespace rpbc::io {
+
+class AppendLog {
+ public:
+  // Creates (truncating) `path` with `header` (a line with its newline).
+  static AppendLog create(const std::filesystem::path& path, std::string_view header);
+  // Reopens `path`: the first line must equal `header`; then keeps lines while
+  // `accept(line, n)` (n = 0, 1, … lines kept before) returns true and truncates the rest.
+  // Throws rpbc::UserError when the header differs.
+  static AppendLog reopen(const std::filesystem::path& path, std::string_view header,
+                          const std::function<bool(std::string_view, long)>& accept);
+
+  AppendLog(AppendLog&& other) noexcept;
+  AppendLog& operator=(AppendLog&&) = delete;
+  ~AppendLog();
+
+  long lines() const { return lines_; }  // data lines, not counting the header
+  void append(std::string_view line);    // throws rpbc::UserError on a write error
+  void commit(const std::filesystem::path& final_path);
+
+ private:
+  AppendLog(std::filesystem::path path, int fd, long lines);
+  std::filesystem::path path_;
+  int fd_ = -1;
+  long lines_ = 0;
+};
+
+}  // namespace rpbc::io

@@ -1,0 +1,48 @@
+#include "io/campaign_report.hpp"
+
+#include "io/atomic_file.hpp"
+#include "io/json_output.hpp"
+#include "io/provenance.hpp"
+#include "io/sha256.hpp"
+
+namespace rpbc::io {
+
+campaign::Aggregate write_campaign_reports(const std::filesystem::path& dir,
+                                           const campaign::AggregateInput& input,
+                                           const CampaignTiming& timing, nlohmann::json manifest,
+                                           const std::string& junit_file) {
+  campaign::Aggregate agg = campaign::aggregate_samples(input);
+  agg.summary["timing"] = {
+      {"wall_time_s", timing.wall_time_s},
+      {"samples_computed", timing.samples_computed},
+      {"samples_per_second",
+       timing.wall_time_s > 0 ? timing.samples_computed / timing.wall_time_s : 0.0},
+      {"threads", timing.threads}};
+  const std::string summary_text = dump_json(agg.summary);
+  write_file_atomically(dir / "sensitivity.csv", agg.sensitivity_csv);
+  write_file_atomically(dir / "summary.json", summary_text);
+  manifest["wall_time_s"] = timing.wall_time_s;
+  manifest["threads"] = timing.threads;
+  manifest["provenance"] = provenance();
+  manifest["files"] = {{"samples.csv", {{"sha256", sha256_file_hex(dir / "samples.csv")}}},
+                       {"sensitivity.csv", {{"sha256", sha256_hex(agg.sensitivity_csv)}}},
+                       {"summary.json", {{"sha256", sha256_hex(summary_text)}}}};
+  if (!junit_file.empty())
+    write_file_atomically(junit_file, junit_xml(input.name, agg.outcomes, timing.wall_time_s));
+  write_file_atomically(dir / "manifest.json", dump_json(manifest));
+  return agg;
+}
+
+nlohmann::json campaign_identity(const nlohmann::json& resolved_spec, std::uint64_t seed,
+                                 long samples, int shard, int shard_count,
+                                 const campaign::SampleRange& range,
+                                 const std::string& header_line) {
+  return {{"resolved_spec_sha256", sha256_hex(resolved_spec.dump())},
+          {"seed", seed},
+          {"samples", samples},
+          {"shard", {{"index", shard}, {"count", shard_count}}},
+          {"range", {{"first", range.first}, {"end", range.end}}},
+          {"samples_header_sha256", sha256_hex(header_line)}};
+}
+
+}  // namespace rpbc::io

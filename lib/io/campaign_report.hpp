@@ -1,0 +1,33 @@
+#pragma once
+// The reports of a finished campaign (or of merged shards), all derived from samples.csv:
+// summary.json (the aggregates plus a "timing" block, the one part that varies between runs),
+// sensitivity.csv, manifest.json (identity, provenance, file hashes) and an optional JUnit
+// report; each written atomically, manifest.json last, so its presence marks a finished
+// campaign.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "campaign/aggregate.hpp"
+
+namespace rpbc::io {
+
+struct CampaignTiming {
+  double wall_time_s = 0;     // of the sampling (this invocation, or the sum over shards)
+  long samples_computed = 0;  // samples simulated in that time
+  int threads = 1;
+};
+
+// manifest must hold the campaign's identity; the file hashes and timing are added here.
+campaign::Aggregate write_campaign_reports(const std::filesystem::path& dir,
+                                           const campaign::AggregateInput& input,
+                                           const CampaignTiming& timing, nlohmann::json manifest,
+                                           const std::string& junit_file);
+
+// The campaign's identity: equal identities mean the same samples. shard is 1-based.
+nlohmann::json campaign_identity(const nlohmann::json& resolved_spec, std::uint64_t seed,
+                                 long samples, int shard, int shard_count,
+                                 const campaign::SampleRange& range,
+                                 const std::string& header_line);
+
+}  // namespace rpbc::io

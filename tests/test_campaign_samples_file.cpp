@@ -1,0 +1,54 @@
+// samples.csv rows read back bit for bit.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+
+#include "campaign/samples_file.hpp"
+
+using namespace rpbc::campaign;
+
+TEST_CASE("a sample row parses back to the same record, bit for bit", "[campaign]") {
+  SamplesLayout layout{{"theta/a", "environment/stiffness"}, {"/joints/knee/rms_error", "/x"}};
+  SampleRecord r;
+  r.index = 12345;
+  r.seed = 0xFFFFFFFFFFFFFFFFULL;  // not representable as a double
+  r.status = "failed";
+  r.failure = "diverged";
+  r.reason = "diverged: |q_knee| = 1e3, at \"t\" = 0.1 s";
+  r.redraws = 3;
+  r.plant_relative_norm = 0.1 + 1e-17;
+  r.within_rho = true;
+  r.factors = {std::nextafter(0.1, 1.0), -std::numeric_limits<double>::denorm_min()};
+  r.metrics = {NAN, std::numeric_limits<double>::max()};
+  const std::string line = format_sample_row(r);
+  REQUIRE(line.back() == '\n');
+  SampleRecord back;
+  REQUIRE(parse_sample_row(line.substr(0, line.size() - 1), layout, back) == "");
+  CHECK(back.index == r.index);
+  CHECK(back.seed == r.seed);
+  CHECK(back.status == r.status);
+  CHECK(back.failure == r.failure);
+  CHECK(back.reason == r.reason);
+  CHECK(back.redraws == 3);
+  CHECK(back.plant_relative_norm == r.plant_relative_norm);
+  CHECK(back.within_rho);
+  CHECK(back.factors == r.factors);
+  CHECK(std::isnan(back.metrics[0]));
+  CHECK(back.metrics[1] == r.metrics[1]);
+
+  const auto header = layout.header_line();
+  const SamplesLayout parsed = parse_samples_header(header.substr(0, header.size() - 1));
+  CHECK(parsed.factors == layout.factors);
+  CHECK(parsed.metrics == layout.metrics);
+}
+
+TEST_CASE("malformed sample rows are reported, not misread", "[campaign]") {
+  SamplesLayout layout{{"f"}, {"/m"}};
+  SampleRecord r;
+  CHECK(parse_sample_row("1,2,ok,,,0,0.1,1,0.5", layout, r) != "");       // a field short
+  CHECK(parse_sample_row("x,2,ok,,,0,0.1,1,0.5,1", layout, r) != "");     // index
+  CHECK(parse_sample_row("1,2,maybe,,,0,0.1,1,0.5,1", layout, r) != "");  // status
+  CHECK(parse_sample_row("1,2,ok,,,0,0.1,1,0.5,1e", layout, r) != "");    // number
+  CHECK(parse_sample_row("1,2,ok,,,0,0.1,1,0.5,1", layout, r) == "");
+  CHECK_THROWS(parse_samples_header("a,b,c"));
+}

@@ -1,0 +1,97 @@
+// Campaign statistics and sensitivity as identities: known quantiles, an exact linear model's
+// standardised coefficients, and order-independent bookkeeping.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+#include "campaign/sensitivity.hpp"
+#include "campaign/statistics.hpp"
+
+using namespace rpbc::campaign;
+
+TEST_CASE("quantiles interpolate order statistics as NumPy's default", "[campaign]") {
+  const std::vector<double> v{1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+  CHECK(quantile_sorted(v, 0.0) == 1);
+  CHECK(quantile_sorted(v, 1.0) == 10);
+  CHECK(quantile_sorted(v, 0.5) == Approx(5.5).epsilon(1e-15));
+  CHECK(quantile_sorted(v, 0.05) == Approx(1.45).epsilon(1e-15));  // numpy: 1.45
+  CHECK(quantile_sorted(v, 0.95) == Approx(9.55).epsilon(1e-15));  // numpy: 9.55
+  CHECK(quantile_sorted({42.0}, 0.95) == 42);
+}
+
+TEST_CASE("describe gives moments, extremes with their samples, and the CVaR tail", "[campaign]") {
+  std::vector<double> values;
+  std::vector<long> indices;
+  for (int i = 0; i < 40; ++i) {
+    values.push_back(i % 7);  // 0…6 repeating: ties in min and max
+    indices.push_back(100 + i);
+  }
+  const MetricStatistics s = describe(values, indices);
+  CHECK(s.count == 40);
+  double mean = 0;
+  for (double v : values) mean += v / 40;
+  CHECK(s.mean == Approx(mean).epsilon(1e-14));
+  double ss = 0;
+  for (double v : values) ss += (v - mean) * (v - mean);
+  CHECK(s.std == Approx(std::sqrt(ss / 39)).epsilon(1e-14));
+  CHECK(s.min == 0);
+  CHECK(s.min_sample == 100);  // the first of the ties
+  CHECK(s.max == 6);
+  CHECK(s.max_sample == 106);
+  // ⌈0.05·40⌉ = 2 largest values, both 6.
+  CHECK(s.cvar95 == 6);
+  CHECK(s.cvar95 >= s.p95);
+  CHECK(describe({}, {}).count == 0);
+}
+
+TEST_CASE("an exact linear metric has R² = 1 and SRC β_k = a_k σ_k / σ_y", "[campaign]") {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const int p = 4, n = 500;
+  const double a[p] = {3.0, -1.0, 0.0, 0.5};
+  SensitivityAccumulator acc(p + 1, 2);  // factor 4 never varies
+  std::vector<std::vector<double>> xs;
+  std::vector<double> ys;
+  for (int i = 0; i < n; ++i) {
+    double x[p + 1], y[2];
+    for (int k = 0; k < p; ++k) x[k] = u(rng) * (k + 1);
+    x[p] = 0.25;
+    y[0] = 2.0;
+    for (int k = 0; k < p; ++k) y[0] += a[k] * x[k];
+    y[1] = 7.0;  // a constant metric
+    acc.add(x, y);
+    xs.emplace_back(x, x + p + 1);
+    ys.push_back(y[0]);
+  }
+  auto sd = [&](auto get) {
+    double m = 0, s = 0;
+    for (int i = 0; i < n; ++i) m += get(i) / n;
+    for (int i = 0; i < n; ++i) s += (get(i) - m) * (get(i) - m);
+    return std::sqrt(s / (n - 1));
+  };
+  const double sy = sd([&](int i) { return ys[i]; });
+  const auto results = acc.results();
+  REQUIRE(results.size() == 2);
+  const MetricSensitivity& r = results[0];
+  REQUIRE(r.note.empty());
+  CHECK(r.r_squared == Approx(1.0).epsilon(1e-10));
+  REQUIRE(r.factors.size() == p);   // the constant factor is left out
+  CHECK(r.factors[0].factor == 0);  // ranked by |β|
+  for (const auto& f : r.factors) {
+    const double sk = sd([&](int i) { return xs[i][f.factor]; });
+    CHECK(f.src == Approx(a[f.factor] * sk / sy).margin(1e-10));
+  }
+  CHECK_FALSE(results[1].note.empty());
+}
+
+TEST_CASE("sensitivity needs more samples than factors", "[campaign]") {
+  SensitivityAccumulator acc(5, 1);
+  for (int i = 0; i < 4; ++i) {
+    const double x[5] = {1.0 * i, 2.0 * i * i, 0.5 - i, 3.0 * (i % 2), 1.0 * i * i * i};
+    const double y[1] = {1.0 * i};
+    acc.add(x, y);
+  }
+  const auto r = acc.results();
+  CHECK(r[0].factors.empty());
+  CHECK(r[0].note.find("needs at least") != std::string::npos);
+}
