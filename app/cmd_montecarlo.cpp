@@ -214,6 +214,9 @@ void add_montecarlo_command(CLI::App& root, Context& ctx) {
       ->check(CLI::Range(1L, 10000000L));
   sub->add_option("--seed", o->seed, "Master seed (sets /campaign/seed)");
   sub->add_option("--threads", o->threads, "Worker threads (default 0: all hardware threads)");
+  // Given twice, the last value wins (a script may append to a stored command line).
+  for (const char* name : {"--samples", "--seed", "--threads"})
+    sub->get_option(name)->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   sub->add_option("--out", o->out_dir, "Output directory (default: results/<name>_montecarlo)");
   sub->add_option("--shard", o->shard, "Run only slice K of N (K/N) for `rpbc merge`");
   sub->add_option("--progress", o->progress, "auto, bar, jsonl (stderr) or none");

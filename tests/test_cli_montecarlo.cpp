@@ -1,0 +1,260 @@
+// `rpbc montecarlo` and `rpbc merge` end to end: the same bytes for any thread count, any
+// sharding and after an interruption; replayed samples; failures and checks in exit codes.
+#include <nlohmann/json.hpp>
+
+#include "campaign/samples_file.hpp"
+#include "cli_support.hpp"
+#include "test_support.hpp"
+
+using namespace rpbc::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The paper's low-impedance task, shortened so that a campaign takes a second or two.
+std::string campaign_args(int samples) {
+  return "montecarlo " + shell_quote(source_path("experiments/paper_low_impedance.json").string()) +
+         " --samples " + std::to_string(samples) +
+         " --seed 11 --set /duration_s=0.4 --set /output/impedance_fit_start_s=0.2 --progress none";
+}
+
+std::string out_arg(const fs::path& dir) {
+  return " --out " + shell_quote(dir.string());
+}
+
+nlohmann::json summary_without_timing(const fs::path& dir) {
+  auto s = nlohmann::json::parse(read_all(dir / "summary.json"));
+  s.erase("timing");
+  return s;
+}
+
+void require_same_results(const fs::path& a, const fs::path& b) {
+  CHECK(read_all(a / "samples.csv") == read_all(b / "samples.csv"));
+  CHECK(read_all(a / "sensitivity.csv") == read_all(b / "sensitivity.csv"));
+  CHECK(summary_without_timing(a) == summary_without_timing(b));
+}
+
+// Runs a campaign in the background and sends `signal` once `rows` samples are on disk.
+int run_and_signal(const std::string& args, const fs::path& dir, int rows, const char* signal) {
+  const fs::path rc = dir.string() + ".rc";
+  const std::string script =
+      shell_quote(RPBC_BINARY) + " " + args + " >/dev/null 2>" +
+      shell_quote(dir.string() + ".err") + " & pid=$!; for i in $(seq 1 2000); do n=$(cat " +
+      shell_quote((dir / "samples.csv.partial").string()) + " 2>/dev/null | wc -l); [ \"$n\" -gt " +
+      std::to_string(rows) + " ] && break; sleep 0.01; done; kill -" + signal +
+      " $pid; wait $pid; echo $? > " + shell_quote(rc.string());
+  // bash reports the killed job on its stderr; that is expected here.
+  REQUIRE(std::system(("bash -c " + shell_quote(script) + " 2>/dev/null").c_str()) == 0);
+  return std::stoi(read_all(rc));
+}
+
+}  // namespace
+
+TEST_CASE("montecarlo gives byte-identical results for 1 and 2 threads", "[cli][montecarlo]") {
+  const fs::path base = cli_temp_dir() / "mc_threads";
+  fs::remove_all(base);
+  const Run one = run_rpbc(campaign_args(12) + " --threads 1" + out_arg(base / "t1"));
+  INFO(one.err);
+  REQUIRE(one.exit_code == 0);
+  const Run two = run_rpbc(campaign_args(12) + " --threads 2" + out_arg(base / "t2"));
+  REQUIRE(two.exit_code == 0);
+  require_same_results(base / "t1", base / "t2");
+  for (const char* f : {"samples.csv", "summary.json", "sensitivity.csv", "manifest.json"})
+    CHECK(fs::exists(base / "t1" / f));
+  CHECK_FALSE(fs::exists(base / "t1" / "samples.csv.partial"));
+
+  const auto s = nlohmann::json::parse(read_all(base / "t2" / "summary.json"));
+  CHECK(s["completed"] == 12);
+  CHECK(s["failed"] == 0);
+  CHECK(s["plants"]["within_rho"] == 12);
+  const auto& toe = s["metrics"]["contacts"]["toe"]["peak_normal_force_N"];
+  CHECK(toe["count"] == 12);
+  CHECK(toe["min"].get<double>() <= toe["p5"].get<double>());
+  CHECK(toe["p95"].get<double>() <= toe["cvar95"].get<double>());
+  CHECK(toe["cvar95"].get<double>() <= toe["max"].get<double>());
+  CHECK(s["timing"]["threads"] == 2);
+  const auto m = nlohmann::json::parse(read_all(base / "t2" / "manifest.json"));
+  CHECK(m["campaign"]["seed"] == 11);
+  CHECK(m["resolved_spec"]["campaign"]["samples"] == 12);
+  CHECK(m["files"]["samples.csv"]["sha256"].get<std::string>().size() == 64);
+
+  // Existing results are not overwritten silently.
+  const Run again = run_rpbc(campaign_args(12) + out_arg(base / "t1"));
+  CHECK(again.exit_code == 2);
+  CHECK_THAT(again.err, Catch::Contains("--force"));
+}
+
+TEST_CASE("two shards merged equal the single run; merge refuses foreign shards",
+          "[cli][montecarlo]") {
+  const fs::path base = cli_temp_dir() / "mc_shards";
+  fs::remove_all(base);
+  REQUIRE(run_rpbc(campaign_args(9) + out_arg(base / "single")).exit_code == 0);
+  REQUIRE(run_rpbc(campaign_args(9) + " --shard 1/2" + out_arg(base / "s1")).exit_code == 0);
+  REQUIRE(
+      run_rpbc(campaign_args(9) + " --shard 2/2 --threads 1" + out_arg(base / "s2")).exit_code ==
+      0);
+  const auto s1 = nlohmann::json::parse(read_all(base / "s1" / "summary.json"));
+  CHECK(s1["range"]["end"] == 4);  // [0, 4) and [4, 9)
+  const Run merged =
+      run_rpbc("merge " + shell_quote((base / "merged").string()) + " " +
+               shell_quote((base / "s2").string()) + " " + shell_quote((base / "s1").string()));
+  INFO(merged.err);
+  REQUIRE(merged.exit_code == 0);
+  require_same_results(base / "single", base / "merged");
+
+  // Shards of another seed, a missing shard, a duplicate: refused with exit 2.
+  REQUIRE(
+      run_rpbc(campaign_args(9) + " --seed 12 --shard 2/2" + out_arg(base / "other")).exit_code ==
+      0);
+  const Run foreign =
+      run_rpbc("merge " + shell_quote((base / "m2").string()) + " " +
+               shell_quote((base / "s1").string()) + " " + shell_quote((base / "other").string()));
+  CHECK(foreign.exit_code == 2);
+  CHECK_THAT(foreign.err, Catch::Contains("different campaign"));
+  const Run missing = run_rpbc("merge " + shell_quote((base / "m3").string()) + " " +
+                               shell_quote((base / "s1").string()));
+  CHECK(missing.exit_code == 2);
+  CHECK_THAT(missing.err, Catch::Contains("missing shard(s) 2 of 2"));
+  const Run twice =
+      run_rpbc("merge " + shell_quote((base / "m4").string()) + " " +
+               shell_quote((base / "s1").string()) + " " + shell_quote((base / "s1").string()));
+  CHECK(twice.exit_code == 2);
+  CHECK(run_rpbc(campaign_args(9) + " --shard 3/2" + out_arg(base / "bad")).exit_code == 2);
+}
+
+TEST_CASE("a campaign killed part-way and resumed equals the uninterrupted one",
+          "[cli][montecarlo]") {
+  const fs::path base = cli_temp_dir() / "mc_resume";
+  fs::remove_all(base);
+  fs::create_directories(base);
+  const std::string args = campaign_args(150) + " --threads 1";
+  REQUIRE(run_rpbc(args + out_arg(base / "whole")).exit_code == 0);
+
+  SECTION("SIGKILL, with a half-written last line") {
+    const fs::path dir = base / "killed";
+    run_and_signal(args + out_arg(dir), dir, 5, "KILL");
+    REQUIRE_FALSE(fs::exists(dir / "samples.csv"));  // killed before the end
+    REQUIRE(fs::exists(dir / "samples.csv.partial"));
+    std::ofstream(dir / "samples.csv.partial", std::ios::app) << "77,123,ok,,";
+    // Without --resume the directory is refused; with it the campaign continues.
+    CHECK(run_rpbc(args + out_arg(dir)).exit_code == 2);
+    const Run resumed = run_rpbc(args + " --resume" + out_arg(dir));
+    INFO(resumed.err);
+    REQUIRE(resumed.exit_code == 0);
+    CHECK_THAT(resumed.err, Catch::Contains("resuming at sample"));
+    require_same_results(base / "whole", dir);
+    // Resuming a finished campaign does nothing and succeeds.
+    CHECK(run_rpbc(args + " --resume" + out_arg(dir)).exit_code == 0);
+  }
+  SECTION("SIGINT stops cleanly with exit 130") {
+    const fs::path dir = base / "interrupted";
+    CHECK(run_and_signal(args + out_arg(dir), dir, 5, "INT") == 130);
+    CHECK_THAT(read_all(dir.string() + ".err"), Catch::Contains("--resume"));
+    REQUIRE_FALSE(fs::exists(dir / "samples.csv"));
+    REQUIRE(run_rpbc(args + " --resume --threads 2" + out_arg(dir)).exit_code == 0);
+    require_same_results(base / "whole", dir);
+  }
+  SECTION("a different campaign is not resumed") {
+    const fs::path dir = base / "other";
+    run_and_signal(args + out_arg(dir), dir, 3, "KILL");
+    const Run wrong = run_rpbc(args + " --seed 5 --resume" + out_arg(dir));
+    CHECK(wrong.exit_code == 2);
+    CHECK_THAT(wrong.err, Catch::Contains("different one"));
+  }
+}
+
+TEST_CASE("simulate --sample replays a campaign sample exactly", "[cli][montecarlo]") {
+  const fs::path base = cli_temp_dir() / "mc_replay";
+  fs::remove_all(base);
+  const std::string physical =
+      " --set /campaign/perturbation/model=physical "
+      "--set /campaign/environment/stiffness_relative=0.2";
+  REQUIRE(run_rpbc(campaign_args(6) + physical + out_arg(base / "mc")).exit_code == 0);
+  const std::string replay =
+      "simulate " + shell_quote(source_path("experiments/paper_low_impedance.json").string()) +
+      " --sample 4 --seed 11 --set /duration_s=0.4 --set /output/impedance_fit_start_s=0.2" +
+      physical + out_arg(base / "replay");
+  const Run r = run_rpbc(replay);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(fs::exists(base / "replay" / "timeseries.csv"));
+  const auto summary = nlohmann::json::parse(read_all(base / "replay" / "summary.json"));
+  CHECK(summary["sample"]["index"] == 4);
+
+  std::istringstream csv(read_all(base / "mc" / "samples.csv"));
+  std::string header, line;
+  std::getline(csv, header);
+  const auto layout = rpbc::campaign::parse_samples_header(header);
+  for (int i = 0; i <= 4; ++i) std::getline(csv, line);
+  rpbc::campaign::SampleRecord row;
+  REQUIRE(rpbc::campaign::parse_sample_row(line, layout, row) == "");
+  REQUIRE(row.index == 4);
+  CHECK(summary["sample"]["seed"] == row.seed);
+  int compared = 0;
+  for (std::size_t k = 0; k < layout.metrics.size(); ++k) {
+    const auto& v = summary.at(nlohmann::json::json_pointer(layout.metrics[k]));
+    if (!v.is_number()) continue;
+    INFO(layout.metrics[k]);
+    CHECK(v.get<double>() == row.metrics[k]);  // bit for bit
+    ++compared;
+  }
+  CHECK(compared > 50);
+  CHECK(run_rpbc("simulate " +
+                 shell_quote(source_path("experiments/paper_low_impedance.json").string()) +
+                 " --sample 100 --set /campaign/samples=10" + out_arg(base / "none"))
+            .exit_code == 2);
+}
+
+TEST_CASE("failed samples are counted by reason while the others complete, exit 3",
+          "[cli][montecarlo]") {
+  const fs::path base = cli_temp_dir() / "mc_failures";
+  fs::remove_all(base);
+  // Physical parameters ×(1 + 0.5 ξ), ξ normal, no redraws: some draws have a negative mass
+  // or second moment, which the physical model rejects.
+  const Run r =
+      run_rpbc(campaign_args(12) +
+               " --set /campaign/perturbation/model=physical"
+               " --set /campaign/perturbation/distribution=gaussian"
+               " --set /campaign/perturbation/relative=0.5"
+               " --set /campaign/perturbation/max_redraws=0" +
+               out_arg(base / "mc") + " --junit " + shell_quote((base / "junit.xml").string()));
+  CHECK(r.exit_code == 3);
+  const auto s = nlohmann::json::parse(read_all(base / "mc" / "summary.json"));
+  const long failed = s["failed"];
+  CHECK(failed > 0);
+  CHECK(failed < 12);
+  CHECK(s["failures"]["non_physical_plant"]["count"] == failed);
+  CHECK(s["succeeded"] == 12 - failed);
+  CHECK(s["metrics"]["contacts"]["toe"]["peak_normal_force_N"]["count"] == 12 - failed);
+  CHECK_THAT(read_all(base / "junit.xml"), Catch::Contains("all samples succeeded"));
+  CHECK_THAT(read_all(base / "junit.xml"), Catch::Contains("<failure"));
+}
+
+TEST_CASE("campaign checks bound the aggregates and the spec's checks every sample",
+          "[cli][montecarlo]") {
+  const fs::path base = cli_temp_dir() / "mc_checks";
+  fs::remove_all(base);
+  const Run pass = run_rpbc(
+      campaign_args(6) + out_arg(base / "pass") +
+      " --set '/campaign/checks=[{\"metric\": \"/metrics/contacts/toe/peak_normal_force_N/p95\", "
+      "\"max\": 2500}]' --set '/checks=[{\"metric\": \"/joints/hip/peak_square_error\", \"max\": "
+      "1e-3}]'");
+  INFO(pass.err);
+  CHECK(pass.exit_code == 0);
+  const auto s = nlohmann::json::parse(read_all(base / "pass" / "summary.json"));
+  REQUIRE(s["checks"].size() == 3);
+  CHECK(s["checks"][0]["metric"] == "/metrics/joints/hip/peak_square_error/max");
+  const Run fail = run_rpbc(
+      campaign_args(6) + out_arg(base / "fail") +
+      " --set '/campaign/checks=[{\"metric\": \"/metrics/contacts/toe/peak_normal_force_N/p95\", "
+      "\"max\": 1}]'");
+  CHECK(fail.exit_code == 3);
+  // A check on a metric that does not exist is an error before any work.
+  const Run bad =
+      run_rpbc(campaign_args(6) + out_arg(base / "bad") +
+               " --set '/campaign/checks=[{\"metric\": \"/metrics/contacts/toe/peak_force/p95\", "
+               "\"max\": 1}]'");
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.err, Catch::Contains("/campaign/checks/0/metric"));
+  CHECK_FALSE(fs::exists(base / "bad" / "samples.csv.partial"));
+}
