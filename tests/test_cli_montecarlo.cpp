@@ -258,3 +258,50 @@ TEST_CASE("campaign checks bound the aggregates and the spec's checks every samp
   CHECK_THAT(bad.err, Catch::Contains("/campaign/checks/0/metric"));
   CHECK_FALSE(fs::exists(base / "bad" / "samples.csv.partial"));
 }
+
+TEST_CASE("the Slurm job-array and parallel scripts reproduce the single run",
+          "[cli][montecarlo]") {
+  const fs::path base = cli_temp_dir() / "mc_scripts";
+  fs::remove_all(base);
+  fs::create_directories(base);
+  const std::string spec = source_path("experiments/campaign_low_impedance.json").string();
+  const std::string extra = "--samples 5 --set /duration_s=0.3 --set /output/impedance_fit_start_s=0.1";
+  REQUIRE(run_rpbc("montecarlo " + shell_quote(spec) + " " + extra + " --progress none" +
+                   out_arg(base / "single"))
+              .exit_code == 0);
+  const std::string env = "RPBC=" + shell_quote(RPBC_BINARY) + " ";
+  // Two array tasks, as Slurm would start them.
+  for (int k = 1; k <= 2; ++k) {
+    const std::string cmd = env + "SPEC=" + shell_quote(spec) + " OUT=" +
+                            shell_quote((base / "slurm").string()) + " SLURM_ARRAY_TASK_ID=" +
+                            std::to_string(k) + " SHARDS=2 RPBC_ARGS=" + shell_quote(extra) +
+                            " bash " + shell_quote(source_path("scripts/slurm_montecarlo.sbatch").string()) +
+                            " >/dev/null";
+    REQUIRE(std::system(cmd.c_str()) == 0);
+  }
+  REQUIRE(run_rpbc("merge " + shell_quote((base / "slurm_merged").string()) + " " +
+                   shell_quote((base / "slurm" / "shard_1").string()) + " " +
+                   shell_quote((base / "slurm" / "shard_2").string()))
+              .exit_code == 0);
+  require_same_results(base / "single", base / "slurm_merged");
+
+  const std::string par = env + "bash " +
+                          shell_quote(source_path("scripts/parallel_montecarlo.sh").string()) +
+                          " " + shell_quote(spec) + " " + shell_quote((base / "par").string()) +
+                          " 3 2 -- " + extra + " >/dev/null";
+  REQUIRE(std::system(par.c_str()) == 0);
+  require_same_results(base / "single", base / "par" / "merged");
+}
+
+TEST_CASE("the shipped campaigns are the paper's specs plus a campaign block", "[montecarlo]") {
+  for (const char* setting : {"low", "high"}) {
+    auto paper = nlohmann::json::parse(
+        read_all(source_path(std::string("experiments/paper_") + setting + "_impedance.json")));
+    auto mc = nlohmann::json::parse(
+        read_all(source_path(std::string("experiments/campaign_") + setting + "_impedance.json")));
+    CHECK(mc["campaign"]["perturbation"]["relative"] == paper["plant"]["relative_norm"]);
+    for (auto* doc : {&paper, &mc})
+      for (const char* key : {"name", "description", "plant", "campaign"}) doc->erase(key);
+    CHECK(paper == mc);
+  }
+}
