@@ -84,7 +84,7 @@ TEST_CASE("montecarlo gives byte-identical results for 1 and 2 threads", "[cli][
   CHECK_THAT(again.err, Catch::Contains("--force"));
 }
 
-TEST_CASE("two shards merged equal the single run; merge refuses foreign shards",
+TEST_CASE("two shards merged equal the single run, and merge refuses foreign shards",
           "[cli][montecarlo]") {
   const fs::path base = cli_temp_dir() / "mc_shards";
   fs::remove_all(base);

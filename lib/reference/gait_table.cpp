@@ -88,18 +88,28 @@ const std::vector<double>& GaitTable::column(const std::string& name) const {
 }
 
 GaitTable load_gait_csv(const std::filesystem::path& path) {
-  GaitTable t;
-  t.file_ = path.string();
-  const std::string& file = t.file_;
+  const std::string file = path.string();
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw UserError(file, "",
                     std::filesystem::exists(path, ec) ? "not a regular file" : "no such file",
                     "give the path of a CSV file with a header row and one stride of samples");
   }
+  const auto bytes = std::filesystem::file_size(path, ec);
+  if (!ec && bytes > kMaxGaitCsvBytes)
+    throw UserError(file, "",
+                    "the file has " + std::to_string(bytes) + " bytes, more than the limit of " +
+                        std::to_string(kMaxGaitCsvBytes),
+                    "a gait CSV holds one stride: a few hundred rows");
   std::ifstream in(path);
   if (!in) throw UserError(file, "", "cannot open file for reading");
+  return parse_gait_csv(in, file);
+}
 
+GaitTable parse_gait_csv(std::istream& in, const std::string& label) {
+  GaitTable t;
+  t.file_ = label;
+  const std::string& file = t.file_;
   std::string raw;
   std::size_t line_no = 0;
   std::size_t header_line = 0;

@@ -2,7 +2,9 @@
 // A table of gait samples over one stride, read from a CSV file. The rows are samples of a
 // periodic signal at increasing phase in [0, 1); the last row is not a copy of the first.
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
+#include <istream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,7 +33,7 @@ class GaitTable {
   std::optional<double> recorded_period_s() const { return recorded_period_s_; }
 
  private:
-  friend GaitTable load_gait_csv(const std::filesystem::path& path);
+  friend GaitTable parse_gait_csv(std::istream& in, const std::string& label);
   std::string file_;
   std::vector<std::string> names_;
   std::vector<std::vector<double>> columns_;  // parallel to names_
@@ -49,5 +51,10 @@ class GaitTable {
 // Between kMinGaitRows and kMaxGaitRows rows. Errors are UserErrors with pointer "line N[,
 // column NAME]".
 GaitTable load_gait_csv(const std::filesystem::path& path);
+// The same from a stream (label names it in errors); load_gait_csv adds the file checks and
+// the size limit.
+GaitTable parse_gait_csv(std::istream& in, const std::string& label);
+
+inline constexpr std::uintmax_t kMaxGaitCsvBytes = 16u * 1024 * 1024;
 
 }  // namespace rpbc::reference
