@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Fuzzes the spec, model and gait-CSV loaders with libFuzzer (clang, ASan + UBSan).
+#
+#   scripts/fuzz.sh TARGET SECONDS     TARGET: spec, model, gait_csv, or all (SECONDS each)
+#
+# Builds build-fuzz/ (clang, -DRPBC_FUZZ=ON), seeds build-fuzz/corpus/TARGET from
+# experiments/ and tests/fuzz/regressions/TARGET, and runs with a 10 s per-input timeout and a
+# 2 GiB memory limit. Crashes, hangs and sanitizer reports are saved in
+# build-fuzz/artifacts/TARGET/; copy each into tests/fuzz/regressions/TARGET/ once fixed (the
+# normal test suite replays that folder). Ends with the run's executions and findings.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+target="${1:?usage: fuzz.sh spec|model|gait_csv|all SECONDS}"
+seconds="${2:?usage: fuzz.sh TARGET SECONDS}"
+build="${RPBC_FUZZ_BUILD_DIR:-$root/build-fuzz}"
+if [ "$target" = all ]; then
+  for t in spec model gait_csv; do "$0" "$t" "$seconds"; done
+  exit 0
+fi
+case "$target" in
+  spec) seeds=("$root"/experiments/*.json) ;;
+  model) seeds=("$root"/experiments/models/*.json) ;;
+  gait_csv) seeds=("$root"/experiments/data/*.csv) ;;
+  *) echo "fuzz.sh: unknown target $target" >&2; exit 2 ;;
+esac
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+  -DRPBC_FUZZ=ON -DRPBC_BUILD_TESTS=OFF >/dev/null
+cmake --build "$build" --target "fuzz_$target" -j"$(nproc)" >/dev/null
+corpus="$build/corpus/$target" artifacts="$build/artifacts/$target"
+mkdir -p "$corpus" "$artifacts"
+cp -n "${seeds[@]}" "$corpus/" 2>/dev/null || true
+find "$root/tests/fuzz/regressions/$target" -type f ! -name .keep -exec cp -n {} "$corpus/" \;
+log="$build/fuzz_$target.log"
+set +e
+"$build/fuzz_$target" "$corpus" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  -max_len=65536 -artifact_prefix="$artifacts/" -print_final_stats=1 >"$log" 2>&1
+status=$?
+set -e
+execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
+findings=$(find "$artifacts" -type f | wc -l)
+echo "fuzz_$target: ${seconds} s, ${execs} executions, corpus $(ls "$corpus" | wc -l) inputs," \
+  "${findings} finding(s) in $artifacts (exit $status; log $log)"

@@ -1,0 +1,7 @@
+// libFuzzer target: the gait csv loader (see fuzz_entry.hpp). Run with scripts/fuzz.sh.
+#include "fuzz_entry.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  rpbc::fuzz::gait_csv_input(std::string_view(reinterpret_cast<const char*>(data), size));
+  return 0;
+}
