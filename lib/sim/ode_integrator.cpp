@@ -198,6 +198,10 @@ OdeIntegrator::OdeIntegrator(const OdeSystem& system, const OdeOptions& options)
   m.mem = m.LS ? CVodeCreate(options.method == OdeMethod::Bdf ? CV_BDF : CV_ADAMS, m.ctx) : nullptr;
   if (!m.mem || !m.dky) throw std::runtime_error("OdeIntegrator: SUNDIALS allocation failed");
   N_VConst(0.0, m.y);
+  // Fused vector operations (one loop for CVODE's linear combinations instead of a chain of
+  // N_VLinearSum calls); CVODE's work vectors are cloned from y, so set before CVodeInit.
+  m.check(N_VEnableFusedOps_Serial(m.y, SUNTRUE), "N_VEnableFusedOps_Serial");
+  m.check(N_VEnableFusedOps_Serial(m.dky, SUNTRUE), "N_VEnableFusedOps_Serial");
 
   m.check(CVodeSetErrHandlerFn(m.mem, error_handler, &m), "CVodeSetErrHandlerFn");
   m.check(CVodeInit(m.mem, rhs_trampoline, 0.0, m.y), "CVodeInit");

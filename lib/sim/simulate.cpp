@@ -56,18 +56,19 @@ std::string state_health(const Experiment& e, const double* x, double t) {
     }
   }
   for (int j = 0; j < n; ++j) {
+    const bool bad_q = std::abs(x[j]) > e.bounds.max_abs_position;
+    const bool bad_qd = std::abs(x[n + j]) > e.bounds.max_abs_velocity;
+    if (!bad_q && !bad_qd) continue;  // the stream is built only on failure: it is costly
     const auto& name = e.model.joints[j].name;
     std::ostringstream os;
-    if (std::abs(x[j]) > e.bounds.max_abs_position) {
+    if (bad_q) {
       os << "diverged: |q_" << name << "| = " << std::abs(x[j]) << " exceeds "
          << e.bounds.max_abs_position << " at t = " << t << " s";
-      return os.str();
-    }
-    if (std::abs(x[n + j]) > e.bounds.max_abs_velocity) {
+    } else {
       os << "diverged: |dq_" << name << "| = " << std::abs(x[n + j]) << " exceeds "
          << e.bounds.max_abs_velocity << " at t = " << t << " s";
-      return os.str();
     }
+    return os.str();
   }
   return "";
 }
