@@ -10,13 +10,23 @@
 namespace rpbc::reference {
 
 void FourierSeries::evaluate(double t, double& x, double& xdot, double& xddot) const {
+  double c1, s1;
+  fundamental(t, c1, s1);
+  evaluate(c1, s1, x, xdot, xddot);
+}
+
+void FourierSeries::fundamental(double t, double& c1, double& s1) const {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  const double w = kTwoPi / period_s;
   double u = t / period_s;
   u -= std::floor(u);  // fraction of the period: keeps the angle small for large t
   const double theta = kTwoPi * u;
-  const double c1 = std::cos(theta);
-  const double s1 = std::sin(theta);
+  c1 = std::cos(theta);
+  s1 = std::sin(theta);
+}
+
+void FourierSeries::evaluate(double c1, double s1, double& x, double& xdot, double& xddot) const {
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  const double w = kTwoPi / period_s;
   double ck = c1;
   double sk = s1;
   x = mean;

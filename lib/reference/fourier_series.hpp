@@ -18,6 +18,10 @@ struct FourierSeries {
   // from the angle-addition recurrence), and t is reduced modulo the period first so that
   // t and t + period give the same result to rounding.
   void evaluate(double t, double& x, double& xdot, double& xddot) const;
+  // The same split in two: the fundamental's (cos, sin) at t, which every series of the same
+  // period shares, and the sum given them.
+  void fundamental(double t, double& c1, double& s1) const;
+  void evaluate(double c1, double s1, double& x, double& xdot, double& xddot) const;
   double value(double t) const;
 };
 

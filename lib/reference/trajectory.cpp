@@ -95,8 +95,23 @@ void Reference::evaluate(double t, VectorN& q_d, VectorN& qd_d, VectorN& qdd_d) 
   if (q_d.size() != n) q_d.resize(n);
   if (qd_d.size() != n) qd_d.resize(n);
   if (qdd_d.size() != n) qdd_d.resize(n);
+  // Fourier channels of one gait share their period: one sin/cos pair serves them all.
+  double period = NAN, c1 = 0, s1 = 0;
   for (int j = 0; j < n; ++j) {
-    channels[static_cast<std::size_t>(j)].evaluate(t, q_d(j), qd_d(j), qdd_d(j));
+    const Channel& ch = channels[static_cast<std::size_t>(j)];
+    if (ch.kind != ChannelKind::kFourier) {
+      ch.evaluate(t, q_d(j), qd_d(j), qdd_d(j));
+      continue;
+    }
+    if (ch.series.period_s != period) {
+      period = ch.series.period_s;
+      ch.series.fundamental(t, c1, s1);
+    }
+    double x, xd, xdd;
+    ch.series.evaluate(c1, s1, x, xd, xdd);
+    q_d(j) = ch.scale * (x - ch.series.mean) + ch.offset;  // as Channel::evaluate
+    qd_d(j) = ch.scale * xd;
+    qdd_d(j) = ch.scale * xdd;
   }
 }
 

@@ -1,5 +1,6 @@
 #include "sim/closed_loop.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "model/dynamics.hpp"
@@ -25,18 +26,29 @@ void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t
   ws.q = Eigen::Map<const Eigen::VectorXd>(x, n);
   ws.qd = Eigen::Map<const Eigen::VectorXd>(x + n, n);
   ws.z = Eigen::Map<const Eigen::VectorXd>(x + 2 * n, m);
-  model::update_kinematics(e.model, ws.model_ws, ws.q);
-  contact::contact_forces(e.model, ws.model_ws, e.environment, ws.qd, ws.contacts.data(), ws.T_e);
-  e.reference.evaluate(t, ws.q_d, ws.qd_d, ws.qdd_d);
-  control::evaluate_control_law(e.model, e.params, e.controller, ws.model_ws, ws.q, ws.qd, ws.z,
-                                ws.T_e, ws.q_d, ws.qd_d, ws.qdd_d, ws.signals,
+  model::Workspace& mws = ws.model_ws;
+  if (!(ws.kinematics_valid && std::equal(ws.q.begin(), ws.q.end(), ws.kinematics_q.begin()))) {
+    model::update_kinematics(e.model, mws, ws.q);
+    model::mass_matrix(e.model, e.plant.pi, mws, mws.M);
+    mws.mass_llt.compute(mws.M);
+    ws.kinematics_q = ws.q;
+    ws.kinematics_valid = true;
+  }
+  contact::contact_forces(e.model, mws, e.environment, ws.qd, ws.contacts.data(), ws.T_e);
+  if (t != ws.reference_t) {
+    e.reference.evaluate(t, ws.q_d, ws.qd_d, ws.qdd_d);
+    ws.reference_t = t;
+  }
+  control::evaluate_control_law(e.model, e.params, e.controller, mws, ws.q, ws.qd, ws.z, ws.T_e,
+                                ws.q_d, ws.qd_d, ws.qdd_d, ws.signals,
                                 ws.hold_robust_term ? &ws.held_delta_theta : nullptr,
                                 /*diagnostics=*/xdot == nullptr);
-  // Plant: M q̈ + C q̇ + g + R + T_e = u (Eq. 1) with the true parameters.
-  model::forward_dynamics(e.model, e.params.layout, e.plant.pi, ws.model_ws, ws.qd,
-                          ws.signals.u - ws.T_e, ws.qdd);
+  // Plant: M q̈ = u − T_e − (C q̇ + g + R) (Eq. 1) with the true parameters, as
+  // model::forward_dynamics with the factor of M kept.
+  model::bias_torque(e.model, e.params.layout, e.plant.pi, mws, ws.qd, mws.tau);
+  ws.qdd = mws.mass_llt.solve(ws.signals.u - ws.T_e - mws.tau);
   // Cholesky fails exactly when the plant's M is not positive definite.
-  ws.mass_matrix_ok = ws.model_ws.mass_llt.info() == Eigen::Success;
+  ws.mass_matrix_ok = mws.mass_llt.info() == Eigen::Success;
   if (!xdot) return;
   for (int i = 0; i < n; ++i) {
     xdot[i] = x[n + i];
@@ -70,6 +82,7 @@ int closed_loop_roots(double, const double* x, double* g, void* context) {
   ClosedLoopWorkspace& ws = *ctx->workspace;
   ws.q = Eigen::Map<const Eigen::VectorXd>(x, e.dof());
   model::update_kinematics(e.model, ws.model_ws, ws.q);
+  ws.kinematics_valid = false;  // M's factor is no longer that of these kinematics
   contact::contact_gaps(e.model, ws.model_ws, e.environment, g);
   return 0;
 }

@@ -2,6 +2,7 @@
 // The closed loop of paper Sections II–III as an ODE over x = (q, q̇, z):
 //   q̈ = M⁻¹(u − T_e − C q̇ − g − R)  with the plant's parameters Θ,
 //   ż  from the compensator (Eq. 3),  u from the control law (Eq. 4) with the estimate Θ₀.
+#include <cmath>
 #include <vector>
 
 #include "sim/experiment.hpp"
@@ -17,6 +18,13 @@ struct ClosedLoopWorkspace {
   std::vector<contact::PointContact> contacts;
   VectorN q, qd, z, q_d, qd_d, qdd_d, T_e, qdd;
   bool mass_matrix_ok = true;
+  // Kinematics, the plant's M(q) and its Cholesky depend on q alone, the reference on t alone:
+  // both are reused while q (bitwise) and t repeat, as in the difference-quotient Jacobian's
+  // q̇ and z columns and the Newton iterations of one step. Anything else that writes model_ws
+  // must clear kinematics_valid.
+  VectorN kinematics_q;
+  bool kinematics_valid = false;
+  double reference_t = NAN;
   // The sampled switching law's δΘ, set by the driver at each hold instant.
   bool hold_robust_term = false;
   ParamVector held_delta_theta;

@@ -6,6 +6,26 @@
 
 namespace rpbc::sim {
 
+namespace {
+// True when A − shift·1 is positive definite: an in-place Cholesky of the lower triangle.
+bool positive_definite_above(const MatrixN& A, double shift) {
+  const int n = static_cast<int>(A.rows());
+  double L[kMaxDof][kMaxDof];
+  for (int j = 0; j < n; ++j) {
+    double d = A(j, j) - shift;
+    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+    if (!(d > 0)) return false;
+    L[j][j] = std::sqrt(d);
+    for (int i = j + 1; i < n; ++i) {
+      double s = A(i, j);
+      for (int k = 0; k < j; ++k) s -= L[i][k] * L[j][k];
+      L[i][j] = s / L[j][j];
+    }
+  }
+  return true;
+}
+}  // namespace
+
 MetricsAccumulator::MetricsAccumulator(const Experiment& e)
     : sum_square_error_(e.dof(), 0.0),
       fit_AtA_(e.n_impedance(), Eigen::Matrix3d::Zero()),
@@ -66,9 +86,15 @@ void MetricsAccumulator::add_sample(const Experiment& e, const ClosedLoopWorkspa
   partial_.max_robust_torque =
       std::max(partial_.max_robust_torque, s.robust_torque.cwiseAbs().maxCoeff());
   if (s.in_deadzone) ++deadzone_samples_;
-  const Eigen::SelfAdjointEigenSolver<MatrixN> eig(ws.model_ws.M, Eigen::EigenvaluesOnly);
-  partial_.min_mass_matrix_eigenvalue =
-      std::min(partial_.min_mass_matrix_eigenvalue, eig.eigenvalues().minCoeff());
+  // λ_min(M) matters only when it lowers the running minimum m. M − m·1 positive definite
+  // (Cholesky succeeds) proves λ_min(M) > m, so the eigensolver runs only when it might not be.
+  const MatrixN& M = ws.model_ws.M;
+  if (!(std::isfinite(partial_.min_mass_matrix_eigenvalue) &&
+        positive_definite_above(M, partial_.min_mass_matrix_eigenvalue))) {
+    const Eigen::SelfAdjointEigenSolver<MatrixN> eig(M, Eigen::EigenvaluesOnly);
+    partial_.min_mass_matrix_eigenvalue =
+        std::min(partial_.min_mass_matrix_eigenvalue, eig.eigenvalues().minCoeff());
+  }
   if (t >= e.impedance_fit_start_s) {
     for (int c = 0; c < e.n_impedance(); ++c) {
       const int j = e.controller.config.impedance_joints[c];
