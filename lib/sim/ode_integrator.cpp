@@ -223,6 +223,11 @@ OdeIntegrator::OdeIntegrator(const OdeSystem& system, const OdeOptions& options)
   if (options.max_step > 0) m.check(CVodeSetMaxStep(m.mem, options.max_step), "CVodeSetMaxStep");
   if (options.min_step > 0) m.check(CVodeSetMinStep(m.mem, options.min_step), "CVodeSetMinStep");
   if (options.max_order > 0) m.check(CVodeSetMaxOrd(m.mem, options.max_order), "CVodeSetMaxOrd");
+  if (options.lsetup_frequency > 0)
+    m.check(CVodeSetLSetupFrequency(m.mem, options.lsetup_frequency), "CVodeSetLSetupFrequency");
+  if (options.jacobian_eval_frequency > 0)
+    m.check(CVodeSetJacEvalFrequency(m.mem, options.jacobian_eval_frequency),
+            "CVodeSetJacEvalFrequency");
   if (system.n_roots > 0) {
     m.check(CVodeRootInit(m.mem, system.n_roots, roots_trampoline), "CVodeRootInit");
     CVodeSetNoInactiveRootWarn(m.mem);  // a root exactly at a restart time is expected
