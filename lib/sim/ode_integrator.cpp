@@ -13,6 +13,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "sim/sundials_kernels.hpp"
+
 namespace rpbc::sim {
 
 struct OdeIntegrator::Impl {
@@ -194,7 +196,7 @@ OdeIntegrator::OdeIntegrator(const OdeSystem& system, const OdeOptions& options)
   m.y = N_VNew_Serial(n, m.ctx);
   m.dky = N_VNew_Serial(n, m.ctx);
   m.A = m.y ? SUNDenseMatrix(n, n, m.ctx) : nullptr;
-  m.LS = m.A ? SUNLinSol_Dense(m.y, m.A, m.ctx) : nullptr;
+  m.LS = m.A ? kernels::dense_lu_solver(n, m.ctx) : nullptr;
   m.mem = m.LS ? CVodeCreate(options.method == OdeMethod::Bdf ? CV_BDF : CV_ADAMS, m.ctx) : nullptr;
   if (!m.mem || !m.dky) throw std::runtime_error("OdeIntegrator: SUNDIALS allocation failed");
   N_VConst(0.0, m.y);
@@ -202,6 +204,10 @@ OdeIntegrator::OdeIntegrator(const OdeSystem& system, const OdeOptions& options)
   // N_VLinearSum calls); CVODE's work vectors are cloned from y, so set before CVodeInit.
   m.check(N_VEnableFusedOps_Serial(m.y, SUNTRUE), "N_VEnableFusedOps_Serial");
   m.check(N_VEnableFusedOps_Serial(m.dky, SUNTRUE), "N_VEnableFusedOps_Serial");
+  // Optimised kernels in place of the distribution's unoptimised ones (sundials_kernels.hpp).
+  kernels::install_vector_ops(m.y);
+  kernels::install_vector_ops(m.dky);
+  kernels::install_dense_matrix_ops(m.A);
 
   m.check(CVodeSetErrHandlerFn(m.mem, error_handler, &m), "CVodeSetErrHandlerFn");
   m.check(CVodeInit(m.mem, rhs_trampoline, 0.0, m.y), "CVodeInit");
