@@ -14,6 +14,7 @@
 #include "model/kinematics.hpp"
 #include "model/regressor.hpp"
 #include "sim/simulate.hpp"
+#include "sim/sundials_kernels.hpp"
 #include "spec/experiment_loader.hpp"
 
 using namespace rpbc;
@@ -110,12 +111,55 @@ int main(int argc, char** argv) {
   std::vector<double> x(e.n_states()), xdot(e.n_states());
   sim::initial_state(e, x.data());
   x[0] -= 0.01;
+  // Two states with different q and t in turn, so that the workspace's reuse of kinematics,
+  // M(q) and the reference (closed_loop.hpp) never applies: the cost of a new state.
+  std::vector<double> x2 = x;
+  x2[1] += 1e-3;
+  long call = 0;
   per_call["closed_loop_rhs"] = bench::median_ns_per_call(
       [&] {
-        sim::evaluate_closed_loop(e, cws, 0.3, x.data(), xdot.data());
+        const bool odd = (++call & 1) != 0;
+        sim::evaluate_closed_loop(e, cws, odd ? 0.3 : 0.3001, odd ? x.data() : x2.data(),
+                                  xdot.data());
         bench::keep(xdot);
       },
       N);
+  // A difference-quotient Jacobian column in q̇ or z: same q and t, so the reuse applies.
+  std::vector<double> x3 = x;
+  x3[e.dof()] += 1e-6;
+  per_call["closed_loop_rhs_same_q"] = bench::median_ns_per_call(
+      [&] {
+        sim::evaluate_closed_loop(e, cws, 0.3, (++call & 1) ? x.data() : x3.data(), xdot.data());
+        bench::keep(xdot);
+      },
+      N);
+  // CVODE's Newton matrix: factor and one solve with the dense LU (sundials_kernels.hpp).
+  {
+    const int ns = e.n_states();
+    SUNContext sunctx = nullptr;
+    SUNContext_Create(nullptr, &sunctx);
+    SUNMatrix A = SUNDenseMatrix(ns, ns, sunctx), A0 = SUNDenseMatrix(ns, ns, sunctx);
+    sim::kernels::install_dense_matrix_ops(A0);  // as CVODE's matrices
+    N_Vector b = N_VNew_Serial(ns, sunctx);
+    SUNLinearSolver LS = sim::kernels::dense_lu_solver(ns, sunctx);
+    for (int i = 0; i < ns; ++i) {
+      NV_Ith_S(b, i) = 1.0 + i;
+      for (int j = 0; j < ns; ++j) SM_ELEMENT_D(A0, i, j) = (i == j ? ns : 0.0) + 1.0 / (1 + i + j);
+    }
+    per_call["newton_matrix_lu_setup_solve"] = bench::median_ns_per_call(
+        [&] {
+          SUNMatCopy(A0, A);
+          SUNLinSolSetup(LS, A);
+          SUNLinSolSolve(LS, A, b, b, 0.0);
+          bench::keep(NV_DATA_S(b)[0]);
+        },
+        N);
+    SUNLinSolFree(LS);
+    N_VDestroy(b);
+    SUNMatDestroy(A);
+    SUNMatDestroy(A0);
+    SUNContext_Free(&sunctx);
+  }
 
   // The paper's 5 s case, repeated.
   std::vector<double> walls;
@@ -141,6 +185,7 @@ int main(int argc, char** argv) {
                                    {"steps", last.solver.steps},
                                    {"rhs_evals", last.solver.rhs_evals},
                                    {"rhs_evals_jacobian", last.solver.rhs_evals_jacobian},
+                                   {"jacobian_evals", last.solver.jacobian_evals},
                                    {"root_evals", last.solver.root_evals},
                                    {"output_samples", last.samples}};
   out["peak_rss_MiB"] = usage.ru_maxrss / 1024.0;
