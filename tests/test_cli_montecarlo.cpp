@@ -265,18 +265,19 @@ TEST_CASE("the Slurm job-array and parallel scripts reproduce the single run",
   fs::remove_all(base);
   fs::create_directories(base);
   const std::string spec = source_path("experiments/campaign_low_impedance.json").string();
-  const std::string extra = "--samples 5 --set /duration_s=0.3 --set /output/impedance_fit_start_s=0.1";
+  const std::string extra =
+      "--samples 5 --set /duration_s=0.3 --set /output/impedance_fit_start_s=0.1";
   REQUIRE(run_rpbc("montecarlo " + shell_quote(spec) + " " + extra + " --progress none" +
                    out_arg(base / "single"))
               .exit_code == 0);
   const std::string env = "RPBC=" + shell_quote(RPBC_BINARY) + " ";
   // Two array tasks, as Slurm would start them.
   for (int k = 1; k <= 2; ++k) {
-    const std::string cmd = env + "SPEC=" + shell_quote(spec) + " OUT=" +
-                            shell_quote((base / "slurm").string()) + " SLURM_ARRAY_TASK_ID=" +
-                            std::to_string(k) + " SHARDS=2 RPBC_ARGS=" + shell_quote(extra) +
-                            " bash " + shell_quote(source_path("scripts/slurm_montecarlo.sbatch").string()) +
-                            " >/dev/null";
+    const std::string cmd =
+        env + "SPEC=" + shell_quote(spec) + " OUT=" + shell_quote((base / "slurm").string()) +
+        " SLURM_ARRAY_TASK_ID=" + std::to_string(k) + " SHARDS=2 RPBC_ARGS=" + shell_quote(extra) +
+        " bash " + shell_quote(source_path("scripts/slurm_montecarlo.sbatch").string()) +
+        " >/dev/null";
     REQUIRE(std::system(cmd.c_str()) == 0);
   }
   REQUIRE(run_rpbc("merge " + shell_quote((base / "slurm_merged").string()) + " " +
