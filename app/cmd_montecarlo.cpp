@@ -88,6 +88,7 @@ void print_result(const campaign::Aggregate& agg, const fs::path& out) {
 }
 
 int run_montecarlo(const MonteCarloOptions& o) {
+  const ProgressMode progress_mode = parse_progress_mode(o.progress);
   std::vector<std::string> sets = o.sets;
   if (o.samples > 0) sets.push_back("/campaign/samples=" + std::to_string(o.samples));
   if (!o.seed.empty()) sets.push_back("/campaign/seed=" + o.seed);
@@ -174,7 +175,7 @@ int run_montecarlo(const MonteCarloOptions& o) {
               << " already done)\n";
 
   InterruptGuard interrupt;
-  ProgressReporter progress(parse_progress_mode(o.progress), range.end - range.first, log.lines());
+  ProgressReporter progress(progress_mode, range.end - range.first, log.lines());
   campaign::RunOptions ro;
   ro.threads = threads;
   ro.stop = interrupt.flag();

@@ -306,3 +306,36 @@ TEST_CASE("the shipped campaigns are the paper's specs plus a campaign block", "
     CHECK(paper == mc);
   }
 }
+
+TEST_CASE("--progress jsonl reports every sample for machines, and CI gets no bar",
+          "[cli][montecarlo]") {
+  const fs::path base = cli_temp_dir() / "mc_progress";
+  fs::remove_all(base);
+  std::string args = campaign_args(4);
+  args.replace(args.find("--progress none"), 15, "--progress jsonl");
+  const Run r = run_rpbc(args + out_arg(base / "jsonl"));
+  REQUIRE(r.exit_code == 0);
+  std::istringstream lines(r.err);
+  std::string line;
+  long last_done = 0;
+  int n = 0;
+  while (std::getline(lines, line)) {
+    if (line.rfind("{", 0) != 0) continue;  // warnings
+    const auto j = nlohmann::json::parse(line);
+    CHECK(j["done"].get<long>() == last_done + 1);
+    CHECK(j["total"] == 4);
+    CHECK(j.contains("eta_s"));
+    CHECK(j.contains("samples_per_second"));
+    last_done = j["done"];
+    ++n;
+  }
+  CHECK(n == 4);
+  // stderr is not a terminal here: auto means no bar.
+  std::string quiet = campaign_args(4);
+  quiet.replace(quiet.find("--progress none"), 15, "--progress auto");
+  const Run q = run_rpbc(quiet + out_arg(base / "auto"));
+  REQUIRE(q.exit_code == 0);
+  CHECK(q.err.find('\r') == std::string::npos);
+  CHECK(run_rpbc(campaign_args(4) + " --progress fancy" + out_arg(base / "bad")).exit_code == 2);
+  CHECK_FALSE(fs::exists(base / "bad"));  // refused before any work
+}
