@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The paper's study end to end (Mohammadi & Richter, Section IV): builds rpbc, simulates the
 # low- and high-impedance cases, writes their reports into results/<case>/ and renders the
-# paper's figures as PNG next to them.
+# paper's figures as PNG next to them; then runs the Monte Carlo campaign of each case over
+# the paper's 10 % uncertainty (experiments/campaign_*.json, 1,000 plants each;
+# RPBC_STUDY_SAMPLES overrides) into results/campaign_<case>/ with its figures.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bash "$root/scripts/build.sh"
@@ -14,3 +16,12 @@ for case in paper_low_impedance paper_high_impedance; do
 done
 /usr/bin/python3 "$root/scripts/compare_with_paper.py" "$out/paper_low_impedance" "$out/paper_high_impedance" \
   | tee "$out/comparison.md"
+for setting in low high; do
+  campaign="campaign_${setting}_impedance"
+  samples=()
+  [ -n "${RPBC_STUDY_SAMPLES:-}" ] && samples=(--samples "$RPBC_STUDY_SAMPLES")
+  # Exit 3 (a failed sample or check) is a result to look at, not a broken study.
+  "$build/rpbc" montecarlo "$root/experiments/$campaign.json" "${samples[@]}" \
+    --out "$out/$campaign" --force --junit "$out/$campaign/junit.xml" || [ $? -eq 3 ]
+  /usr/bin/python3 "$root/scripts/plot_campaign.py" "$out/$campaign"
+done

@@ -117,17 +117,11 @@ std::vector<spec::Check> all_checks(const std::vector<spec::Check>& run,
   std::vector<spec::Check> out;
   for (const auto& c : run) {
     // "In every sample": a max bound on the largest value, a min bound on the smallest.
-    if (c.has_max) {
+    for (const bool upper : {true, false}) {
+      if (!(upper ? c.has_max : c.has_min)) continue;
       spec::Check k = c;
-      k.has_min = false;
-      k.metric = "/metrics" + c.metric + "/max";
-      k.name = c.name + " (every sample)";
-      out.push_back(k);
-    }
-    if (c.has_min) {
-      spec::Check k = c;
-      k.has_max = false;
-      k.metric = "/metrics" + c.metric + "/min";
+      (upper ? k.has_min : k.has_max) = false;
+      k.metric = "/metrics" + c.metric + (upper ? "/max" : "/min");
       k.name = c.name + " (every sample)";
       out.push_back(k);
     }
