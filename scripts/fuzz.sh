@@ -32,11 +32,14 @@ cp -n "${seeds[@]}" "$corpus/" 2>/dev/null || true
 find "$root/tests/fuzz/regressions/$target" -type f ! -name .keep -exec cp -n {} "$corpus/" \;
 log="$build/fuzz_$target.log"
 set +e
+start=$(date +%s)
 "$build/fuzz_$target" "$corpus" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
   -max_len=65536 -artifact_prefix="$artifacts/" -print_final_stats=1 >"$log" 2>&1
 status=$?
+elapsed=$(($(date +%s) - start))
 set -e
 execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
 findings=$(find "$artifacts" -type f | wc -l)
-echo "fuzz_$target: ${seconds} s, ${execs} executions, corpus $(ls "$corpus" | wc -l) inputs," \
+# libFuzzer stops at the first finding: the time is what actually ran.
+echo "fuzz_$target: ${elapsed} s of ${seconds} s, ${execs} executions, corpus $(ls "$corpus" | wc -l) inputs," \
   "${findings} finding(s) in $artifacts (exit $status; log $log)"

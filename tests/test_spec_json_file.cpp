@@ -152,3 +152,12 @@ TEST_CASE("spec json: syntax errors in files name the file", "[spec][json]") {
   CHECK(e.file() == path.string());
   CHECK_THAT(e.message(), Catch::Contains("line 2, column 12"));
 }
+
+TEST_CASE("spec json: a number beyond double's range is a user error", "[spec][json]") {
+  // Found by fuzzing the model loader: nlohmann throws out_of_range, which escaped as exit 70.
+  const auto e =
+      rpbc::test::user_error_of([] { rpbc::spec::parse_json_text("{\"m\": 1e400}", "big.json"); });
+  CHECK(e.file() == "big.json");
+  CHECK_THAT(e.message(), Catch::Contains("number overflow"));
+  CHECK_THAT(e.message(), !Catch::Contains("json.exception"));
+}

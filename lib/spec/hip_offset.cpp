@@ -12,21 +12,41 @@ namespace {
 
 constexpr int kStrideSamples = 2000;
 
-// min over the stride and the points of the gap above the belt, for offset o.
-double lowest_gap(const model::Model& m, const contact::Environment& env, reference::Reference ref,
-                  int joint, double o, double period) {
-  ref.set_offset(joint, o);
+// The gaps of every point at every stride sample, as an affine function of the offset o of a
+// prismatic joint: moving along the joint's axis translates everything beyond it by o times
+// the axis (whose direction depends on the joints before it only), so
+// gap(o) = gap(0) + o·(gap(1) − gap(0)) exactly up to rounding. Two kinematics passes per
+// sample then serve every bisection step.
+struct StrideGaps {
+  std::vector<double> at_zero, slope;
+  double lowest(double o) const {
+    double lowest = INFINITY;
+    for (std::size_t k = 0; k < at_zero.size(); ++k)
+      lowest = std::min(lowest, at_zero[k] + o * slope[k]);
+    return lowest;
+  }
+};
+
+StrideGaps stride_gaps(const model::Model& m, const contact::Environment& env,
+                       const reference::Reference& reference, int joint, double period) {
+  StrideGaps out;
   model::Workspace ws(m);
   VectorN q(m.dof()), qd(m.dof()), qdd(m.dof());
-  std::vector<double> gaps(env.points.size());
-  double lowest = INFINITY;
+  std::vector<double> g0(env.points.size()), g1(env.points.size());
+  reference::Reference ref = reference;
   for (int s = 0; s < kStrideSamples; ++s) {
-    ref.evaluate(period * s / kStrideSamples, q, qd, qdd);
-    model::update_kinematics(m, ws, q);
-    contact::contact_gaps(m, ws, env, gaps.data());
-    for (double g : gaps) lowest = std::min(lowest, g);
+    for (const double o : {0.0, 1.0}) {
+      ref.set_offset(joint, o);
+      ref.evaluate(period * s / kStrideSamples, q, qd, qdd);
+      model::update_kinematics(m, ws, q);
+      contact::contact_gaps(m, ws, env, o == 0.0 ? g0.data() : g1.data());
+    }
+    for (std::size_t p = 0; p < g0.size(); ++p) {
+      out.at_zero.push_back(g0[p]);
+      out.slope.push_back(g1[p] - g0[p]);
+    }
   }
-  return lowest;
+  return out;
 }
 
 }  // namespace
@@ -37,12 +57,13 @@ double solve_preload_offset(const model::Model& m, const contact::Environment& e
   if (env.points.empty())
     throw UserError(file, pointer, "a preload needs contact points on a belt",
                     "give the offset directly with \"offset\"");
-  double lo = -10.0, hi = 10.0;
-  double g_lo = lowest_gap(m, env, ref, joint, lo, period) + preload_m;
-  double g_hi = lowest_gap(m, env, ref, joint, hi, period) + preload_m;
   if (m.joints[joint].type != model::JointType::Prismatic)
     throw UserError(file, pointer, "a preload offset needs a prismatic joint (the hip slide)",
                     "give the offset of joint \"" + m.joints[joint].name + "\" directly");
+  const StrideGaps gaps = stride_gaps(m, env, ref, joint, period);
+  double lo = -10.0, hi = 10.0;
+  double g_lo = gaps.lowest(lo) + preload_m;
+  double g_hi = gaps.lowest(hi) + preload_m;
   if (g_lo > 0 && g_hi < 0) {  // the slide's axis points down: raising o lowers the foot
     std::swap(lo, hi);
     std::swap(g_lo, g_hi);
@@ -55,7 +76,7 @@ double solve_preload_offset(const model::Model& m, const contact::Environment& e
                     "use the preload on the vertical hip joint, or give the offset directly");
   for (int it = 0; it < 200 && std::abs(hi - lo) > 1e-12; ++it) {
     const double mid = 0.5 * (lo + hi);
-    const double g = lowest_gap(m, env, ref, joint, mid, period) + preload_m;
+    const double g = gaps.lowest(mid) + preload_m;
     (g < 0 ? lo : hi) = mid;
   }
   return 0.5 * (lo + hi);

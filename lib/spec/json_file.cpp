@@ -145,6 +145,14 @@ json parse_json_text(std::string_view text, const std::string& file_label) {
     throw UserError(file_label, "",
                     "invalid JSON at line " + std::to_string(line) + ", column " +
                         std::to_string(column) + ": " + parse_error_detail(e.what()));
+  } catch (const json::out_of_range& e) {
+    // A number literal beyond double's range (found by fuzzing: 1e1100 aborted rpbc).
+    const std::string what = e.what();
+    const std::size_t bracket = what.find("] ");
+    throw UserError(
+        file_label, "",
+        "invalid JSON: " + (bracket == std::string::npos ? what : what.substr(bracket + 2)),
+        "numbers must lie within ±1.8e308");
   }
   if (!doc.is_object()) {
     throw UserError(file_label, "",
