@@ -142,6 +142,19 @@ int run_montecarlo(const MonteCarloOptions& o) {
     if (!o.quiet) std::cout << "campaign already complete in " << out.string() << '\n';
     return exit_code_of(agg);
   }
+  if (o.resume && fs::exists(out / kPartialIdentity) && !fs::exists(out / kPartial) &&
+      fs::exists(out / "samples.csv")) {
+    // Killed after samples.csv was complete but before the reports: write them now.
+    if (spec::load_json_file(out / kPartialIdentity) != identity)
+      throw UserError((out / kPartialIdentity).string(), "",
+                      "the campaign here is a different one (spec, seed, samples or shard)",
+                      "resume with the same command and options, or use --force");
+    const campaign::Aggregate agg =
+        io::write_campaign_reports(out, agg_in, {0.0, 0, threads}, manifest, o.junit_file);
+    fs::remove(out / kPartialIdentity);
+    if (!o.quiet) print_result(agg, out);
+    return exit_code_of(agg);
+  }
   if (o.resume && fs::exists(out / kPartialIdentity) && fs::exists(out / kPartial)) {
     const nlohmann::json old = spec::load_json_file(out / kPartialIdentity);
     if (old != identity)

@@ -154,6 +154,17 @@ TEST_CASE("a campaign killed part-way and resumed equals the uninterrupted one",
     REQUIRE(run_rpbc(args + " --resume --threads 2" + out_arg(dir)).exit_code == 0);
     require_same_results(base / "whole", dir);
   }
+  SECTION("killed between samples.csv and the reports") {
+    const fs::path dir = base / "late";
+    fs::copy(base / "whole", dir);
+    const auto manifest = nlohmann::json::parse(read_all(dir / "manifest.json"));
+    for (const char* f : {"manifest.json", "summary.json", "sensitivity.csv"}) fs::remove(dir / f);
+    std::ofstream(dir / "campaign.partial.json") << manifest["campaign"].dump();
+    CHECK(run_rpbc(args + out_arg(dir)).exit_code == 2);  // refused without --resume
+    REQUIRE(run_rpbc(args + " --resume" + out_arg(dir)).exit_code == 0);
+    require_same_results(base / "whole", dir);
+    CHECK(fs::exists(dir / "manifest.json"));
+  }
   SECTION("a different campaign is not resumed") {
     const fs::path dir = base / "other";
     run_and_signal(args + out_arg(dir), dir, 3, "KILL");
