@@ -318,7 +318,7 @@ TEST_CASE("the shipped campaigns are the paper's specs plus a campaign block", "
   }
 }
 
-TEST_CASE("--progress jsonl reports every sample for machines, and CI gets no bar",
+TEST_CASE("montecarlo progress: jsonl reports every sample for machines, and CI gets no bar",
           "[cli][montecarlo]") {
   const fs::path base = cli_temp_dir() / "mc_progress";
   fs::remove_all(base);
