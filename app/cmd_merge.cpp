@@ -1,15 +1,18 @@
 // `rpbc merge OUT DIR…`: combines the shard directories of one campaign (`rpbc montecarlo
 // --shard K/N`) into the exact result of the single run. Refuses shards of different specs,
 // seeds or sample counts, missing or duplicate shards, and unfinished ones.
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
 
+#include "campaign/samples_file.hpp"
 #include "commands.hpp"
 #include "io/atomic_file.hpp"
 #include "io/campaign_report.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
+#include "io/sha256.hpp"
 #include "spec/experiment_loader.hpp"
 #include "spec/json_file.hpp"
 
@@ -30,7 +33,40 @@ struct Shard {
 };
 
 const nlohmann::json& identity_of(const Shard& s) {
-  return s.manifest["campaign"];
+  return s.manifest.at("campaign");
+}
+
+// Everything merge reads from a shard's manifest and summary, checked up front so that an
+// old, partial or hand-edited file is a clear error, not a crash.
+void check_shard_files(const Shard& s) {
+  try {
+    const auto& id = identity_of(s);
+    for (const char* key : {"resolved_spec_sha256", "inputs_sha256", "build", "seed", "samples",
+                            "samples_header_sha256"})
+      (void)id.at(key);
+    (void)id.at("shard").at("index").get<int>();
+    (void)id.at("shard").at("count").get<int>();
+    (void)id.at("range").at("first").get<long>();
+    const auto& resolved = s.manifest.at("resolved_spec");
+    (void)resolved.at("name").get<std::string>();
+    (void)resolved.at("checks");
+    (void)resolved.at("campaign").at("checks");
+    (void)s.summary.at("plants").at("rho");
+    (void)s.manifest.at("files").at("samples.csv").at("sha256").get<std::string>();
+    const auto& t = s.summary.at("timing");
+    (void)t.at("wall_time_s").get<double>();
+    (void)t.at("samples_computed").get<long>();
+    (void)t.at("threads").get<int>();
+  } catch (const nlohmann::json::exception& e) {
+    throw UserError(s.dir.string(), "",
+                    std::string("incomplete or foreign manifest.json/summary.json: ") + e.what(),
+                    "give the --out directories of finished `rpbc montecarlo --shard K/N` runs");
+  }
+  if (io::sha256_file_hex(s.dir / "samples.csv") !=
+      s.manifest["files"]["samples.csv"]["sha256"].get<std::string>())
+    throw UserError(
+        (s.dir / "samples.csv").string(), "",
+        "changed since its campaign finished (its SHA-256 differs from the manifest's)");
 }
 
 int run_merge(const MergeOptions& o) {
@@ -48,9 +84,11 @@ int run_merge(const MergeOptions& o) {
     if (s.manifest.value("kind", "") != "montecarlo" || !s.manifest.contains("campaign"))
       throw UserError(manifest.string(), "/kind", "not the manifest of a Monte Carlo campaign");
     s.summary = spec::load_json_file(s.dir / "summary.json");
+    check_shard_files(s);
     const auto& id = identity_of(s);
     if (first.is_null()) first = id;
-    for (const char* key : {"resolved_spec_sha256", "seed", "samples", "samples_header_sha256"})
+    for (const char* key : {"resolved_spec_sha256", "inputs_sha256", "build", "seed", "samples",
+                            "samples_header_sha256"})
       if (id[key] != first[key])
         throw UserError(manifest.string(), std::string("/campaign/") + key,
                         "this shard belongs to a different campaign than " + o.shard_dirs[0] +
@@ -74,21 +112,46 @@ int run_merge(const MergeOptions& o) {
     throw UserError("", "", "missing shard(s) " + missing + " of " + std::to_string(count));
 
   const fs::path out(o.out_dir);
-  io::prepare_output_dir(out, o.force,
-                         {"samples.csv", "summary.json", "sensitivity.csv", "manifest.json"});
-  // Rows in shard order are rows in index order: the shards are contiguous slices.
+  const std::vector<std::string> finals{"samples.csv", "summary.json", "sensitivity.csv",
+                                        "manifest.json"};
+  io::prepare_output_dir(out, o.force, finals);
+  // Rows in shard order are rows in index order: the shards are contiguous slices. Every row
+  // is checked before the merged file exists, so a bad shard leaves nothing behind.
   {
     io::AtomicFile merged(out / "samples.csv");
     std::string header;
+    campaign::SamplesLayout layout;
+    campaign::SampleRecord row;
+    long next = 0;
     for (const auto& [k, s] : shards) {
-      std::ifstream in(s.dir / "samples.csv", std::ios::binary);
+      const fs::path file = s.dir / "samples.csv";
+      std::ifstream in(file, std::ios::binary);
       std::string line;
       std::getline(in, line);
-      if (k == 1) merged.stream() << line << '\n', header = line;
-      if (line != header)
-        throw UserError((s.dir / "samples.csv").string(), "", "its columns differ from shard 1's");
-      while (std::getline(in, line)) merged.stream() << line << '\n';
+      if (k == 1) {
+        header = line;
+        layout = campaign::parse_samples_header(header);
+        merged.stream() << line << '\n';
+      }
+      if (line != header) throw UserError(file.string(), "", "its columns differ from shard 1's");
+      while (std::getline(in, line)) {
+        const std::string problem = campaign::parse_sample_row(line, layout, row);
+        if (!problem.empty() || row.index != next)
+          throw UserError(
+              file.string(), "",
+              "row for sample " + std::to_string(next) + " is not valid: " +
+                  (problem.empty() ? "it is sample " + std::to_string(row.index) : problem));
+        merged.stream() << line << '\n';
+        ++next;
+      }
     }
+    if (next != first["samples"].get<long>())
+      throw UserError(o.shard_dirs[0], "",
+                      "the shards hold " + std::to_string(next) + " samples, the campaign has " +
+                          first["samples"].dump());
+    // A forced merge must not leave an older merge's reports beside the new samples.
+    if (o.force)
+      for (const auto& f : finals) fs::remove(out / f);
     merged.commit();
   }
   const Shard& one = shards.begin()->second;

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "campaign/campaign_runner.hpp"
+#include "campaign/random.hpp"
 #include "commands.hpp"
 #include "interrupt.hpp"
 #include "io/append_log.hpp"
@@ -109,8 +110,9 @@ int run_montecarlo(const MonteCarloOptions& o) {
   if (shard_count > 1 && o.out_dir.empty())
     out += "_shard" + std::to_string(shard) + "of" + std::to_string(shard_count);
   const std::string header = plan.layout.header_line();
-  const nlohmann::json identity = io::campaign_identity(spec.resolved, plan.seed, plan.samples,
-                                                        shard, shard_count, range, header);
+  const nlohmann::json identity =
+      io::campaign_identity(spec.resolved, spec.path.parent_path(), plan.seed, plan.samples, shard,
+                            shard_count, range, header);
   const std::vector<std::string> finals{"samples.csv", "summary.json", "sensitivity.csv",
                                         "manifest.json"};
   std::vector<std::string> all = finals;
@@ -178,8 +180,11 @@ int run_montecarlo(const MonteCarloOptions& o) {
     }
     campaign::SampleRecord r;
     return io::AppendLog::reopen(out / kPartial, header, [&](std::string_view line, long kept) {
+      // A row is kept only if it is the next sample of this campaign, seed included.
       return campaign::parse_sample_row(line, plan.layout, r).empty() &&
-             r.index == range.first + kept && r.index < range.end;
+             r.index == range.first + kept && r.index < range.end &&
+             r.seed == campaign::RandomStream::sample_seed(plan.seed,
+                                                           static_cast<std::uint64_t>(r.index));
     });
   }();
   const long resumed_from = range.first + log.lines();
@@ -235,8 +240,10 @@ void add_montecarlo_command(CLI::App& root, Context& ctx) {
   sub->add_option("--shard", o->shard, "Run only slice K of N (K/N) for `rpbc merge`");
   sub->add_option("--progress", o->progress, "auto, bar, jsonl (stderr) or none");
   sub->add_option("--junit", o->junit_file, "Also write the checks as a JUnit XML report");
-  sub->add_flag("--resume", o->resume, "Continue an interrupted campaign in --out");
-  sub->add_flag("--force", o->force, "Overwrite results already in the output directory");
+  CLI::Option* resume =
+      sub->add_flag("--resume", o->resume, "Continue an interrupted campaign in --out");
+  sub->add_flag("--force", o->force, "Overwrite results already in the output directory")
+      ->excludes(resume);
   sub->add_flag("--quiet", o->quiet, "Print nothing but warnings and errors");
   add_set_option(*sub, o->sets);
   sub->callback([o, &ctx] { ctx.exit_code = run_montecarlo(*o); });

@@ -59,11 +59,7 @@ int run_simulate(const SimulateOptions& o) {
   if (o.sample >= 0) {
     loaded_campaign = spec::build_campaign(spec);
     const auto& plan = loaded_campaign->plan;
-    if (o.sample >= plan.samples)
-      throw UserError(spec.path.string(), "/campaign/samples",
-                      "the campaign has " + std::to_string(plan.samples) +
-                          " samples, so there is no sample " + std::to_string(o.sample),
-                      "samples are numbered from 0");
+    // Sample i depends on (seed, i) only, so any i replays, also beyond /campaign/samples.
     draw = campaign::draw_sample(plan.base, plan.uncertainty, plan.seed, o.sample);
     experiment_copy = draw->physical ? campaign::sample_experiment(plan.base, *draw) : plan.base;
     experiment = &experiment_copy;

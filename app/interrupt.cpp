@@ -6,19 +6,20 @@ namespace rpbc::cli {
 
 namespace {
 std::atomic<bool> g_stop{false};
-volatile std::sig_atomic_t g_signal = 0;
+std::atomic<int> g_signal{0};  // the handler may run on any thread
 struct sigaction g_old_int, g_old_term;
 
 extern "C" void on_stop_signal(int sig) {
-  g_signal = sig;
+  g_signal.store(sig);
   g_stop.store(true);
 }
-static_assert(std::atomic<bool>::is_always_lock_free, "the flag is set in a signal handler");
+static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<int>::is_always_lock_free,
+              "set in a signal handler");
 }  // namespace
 
 InterruptGuard::InterruptGuard() {
   g_stop.store(false);
-  g_signal = 0;
+  g_signal.store(0);
   struct sigaction sa {};
   sa.sa_handler = on_stop_signal;
   sigemptyset(&sa.sa_mask);

@@ -41,6 +41,13 @@ TEST_CASE("describe gives moments, extremes with their samples, and the CVaR tai
   // ⌈0.05·40⌉ = 2 largest values, both 6.
   CHECK(s.cvar95 == 6);
   CHECK(s.cvar95 >= s.p95);
+  // Distinct tail values: the mean of the ⌈0.05·n⌉ largest, not the max.
+  std::vector<double> ramp;
+  std::vector<long> idx;
+  for (int i = 1; i <= 41; ++i) ramp.push_back(i), idx.push_back(i);
+  const MetricStatistics r = describe(ramp, idx);  // ⌈2.05⌉ = 3 largest: 39, 40, 41
+  CHECK(r.cvar95 == Approx(40.0).epsilon(1e-15));
+  CHECK(r.p95 == Approx(39.0).epsilon(1e-15));  // h = 0.95·40 = 38 → the 39th value
   CHECK(describe({}, {}).count == 0);
 }
 

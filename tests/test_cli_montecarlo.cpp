@@ -119,6 +119,16 @@ TEST_CASE("two shards merged equal the single run, and merge refuses foreign sha
       run_rpbc("merge " + shell_quote((base / "m4").string()) + " " +
                shell_quote((base / "s1").string()) + " " + shell_quote((base / "s1").string()));
   CHECK(twice.exit_code == 2);
+  CHECK_THAT(twice.err, Catch::Contains("given twice"));
+  // A shard whose rows changed after it finished is refused.
+  fs::copy(base / "s2", base / "s2_edited", fs::copy_options::recursive);
+  std::ofstream(base / "s2_edited" / "samples.csv", std::ios::app) << "\n";
+  const Run edited = run_rpbc("merge " + shell_quote((base / "m5").string()) + " " +
+                              shell_quote((base / "s1").string()) + " " +
+                              shell_quote((base / "s2_edited").string()));
+  CHECK(edited.exit_code == 2);
+  CHECK_THAT(edited.err, Catch::Contains("SHA-256"));
+  CHECK_FALSE(fs::exists(base / "m5" / "samples.csv"));
   CHECK(run_rpbc(campaign_args(9) + " --shard 3/2" + out_arg(base / "bad")).exit_code == 2);
 }
 
@@ -135,7 +145,17 @@ TEST_CASE("a campaign killed part-way and resumed equals the uninterrupted one",
     run_and_signal(args + out_arg(dir), dir, 5, "KILL");
     REQUIRE_FALSE(fs::exists(dir / "samples.csv"));  // killed before the end
     REQUIRE(fs::exists(dir / "samples.csv.partial"));
-    std::ofstream(dir / "samples.csv.partial", std::ios::app) << "77,123,ok,,";
+    // A complete, well-formed row that is not this campaign's next sample (the previous
+    // row with the next index: its seed is wrong), then a half-written line: both dropped.
+    {
+      std::istringstream partial(read_all(dir / "samples.csv.partial"));
+      std::string line, last;
+      long rows = -1;
+      while (std::getline(partial, line))
+        if (!line.empty()) last = line, ++rows;
+      const std::string forged = std::to_string(rows) + last.substr(last.find(','));
+      std::ofstream(dir / "samples.csv.partial", std::ios::app) << forged << "\n77,123,ok,,";
+    }
     // Without --resume the directory is refused; with it the campaign continues.
     CHECK(run_rpbc(args + out_arg(dir)).exit_code == 2);
     const Run resumed = run_rpbc(args + " --resume" + out_arg(dir));
@@ -210,10 +230,12 @@ TEST_CASE("simulate --sample replays a campaign sample exactly", "[cli][montecar
     ++compared;
   }
   CHECK(compared > 50);
+  // Sample i depends on (seed, i) only: it replays beyond /campaign/samples too.
   CHECK(run_rpbc("simulate " +
                  shell_quote(source_path("experiments/paper_low_impedance.json").string()) +
-                 " --sample 100 --set /campaign/samples=10" + out_arg(base / "none"))
-            .exit_code == 2);
+                 " --sample 100 --set /campaign/samples=10 --set /duration_s=0.1 --quiet" +
+                 out_arg(base / "beyond"))
+            .exit_code == 0);
 }
 
 TEST_CASE("failed samples are counted by reason while the others complete, exit 3",

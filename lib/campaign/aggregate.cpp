@@ -35,6 +35,13 @@ class SampleReader {
 
   bool next(SampleRecord& r) {
     std::string line;
+    if (next_ == range_.end) {
+      if (std::getline(in_, line))
+        throw UserError(
+            path_.string(), "",
+            "holds rows beyond the campaign's last sample " + std::to_string(range_.end - 1));
+      return false;
+    }
     if (!std::getline(in_, line)) {
       if (next_ != range_.end)
         throw UserError(path_.string(), "",
@@ -254,7 +261,14 @@ void validate_campaign_checks(const SamplesLayout& layout, const std::vector<spe
                       "/contacts/<point>/peak_normal_force_N, /energy_consumed_J");
   }
   for (std::size_t i = 0; i < campaign.size(); ++i) {
-    const nlohmann::json::json_pointer ptr(campaign[i].metric);
+    nlohmann::json::json_pointer ptr;
+    try {
+      ptr = nlohmann::json::json_pointer(campaign[i].metric);
+    } catch (const nlohmann::json::exception&) {
+      throw UserError(file, "/campaign/checks/" + std::to_string(i) + "/metric",
+                      "invalid JSON pointer \"" + campaign[i].metric + "\"",
+                      "'~' must be written ~0 and a '/' inside a key ~1");
+    }
     if (!skeleton.contains(ptr) || skeleton.at(ptr).is_object())
       throw UserError(
           file, "/campaign/checks/" + std::to_string(i) + "/metric",

@@ -46,6 +46,8 @@ RunOutcome run_samples(const CampaignPlan& plan, long first, long end, const Run
       } catch (const std::exception& e) {
         record =
             failed_record(plan, i, "internal_error", std::string("internal error: ") + e.what());
+      } catch (...) {
+        record = failed_record(plan, i, "internal_error", "internal error: unknown exception");
       }
       std::lock_guard lock(mutex);
       if (record.cancelled || stop_requested()) {

@@ -24,8 +24,12 @@ campaign::Aggregate write_campaign_reports(const std::filesystem::path& dir,
                                            const CampaignTiming& timing, nlohmann::json manifest,
                                            const std::string& junit_file);
 
-// The campaign's identity: equal identities mean the same samples. shard is 1-based.
-nlohmann::json campaign_identity(const nlohmann::json& resolved_spec, std::uint64_t seed,
+// The campaign's identity: equal identities mean the same samples. It holds the resolved
+// spec's hash, the contents' hashes of the files it reads (model, gait CSV: a path says
+// nothing about what is in it), the build (version, commit, compiler), the seed, the sample
+// count, the shard (1-based) and the samples.csv columns.
+nlohmann::json campaign_identity(const nlohmann::json& resolved_spec,
+                                 const std::filesystem::path& spec_dir, std::uint64_t seed,
                                  long samples, int shard, int shard_count,
                                  const campaign::SampleRange& range,
                                  const std::string& header_line);
