@@ -4,8 +4,9 @@
 #   scripts/fuzz.sh TARGET SECONDS     TARGET: spec, model, gait_csv, or all (SECONDS each)
 #
 # Builds build-fuzz/ (clang, -DRPBC_FUZZ=ON), seeds build-fuzz/corpus/TARGET from
-# experiments/ and tests/fuzz/regressions/TARGET, and runs with a 10 s per-input timeout and a
-# 2 GiB memory limit. Crashes, hangs and sanitizer reports are saved in
+# experiments/ and tests/fuzz/regressions/TARGET, and runs with a 120 s per-input timeout and
+# a 2 GiB memory limit. (An input takes milliseconds to a quarter second in this instrumented
+# build; a 10 s limit reported a busy machine as hangs.) Crashes, hangs and sanitizer reports are saved in
 # build-fuzz/artifacts/TARGET/; copy each into tests/fuzz/regressions/TARGET/ once fixed (the
 # normal test suite replays that folder). Ends with the run's executions and findings.
 set -euo pipefail
@@ -33,7 +34,7 @@ find "$root/tests/fuzz/regressions/$target" -type f ! -name .keep -exec cp -n {}
 log="$build/fuzz_$target.log"
 set +e
 start=$(date +%s)
-"$build/fuzz_$target" "$corpus" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+"$build/fuzz_$target" "$corpus" -max_total_time="$seconds" -timeout=120 -rss_limit_mb=2048 \
   -max_len=65536 -artifact_prefix="$artifacts/" -print_final_stats=1 >"$log" 2>&1
 status=$?
 elapsed=$(($(date +%s) - start))
