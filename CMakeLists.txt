@@ -49,16 +49,19 @@ add_custom_command(
   DEPENDS ${RPBC_SCHEMAS} ${CMAKE_SOURCE_DIR}/cmake/embed_schemas.cmake
   COMMENT "Embedding JSON Schemas")
 
-execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} rev-parse --short=12 HEAD
-                OUTPUT_VARIABLE RPBC_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT RPBC_GIT_COMMIT)
-  set(RPBC_GIT_COMMIT "unknown")
-endif()
-configure_file(${CMAKE_SOURCE_DIR}/cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/rpbc/version.hpp @ONLY)
+set(RPBC_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/rpbc/version.hpp)
+add_custom_target(rpbc_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${RPBC_VERSION_HEADER}
+          -DPROJECT_VERSION=${PROJECT_VERSION} -DCMAKE_CXX_COMPILER_ID=${CMAKE_CXX_COMPILER_ID}
+          -DCMAKE_CXX_COMPILER_VERSION=${CMAKE_CXX_COMPILER_VERSION}
+          -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE} -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${RPBC_VERSION_HEADER}
+  COMMENT "Recording the git commit")
 
 file(GLOB_RECURSE RPBC_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/*.cpp)
 add_library(rpbc_core STATIC ${RPBC_LIB_SOURCES} ${RPBC_EMBEDDED_SCHEMAS})
 target_include_directories(rpbc_core PUBLIC ${CMAKE_SOURCE_DIR}/lib ${CMAKE_BINARY_DIR}/generated)
+add_dependencies(rpbc_core rpbc_version)
 target_link_libraries(rpbc_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json valijson
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
   NLopt::nlopt_cxx Threads::Threads OpenSSL::Crypto)

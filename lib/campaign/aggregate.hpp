@@ -29,7 +29,7 @@ struct AggregateInput {
   // Checks on the campaign summary itself (/campaign/checks), e.g. /metrics/…/p95.
   std::vector<spec::Check> campaign_checks;
   // Values per pass of the percentile computation; memory is about 16 bytes per value.
-  long values_per_pass = 1L << 18;
+  long values_per_pass = 1L << 16;
 };
 
 struct Aggregate {
