@@ -25,6 +25,24 @@ Controller make_controller(const ControllerConfig& config, int dof, const ParamV
   return c;
 }
 
+void update_scheduled_gains(const Controller& controller, const ScheduleState& state, double t,
+                            ControlSignals& s) {
+  if (!controller.schedule) return;
+  const int m = static_cast<int>(controller.config.impedance_joints.size());
+  scheduled_target(*controller.schedule, state, t, s.target_now.data(), s.target_rate.data());
+  CompensatorGains& g = s.scheduled_gains;
+  g.A = controller.gains.A;
+  g.F_r.resize(m), g.K_p.resize(m), g.K_d.resize(m), g.K_f.setOnes(m);
+  s.F_r_rate.resize(m);
+  for (int c = 0; c < m; ++c) {
+    // The gains of Eq. 12 matched to the target in force.
+    const TargetImpedance& tg = s.target_now[c];
+    const double Lambda_I = controller.config.Lambda[controller.config.impedance_joints[c]];
+    joint_compensator_gains(tg, Lambda_I, g.A[c], g.F_r[c], g.K_p[c], g.K_d[c]);
+    s.F_r_rate[c] = -s.target_rate[c].inertia / (tg.inertia * tg.inertia);
+  }
+}
+
 void evaluate_control_law(const model::Model& model, const model::Parameterization& params,
                           const Controller& controller, model::Workspace& ws, const VectorN& q,
                           const VectorN& qd, const VectorN& z, const VectorN& T_e,
@@ -32,7 +50,8 @@ void evaluate_control_law(const model::Model& model, const model::Parameterizati
                           ControlSignals& s, const ParamVector* held_delta_theta,
                           bool diagnostics) {
   const ControllerConfig& cfg = controller.config;
-  const CompensatorGains& g = controller.gains;
+  const bool scheduled = controller.schedule.has_value();
+  const CompensatorGains& g = scheduled ? s.scheduled_gains : controller.gains;
   const int n = model.dof();
   s.tracking_error = q - q_d;
   s.tracking_error_rate = qd - qd_d;
@@ -48,6 +67,7 @@ void evaluate_control_law(const model::Model& model, const model::Parameterizati
       s.compensator_rate[c] = g.A[c] * z[c] + g.K_p[c] * e + g.K_d[c] * e_dot + g.K_f[c] * T_e[j];
       s.v[j] -= g.F_r[c] * z[c];
       s.a[j] -= g.F_r[c] * s.compensator_rate[c];
+      if (scheduled) s.a[j] -= s.F_r_rate[c] * z[c];  // a = v̇ with F_r(t)
     }
   }
   s.r = qd - s.v;  // Eqs. 7, 10

@@ -1,8 +1,11 @@
 #pragma once
 // The mixed robust tracking/impedance controller of paper Section II.
+#include <array>
+#include <optional>
 #include <vector>
 
 #include "control/impedance.hpp"
+#include "control/impedance_schedule.hpp"
 #include "control/robust_term.hpp"
 #include "model/parameters.hpp"
 #include "model/workspace.hpp"
@@ -36,6 +39,8 @@ struct Controller {
   CompensatorGains gains;
   std::vector<int> ic_slot;  // per joint: index into the IC arrays, or -1 for an MC joint
   ParamVector theta0;        // nominal base parameters Θ₀
+  // Target impedance per gait phase; without one, config.target holds at all times.
+  std::optional<ImpedanceSchedule> schedule;
 };
 
 Controller make_controller(const ControllerConfig& config, int dof, const ParamVector& theta0);
@@ -56,10 +61,19 @@ struct ControlSignals {
   VectorN robust_torque;
   // Scratch for the O(n) path.
   ParamVector Ytr_std, pi_hat;
+  // A scheduled controller's target at the current instant, its rate, and the gains they give
+  // (update_scheduled_gains); F_r_rate = d/dt I⁻¹ enters a = v̇.
+  std::array<TargetImpedance, kMaxDof> target_now, target_rate;
+  CompensatorGains scheduled_gains;
+  VectorN F_r_rate;
 };
 
+// A scheduled controller: the target impedance and compensator gains at time t.
+void update_scheduled_gains(const Controller& controller, const ScheduleState& state, double t,
+                            ControlSignals& signals);
+
 // Evaluates the law at (q, q̇, z) with the measured T_e and reference (q_d, q̇_d, q̈_d). Needs
-// update_kinematics(model, ws, q).
+// update_kinematics(model, ws, q), and update_scheduled_gains first for a scheduled controller.
 void evaluate_control_law(const model::Model& model, const model::Parameterization& params,
                           const Controller& controller, model::Workspace& ws, const VectorN& q,
                           const VectorN& qd, const VectorN& z, const VectorN& T_e,

@@ -23,16 +23,20 @@ struct CompensatorGains {
   VectorN A, F_r, K_p, K_d, K_f;  // diagonals, one entry per IC joint
 };
 
+// The gains of one IC joint for its target (the matching above).
+inline void joint_compensator_gains(const TargetImpedance& t, double Lambda_I, double A,
+                                    double& F_r, double& K_p, double& K_d) {
+  F_r = 1.0 / t.inertia;
+  K_p = t.stiffness + A * t.inertia * Lambda_I;
+  K_d = t.damping - t.inertia * Lambda_I + A * t.inertia;
+}
+
 inline CompensatorGains compensator_gains(const std::vector<TargetImpedance>& target,
                                           const VectorN& Lambda_I, const VectorN& A) {
   const int m = static_cast<int>(target.size());
   CompensatorGains g{A, VectorN(m), VectorN(m), VectorN(m), VectorN::Ones(m)};
-  for (int c = 0; c < m; ++c) {
-    const TargetImpedance& t = target[c];
-    g.F_r[c] = 1.0 / t.inertia;
-    g.K_p[c] = t.stiffness + A[c] * t.inertia * Lambda_I[c];
-    g.K_d[c] = t.damping - t.inertia * Lambda_I[c] + A[c] * t.inertia;
-  }
+  for (int c = 0; c < m; ++c)
+    joint_compensator_gains(target[c], Lambda_I[c], A[c], g.F_r[c], g.K_p[c], g.K_d[c]);
   return g;
 }
 

@@ -41,10 +41,14 @@ sim::RunResult skeleton_result(const sim::Experiment& e) {
   sim::RunResult skeleton;
   for (const auto& j : e.model.joints) skeleton.joints.push_back({j.name});
   for (int p : e.environment.points) skeleton.contacts.push_back({e.model.contact_points[p].name});
-  for (int j : e.controller.config.impedance_joints) {
-    sim::ImpedanceFit f;
-    f.joint = e.model.joints[j].name;
-    skeleton.impedance.push_back(f);
+  const auto& schedule = e.controller.schedule;
+  for (int p = 0; p < (schedule ? schedule->phases.size() : 1); ++p) {
+    for (int j : e.controller.config.impedance_joints) {
+      sim::ImpedanceFit f;
+      f.joint = e.model.joints[j].name;
+      if (schedule) f.phase = schedule->phases.names[p];
+      skeleton.impedance.push_back(f);
+    }
   }
   return skeleton;
 }
@@ -84,14 +88,19 @@ nlohmann::json summary_json(const sim::Experiment& e, const spec::PlantInfo& pla
       return nlohmann::json{
           {"I", finite_or_null(v[0])}, {"b", finite_or_null(v[1])}, {"k", finite_or_null(v[2])}};
     };
-    imp[f.joint] = {{"target", triple(f.target)},
-                    {"attained", triple(f.attained)},
-                    {"relative_error", triple(f.relative_error)},
-                    {"fit_residual_rms", finite_or_null(f.fit_residual_rms)},
-                    {"samples", f.samples},
-                    {"identifiable", f.identifiable}};
+    // A scheduled controller's fits are per phase: "knee@swing".
+    imp[f.phase.empty() ? f.joint : f.joint + "@" + f.phase] = {
+        {"target", triple(f.target)},
+        {"attained", triple(f.attained)},
+        {"relative_error", triple(f.relative_error)},
+        {"fit_residual_rms", finite_or_null(f.fit_residual_rms)},
+        {"samples", f.samples},
+        {"identifiable", f.identifiable}};
   }
   s["impedance"] = imp;
+  if (e.controller.schedule)
+    s["schedule"] = {{"phases", e.controller.schedule->phases.names},
+                     {"phase_changes", r.phase_changes}};
   s["energy_consumed_J"] = finite_or_null(r.energy_consumed_J);
   s["energy_regenerated_J"] = finite_or_null(r.energy_regenerated_J);
   s["peak_power_W"] = finite_or_null(r.peak_power_W);

@@ -18,7 +18,10 @@ ClosedLoopWorkspace::ClosedLoopWorkspace(const Experiment& e)
       qd_d(e.dof()),
       qdd_d(e.dof()),
       T_e(e.dof()),
-      qdd(e.dof()) {}
+      qdd(e.dof()) {
+  if (e.controller.schedule)
+    schedule_state = control::initial_schedule_state(*e.controller.schedule, 0);
+}
 
 void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t, const double* x,
                           double* xdot) {
@@ -39,6 +42,7 @@ void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t
     e.reference.evaluate(t, ws.q_d, ws.qd_d, ws.qdd_d);
     ws.reference_t = t;
   }
+  control::update_scheduled_gains(e.controller, ws.schedule_state, t, ws.signals);
   control::evaluate_control_law(e.model, e.params, e.controller, mws, ws.q, ws.qd, ws.z, ws.T_e,
                                 ws.q_d, ws.qd_d, ws.qdd_d, ws.signals,
                                 ws.hold_robust_term ? &ws.held_delta_theta : nullptr,

@@ -28,6 +28,8 @@ struct ClosedLoopWorkspace {
   // The sampled switching law's δΘ, set by the driver at each hold instant.
   bool hold_robust_term = false;
   ParamVector held_delta_theta;
+  // A scheduled controller's phase (contact events: set by the driver at touchdown/lift-off).
+  control::ScheduleState schedule_state;
 };
 
 // Evaluates everything at (t, x) and writes ẋ; with xdot null it computes the diagnostics too

@@ -24,14 +24,17 @@ bool positive_definite_above(const MatrixN& A, double shift) {
   }
   return true;
 }
+int n_phases(const Experiment& e) {
+  return e.controller.schedule ? e.controller.schedule->phases.size() : 1;
+}
 }  // namespace
 
 MetricsAccumulator::MetricsAccumulator(const Experiment& e)
     : sum_square_error_(e.dof(), 0.0),
-      fit_AtA_(e.n_impedance(), Eigen::Matrix3d::Zero()),
-      fit_Aty_(e.n_impedance(), Eigen::Vector3d::Zero()),
-      fit_yty_(e.n_impedance(), 0.0),
-      fit_samples_(e.n_impedance(), 0) {
+      fit_AtA_(n_phases(e) * e.n_impedance(), Eigen::Matrix3d::Zero()),
+      fit_Aty_(n_phases(e) * e.n_impedance(), Eigen::Vector3d::Zero()),
+      fit_yty_(n_phases(e) * e.n_impedance(), 0.0),
+      fit_samples_(n_phases(e) * e.n_impedance(), 0) {
   for (int j = 0; j < e.dof(); ++j) {
     JointMetrics jm;
     jm.name = e.model.joints[j].name;
@@ -95,9 +98,18 @@ void MetricsAccumulator::add_sample(const Experiment& e, const ClosedLoopWorkspa
     partial_.min_mass_matrix_eigenvalue =
         std::min(partial_.min_mass_matrix_eigenvalue, eig.eigenvalues().minCoeff());
   }
-  if (t >= e.impedance_fit_start_s) {
-    for (int c = 0; c < e.n_impedance(); ++c) {
-      const int j = e.controller.config.impedance_joints[c];
+  int phase = 0;
+  bool in_transition = false;
+  if (e.controller.schedule) {
+    phase = control::active_phase(*e.controller.schedule, ws.schedule_state, t, &in_transition);
+    if (previous_phase_ >= 0 && phase != previous_phase_) ++partial_.phase_changes;
+    previous_phase_ = phase;
+  }
+  if (t >= e.impedance_fit_start_s && !in_transition) {
+    const int m = e.n_impedance();
+    for (int slot = 0; slot < m; ++slot) {
+      const int c = phase * m + slot;
+      const int j = e.controller.config.impedance_joints[slot];
       const Eigen::Vector3d phi(ws.qdd[j] - ws.qdd_d[j], s.tracking_error_rate[j],
                                 s.tracking_error[j]);
       const double y = -ws.T_e[j];
@@ -137,11 +149,16 @@ void MetricsAccumulator::finish(const Experiment& e, RunResult& result) const {
         partial_.samples > 0 ? std::sqrt(sum_square_error_[j] / partial_.samples) : 0.0;
   result.deadzone_fraction =
       partial_.samples > 0 ? static_cast<double>(deadzone_samples_) / partial_.samples : 0.0;
-  for (int c = 0; c < e.n_impedance(); ++c) {
+  const int m = e.n_impedance();
+  for (int c = 0; c < n_phases(e) * m; ++c) {
     ImpedanceFit fit;
-    const int j = e.controller.config.impedance_joints[c];
+    const int phase = c / m, slot = c % m;
+    const int j = e.controller.config.impedance_joints[slot];
     fit.joint = e.model.joints[j].name;
-    const control::TargetImpedance& tg = e.controller.config.target[c];
+    const auto& schedule = e.controller.schedule;
+    if (schedule) fit.phase = schedule->phases.names[phase];
+    const control::TargetImpedance& tg =
+        schedule ? schedule->targets[phase][slot] : e.controller.config.target[slot];
     fit.target[0] = tg.inertia, fit.target[1] = tg.damping, fit.target[2] = tg.stiffness;
     fit.samples = fit_samples_[c];
     // Solve on a column-scaled system: q̃̈, q̃̇ and q̃ differ by orders of magnitude.

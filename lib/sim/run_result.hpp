@@ -28,8 +28,10 @@ struct ContactMetrics {
 
 // Target impedance against the one attained: (I, b, k) fitted by least squares to
 // I q̃̈ + b q̃̇ + k q̃ = −T_I over the samples after the start transient.
+// A scheduled controller has one fit per joint and phase, over the samples outside transitions.
 struct ImpedanceFit {
   std::string joint;
+  std::string phase;             // empty without a schedule
   double target[3] = {0, 0, 0};  // I, b, k
   double attained[3] = {0, 0, 0};
   double relative_error[3] = {0, 0, 0};
@@ -58,6 +60,7 @@ struct RunResult {
   double max_Ytr_norm = 0;
   double max_robust_torque = 0;  // max_t ‖Y δΘ‖∞ [N·m]
   double min_mass_matrix_eigenvalue = 0;
+  long phase_changes = 0;  // scheduled controllers: changes of phase between output samples
   long samples = 0;
   OdeStatistics solver;
   double wall_time_s = 0;  // not deterministic: reported in the manifest, not the summary

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "model/kinematics.hpp"
 #include "sim/metrics.hpp"
 
 namespace rpbc::sim {
@@ -19,6 +20,12 @@ std::vector<std::string> timeseries_columns(const Experiment& e) {
     c.push_back("Ft_" + e.model.contact_points[p].name);
   }
   for (const char* extra : {"V", "power_W", "Ytr_norm"}) c.push_back(extra);
+  if (e.controller.schedule) {
+    c.push_back("phase");
+    for (int j : e.controller.config.impedance_joints)
+      for (const char* p : {"I_target_", "b_target_", "k_target_"})
+        c.push_back(p + e.model.joints[j].name);
+  }
   return c;
 }
 
@@ -43,6 +50,14 @@ void write_row(const Experiment& e, const ClosedLoopWorkspace& ws, double t, dou
   row.push_back(V);
   row.push_back(power);
   row.push_back(s.Ytr_norm);
+  if (e.controller.schedule) {
+    row.push_back(control::active_phase(*e.controller.schedule, ws.schedule_state, t));
+    for (int c = 0; c < e.n_impedance(); ++c) {
+      row.push_back(s.target_now[c].inertia);
+      row.push_back(s.target_now[c].damping);
+      row.push_back(s.target_now[c].stiffness);
+    }
+  }
 }
 
 // Checks the state against the experiment's guards; returns a reason or "".
@@ -73,6 +88,24 @@ std::string state_health(const Experiment& e, const double* x, double t) {
   return "";
 }
 
+// The contact-event phase detector's contact set at the initial state (gap < 0: in contact).
+void initial_contact_phase(const Experiment& e, ClosedLoopWorkspace& ws, const double* x,
+                           std::vector<bool>& in_contact) {
+  const int P = static_cast<int>(e.environment.points.size());
+  in_contact.assign(P, false);
+  const auto& schedule = e.controller.schedule;
+  if (!schedule || schedule->phases.source != control::PhaseSource::ContactEvents) return;
+  std::vector<double> gaps(P);
+  ws.q = Eigen::Map<const Eigen::VectorXd>(x, e.dof());
+  model::update_kinematics(e.model, ws.model_ws, ws.q);
+  ws.kinematics_valid = false;
+  contact::contact_gaps(e.model, ws.model_ws, e.environment, gaps.data());
+  for (int p = 0; p < P; ++p) in_contact[p] = gaps[p] < 0;
+  const auto& ph = schedule->phases;
+  ws.schedule_state = control::initial_schedule_state(
+      *schedule, control::contact_event_phase(in_contact[ph.heel_slot], in_contact[ph.toe_slot]));
+}
+
 }  // namespace
 
 RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<bool>* cancel) {
@@ -88,7 +121,12 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
   OdeIntegrator integrator(system, e.ode);
   std::vector<double> x(e.n_states()), row;
   initial_state(e, x.data());
+  std::vector<bool> in_contact;
+  initial_contact_phase(e, ws, x.data(), in_contact);
   integrator.reset(0.0, x.data());
+  const auto& schedule = e.controller.schedule;
+  const bool event_phases =
+      schedule && schedule->phases.source == control::PhaseSource::ContactEvents;
 
   MetricsAccumulator metrics(e);
   RunResult result;
@@ -138,11 +176,16 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
     }
     const double t_sample = k == n_out ? e.duration_s : k * dt;
     const double t_hold = sampled ? hold_index * cfg.switching_hold_s : INFINITY;
-    // A hold instant within rounding of a sample is that sample (both are k·Δ products).
-    const bool coincide = std::abs(t_hold - t_sample) <= 1e-12 * std::max(1.0, t_sample);
-    const double t_out = coincide ? t_sample : std::min(t_sample, t_hold);
-    // Outputs are interpolated; only the hold instants (and the end) stop the solver.
-    const AdvanceResult step = integrator.advance(t_out, std::min(t_hold, e.duration_s));
+    // The solver also stops where a schedule's targets have a kink (phase switch, blend end).
+    const double t_break =
+        schedule ? control::next_schedule_breakpoint(*schedule, ws.schedule_state, t_reached)
+                 : INFINITY;
+    const double t_stop = std::min(t_hold, t_break);
+    // A stop within rounding of a sample is that sample (both are k·Δ products).
+    const bool coincide = std::abs(t_stop - t_sample) <= 1e-12 * std::max(1.0, t_sample);
+    const double t_out = coincide ? t_sample : std::min(t_sample, t_stop);
+    // Outputs are interpolated; only the stops (and the end) stop the solver.
+    const AdvanceResult step = integrator.advance(t_out, std::min(t_stop, e.duration_s));
     const double* state = integrator.state();
     t_reached = step.t;
     if (step.status == AdvanceStatus::Failed) {
@@ -164,18 +207,29 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
       // A touchdown or lift-off: the contact force's slope jumps, so restart the multistep
       // history there instead of letting BDF interpolate across the kink.
       const auto& dirs = integrator.root_directions();
-      for (int p = 0; p < static_cast<int>(dirs.size()); ++p)
-        if (dirs[p] != 0) metrics.add_contact_event(p, dirs[p]);
+      for (int p = 0; p < static_cast<int>(dirs.size()); ++p) {
+        if (dirs[p] == 0) continue;
+        metrics.add_contact_event(p, dirs[p]);
+        in_contact[p] = dirs[p] < 0;
+      }
+      if (event_phases) {
+        const auto& ph = schedule->phases;
+        const int phase =
+            control::contact_event_phase(in_contact[ph.heel_slot], in_contact[ph.toe_slot]);
+        control::switch_phase(*schedule, ws.schedule_state, phase, step.t);
+      }
       std::vector<double> x_event(state, state + e.n_states());
       integrator.reinit(step.t, x_event.data());
       continue;
     }
-    if (coincide || t_out == t_hold) {
+    if (coincide || t_out == t_stop) {
       std::vector<double> x_hold(state, state + e.n_states());
       if (coincide) record(t_out, x_hold.data(), false), ++k;
-      latch_robust_term(t_out, x_hold.data());
+      if (t_hold == t_stop) {
+        latch_robust_term(t_out, x_hold.data());
+        ++hold_index;
+      }
       integrator.reinit(t_out, x_hold.data());
-      ++hold_index;
       continue;
     }
     record(t_out, state, true);

@@ -12,6 +12,7 @@
 #include "spec/json_file.hpp"
 #include "spec/name_hint.hpp"
 #include "spec/overrides.hpp"
+#include "spec/schedule_loader.hpp"
 #include "spec/schema.hpp"
 
 namespace rpbc::spec {
@@ -225,15 +226,19 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
     if (!ic.count(m.joint_index(it.key())))
       throw UserError(file, "/controller/A/" + it.key(),
                       "A is defined only for impedance-controlled joints");
+  std::vector<std::optional<control::TargetImpedance>> constant;
   for (std::size_t s = 0; s < cfg.impedance_joints.size(); ++s) {
     const int j = cfg.impedance_joints[s];
     const std::string& name = m.joints[j].name;
-    if (!imp.contains(name))
+    if (imp.contains(name)) {
+      constant.push_back(control::TargetImpedance{imp[name]["I"], imp[name]["b"], imp[name]["k"]});
+    } else if (c.contains("schedule")) {
+      constant.push_back(std::nullopt);  // the schedule must then give every phase and field
+    } else {
       throw UserError(file, "/controller/impedance",
                       "no target impedance for joint \"" + name + "\"",
                       "give {\"I\": …, \"b\": …, \"k\": …}");
-    control::TargetImpedance t{imp[name]["I"], imp[name]["b"], imp[name]["k"]};
-    cfg.target.push_back(t);
+    }
     cfg.A[s] = A_all[j];
     if (!(cfg.A[s] < 0))
       throw UserError(file, "/controller/A/" + name, "A must be Hurwitz: every entry negative");
@@ -254,7 +259,14 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
                     "each hold restarts the solver (about 0.1 ms); use 1e-5 s or more");
   cfg.feedthrough = c["force_feedthrough"] == "full" ? control::ForceFeedthrough::Full
                                                      : control::ForceFeedthrough::ImpedanceJoints;
+  auto schedule = build_schedule(c, doc["reference"]["stride_period_s"].get<double>(), m,
+                                 e.environment, cfg.impedance_joints, constant, file);
+  // Without a schedule the target is the constant one; with one, the first phase's stands in
+  // for reports of the configuration.
+  for (std::size_t s = 0; s < constant.size(); ++s)
+    cfg.target.push_back(constant[s] && !schedule ? *constant[s] : schedule->targets[0][s]);
   e.controller = control::make_controller(cfg, m.dof(), theta0);
+  e.controller.schedule = std::move(schedule);
 
   // Reference (needs the environment for the hip preload).
   e.reference = build_reference(doc["reference"], m, e.environment, file, base_dir, out.warnings);

@@ -1,0 +1,153 @@
+#include "control/impedance_schedule.hpp"
+
+#include <algorithm>
+
+namespace rpbc::control {
+
+namespace {
+
+bool same(const TargetImpedance& a, const TargetImpedance& b) {
+  return a.inertia == b.inertia && a.damping == b.damping && a.stiffness == b.stiffness;
+}
+
+// The transition from `from` to `to` begun tau seconds ago. T = from + σ(to − from) keeps T
+// bitwise equal to `to` once σ = 1 only if from == to, so past the blend `to` is used as is.
+void blend(const TargetImpedance& from, const TargetImpedance& to, double tau, double blend_s,
+           TargetImpedance& target, TargetImpedance& rate) {
+  const double x = tau / blend_s;
+  const double sigma = x * x * (3 - 2 * x);
+  const double sigma_rate = 6 * x * (1 - x) / blend_s;
+  target.inertia = from.inertia + sigma * (to.inertia - from.inertia);
+  target.damping = from.damping + sigma * (to.damping - from.damping);
+  target.stiffness = from.stiffness + sigma * (to.stiffness - from.stiffness);
+  rate.inertia = sigma_rate * (to.inertia - from.inertia);
+  rate.damping = sigma_rate * (to.damping - from.damping);
+  rate.stiffness = sigma_rate * (to.stiffness - from.stiffness);
+}
+
+// Strictly later than t, beyond rounding: a breakpoint just reached is not the next one.
+bool after(double candidate, double t) {
+  return candidate > t + 1e-12 * std::max(1.0, t);
+}
+
+}  // namespace
+
+bool ImpedanceSchedule::same_targets(int p, int q) const {
+  for (std::size_t c = 0; c < targets[p].size(); ++c)
+    if (!same(targets[p][c], targets[q][c])) return false;
+  return true;
+}
+
+ScheduleState initial_schedule_state(const ImpedanceSchedule& schedule, int phase) {
+  ScheduleState s;
+  s.phase = phase;
+  s.switch_time_s = -INFINITY;
+  s.from = schedule.targets[phase];
+  return s;
+}
+
+void gait_fraction_phase(const PhaseModel& phases, double t, int& phase, double& start_s) {
+  const double T = phases.period_s;
+  const double cycles = std::floor(t / T);
+  const double fraction = t / T - cycles;
+  const auto& b = phases.boundaries;
+  const int P = static_cast<int>(b.size());
+  // The last boundary not after the fraction; before the first one the stride's last phase
+  // is still running.
+  const auto it = std::upper_bound(b.begin(), b.end(), fraction);
+  if (it == b.begin()) {
+    phase = P - 1;
+    start_s = (cycles - 1 + b[P - 1]) * T;
+  } else {
+    phase = static_cast<int>(it - b.begin()) - 1;
+    start_s = (cycles + b[phase]) * T;
+  }
+}
+
+int active_phase(const ImpedanceSchedule& schedule, const ScheduleState& state, double t,
+                 bool* in_transition) {
+  int phase = state.phase;
+  double start = state.switch_time_s;
+  bool moving = true;
+  if (schedule.phases.source == PhaseSource::GaitFraction) {
+    gait_fraction_phase(schedule.phases, t, phase, start);
+    const int P = schedule.phases.size();
+    moving = start > 0 && !schedule.same_targets(phase, (phase + P - 1) % P);
+  }
+  if (in_transition) *in_transition = moving && t - start < schedule.blend_s;
+  return phase;
+}
+
+void switch_phase(const ImpedanceSchedule& schedule, ScheduleState& state, int phase, double t) {
+  if (phase == state.phase) return;
+  std::vector<TargetImpedance> now(state.from.size()), rate(state.from.size());
+  scheduled_target(schedule, state, t, now.data(), rate.data());
+  state.from = now;
+  state.phase = phase;
+  state.switch_time_s = t;
+}
+
+void scheduled_target(const ImpedanceSchedule& schedule, const ScheduleState& state, double t,
+                      TargetImpedance* target, TargetImpedance* rate) {
+  const int m = static_cast<int>(schedule.targets.front().size());
+  int phase = 0;
+  double start = 0;
+  const TargetImpedance* from = nullptr;
+  if (schedule.phases.source == PhaseSource::ContactEvents) {
+    phase = state.phase;
+    start = state.switch_time_s;
+    from = state.from.data();
+  } else {
+    gait_fraction_phase(schedule.phases, t, phase, start);
+    // A run that starts inside a phase has no transition into it.
+    if (start > 0) {
+      const int previous = (phase + schedule.phases.size() - 1) % schedule.phases.size();
+      from = schedule.targets[previous].data();
+    }
+  }
+  const auto& to = schedule.targets[phase];
+  const double tau = t - start;
+  const bool blending = from && schedule.blend_s > 0 && tau < schedule.blend_s;
+  for (int c = 0; c < m; ++c) {
+    if (blending) {
+      blend(from[c], to[c], std::max(0.0, tau), schedule.blend_s, target[c], rate[c]);
+    } else {
+      target[c] = to[c];
+      rate[c] = TargetImpedance{0, 0, 0};
+    }
+  }
+}
+
+double next_schedule_breakpoint(const ImpedanceSchedule& schedule, const ScheduleState& state,
+                                double t) {
+  const double blend = schedule.blend_s;
+  if (schedule.phases.source == PhaseSource::ContactEvents) {
+    const double end = state.switch_time_s + blend;
+    bool moving = false;
+    for (std::size_t c = 0; c < state.from.size(); ++c)
+      moving = moving || !same(state.from[c], schedule.targets[state.phase][c]);
+    return blend > 0 && moving && after(end, t) ? end : INFINITY;
+  }
+  const PhaseModel& ph = schedule.phases;
+  const int P = ph.size();
+  int phase = 0;
+  double start = 0;
+  gait_fraction_phase(ph, t, phase, start);
+  double best = INFINITY;
+  auto consider = [&](double candidate) {
+    if (after(candidate, t)) best = std::min(best, candidate);
+  };
+  // The transition in progress, then the next boundaries (one stride ahead covers them all).
+  const double stride_start = start - ph.boundaries[phase] * ph.period_s;
+  for (int k = 0; k <= P; ++k) {
+    const int p = (phase + k) % P;
+    const int wraps = (phase + k) / P;
+    const double boundary = stride_start + (wraps + ph.boundaries[p]) * ph.period_s;
+    if (schedule.same_targets(p, (p + P - 1) % P)) continue;
+    if (boundary > 0 || k > 0) consider(boundary);
+    if (blend > 0 && boundary > 0) consider(boundary + blend);
+  }
+  return best;
+}
+
+}  // namespace rpbc::control
