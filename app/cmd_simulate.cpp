@@ -17,6 +17,7 @@
 #include "sim/simulate.hpp"
 #include "spec/campaign_loader.hpp"
 #include "spec/experiment_loader.hpp"
+#include "spec/optimize_loader.hpp"
 
 namespace rpbc::cli {
 namespace {
@@ -100,6 +101,24 @@ int run_simulate(const SimulateOptions& o) {
                          {"seed", draw->seed},
                          {"master_seed", loaded_campaign->plan.seed},
                          {"within_rho", record.within_rho}};
+  }
+  // A spec with an /optimize block (e.g. rpbc optimize's best.json): the run's objective J,
+  // computed as rpbc optimize computes it for one plant.
+  if (spec.resolved.contains("optimize")) {
+    const auto terms = spec::parse_objective_terms(spec);
+    nlohmann::json report = nlohmann::json::object();
+    std::vector<double> raw;
+    bool scaled = true;
+    for (const auto& t : terms) {
+      raw.push_back(result.ok ? optimize::term_value(t, *experiment, result, &summary) : NAN);
+      scaled = scaled && std::isfinite(t.scale);
+      report[t.name] = {{"value", io::finite_or_null(raw.back())},
+                        {"scale", io::finite_or_null(t.scale)},
+                        {"weight", t.weight}};
+    }
+    const double J = optimize::member_objective(terms, raw.data());
+    summary["objective"] = {{"value", scaled ? io::finite_or_null(J) : nlohmann::json(nullptr)},
+                            {"terms", report}};
   }
   const auto outcomes = io::evaluate_checks(summary, spec.checks);
   const std::string summary_text = io::dump_json(summary);

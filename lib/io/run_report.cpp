@@ -73,7 +73,9 @@ nlohmann::json summary_json(const sim::Experiment& e, const spec::PlantInfo& pla
                       {"rms_error", finite_or_null(j.rms_error)},
                       {"max_abs_error", finite_or_null(j.max_abs_error)},
                       {"max_abs_torque", finite_or_null(j.max_abs_torque)},
-                      {"torque_total_variation", finite_or_null(j.torque_total_variation)}};
+                      {"torque_total_variation", finite_or_null(j.torque_total_variation)},
+                      {"energy_consumed_J", finite_or_null(j.energy_consumed_J)},
+                      {"energy_regenerated_J", finite_or_null(j.energy_regenerated_J)}};
   s["joints"] = joints;
   nlohmann::json contacts = nlohmann::json::object();
   for (const auto& c : r.contacts)

@@ -31,6 +31,7 @@ int n_phases(const Experiment& e) {
 
 MetricsAccumulator::MetricsAccumulator(const Experiment& e)
     : sum_square_error_(e.dof(), 0.0),
+      previous_joint_power_(VectorN::Zero(e.dof())),
       fit_AtA_(n_phases(e) * e.n_impedance(), Eigen::Matrix3d::Zero()),
       fit_Aty_(n_phases(e) * e.n_impedance(), Eigen::Vector3d::Zero()),
       fit_yty_(n_phases(e) * e.n_impedance(), 0.0),
@@ -63,6 +64,12 @@ void MetricsAccumulator::add_sample(const Experiment& e, const ClosedLoopWorkspa
     sum_square_error_[j] += err * err;
     if (!first_) jm.torque_total_variation += std::abs(s.u[j] - previous_u_[j]);
     const double p = s.u[j] * ws.qd[j];
+    if (!first_) {
+      const double dt = t - previous_t_, p_prev = previous_joint_power_[j];
+      jm.energy_consumed_J += 0.5 * dt * (std::max(0.0, p) + std::max(0.0, p_prev));
+      jm.energy_regenerated_J += 0.5 * dt * (std::max(0.0, -p) + std::max(0.0, -p_prev));
+    }
+    previous_joint_power_[j] = p;
     power += p;
     power_pos += std::max(0.0, p);
     power_neg += std::max(0.0, -p);

@@ -21,6 +21,7 @@ class MetricsAccumulator {
  private:
   RunResult partial_;
   std::vector<double> sum_square_error_;
+  VectorN previous_joint_power_;
   VectorN previous_u_;
   double previous_t_ = 0, previous_power_pos_ = 0, previous_power_neg_ = 0, previous_V_ = 0;
   long deadzone_samples_ = 0;

@@ -16,6 +16,8 @@ struct JointMetrics {
   double max_abs_error = 0;
   double max_abs_torque = 0;          // max_t |u| [N·m or N]
   double torque_total_variation = 0;  // Σ |u(t_k) − u(t_{k−1})| over output samples: chattering
+  double energy_consumed_J = 0;       // ∫ max(0, u q̇) dt of this joint's actuator
+  double energy_regenerated_J = 0;    // ∫ max(0, −u q̇) dt
 };
 
 struct ContactMetrics {

@@ -38,12 +38,10 @@ LoadedCampaign build_campaign(const LoadedSpec& spec) {
                     "the belt is perturbed but the experiment has no contact",
                     "set the relative perturbations to 0 or use /environment/kind belt");
 
-  if (c["rho"] == "from_perturbation") {
-    control::ControllerConfig cfg = plan.base.controller.config;
-    const ParamVector theta0 = plan.base.controller.theta0;
-    cfg.rho = u.relative * theta0.norm();
-    plan.base.controller = control::make_controller(cfg, plan.base.dof(), theta0);
-  }
+  // ρ enters the robust term only (no derived gain depends on it), so it is set in place; the
+  // rest of the controller, its schedule included, stays as built.
+  if (c["rho"] == "from_perturbation")
+    plan.base.controller.config.rho = u.relative * plan.base.controller.theta0.norm();
   plan.layout.factors = campaign::factor_names(plan.base, u);
   plan.layout.metrics = campaign::metric_pointers(plan.base);
   out.campaign_checks = parse_checks(c["checks"], file, "/campaign/checks");

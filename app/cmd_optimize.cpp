@@ -1,0 +1,286 @@
+// `rpbc optimize SPEC.json --out DIR`: NLopt chooses the schedule's (I, b, k) values to minimise
+// the spec's /optimize objective, on the spec's plant or on an ensemble of perturbed plants,
+// optionally as a Pareto front (--pareto). Every simulated evaluation is appended to
+// evaluations.partial.jsonl as it finishes, so --resume replays them instead of simulating
+// again; history.csv, summary.json, best.json (and pareto.csv) are written atomically at the end.
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "commands.hpp"
+#include "interrupt.hpp"
+#include "io/append_log.hpp"
+#include "io/atomic_file.hpp"
+#include "io/json_output.hpp"
+#include "io/optimize_report.hpp"
+#include "io/output_dir.hpp"
+#include "io/provenance.hpp"
+#include "io/sha256.hpp"
+#include "optimize/pareto_sweep.hpp"
+#include "spec/optimize_loader.hpp"
+
+namespace rpbc::cli {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr const char* kLogPartial = "evaluations.partial.jsonl";
+constexpr const char* kLog = "evaluations.jsonl";
+
+struct OptimizeOptions {
+  std::string spec_file, out_dir;
+  std::vector<std::string> sets;
+  int threads = 0;
+  long max_evaluations = 0;
+  bool resume = false, force = false, pareto = false, evaluate_only = false, quiet = false;
+};
+
+// What identifies the evaluations of a run: the resolved spec without the stopping settings
+// (a resumed run may be given a larger budget).
+std::string identity_header(const nlohmann::json& resolved) {
+  nlohmann::json id = resolved;
+  for (const char* key : {"max_evaluations", "max_time_s"}) id["optimize"].erase(key);
+  if (id["optimize"].contains("pareto")) id["optimize"]["pareto"].erase("max_evaluations");
+  return nlohmann::json{{"rpbc_evaluations", "1"}, {"spec_sha256", io::sha256_hex(id.dump())}}
+             .dump() +
+         "\n";
+}
+
+int run_optimize(const OptimizeOptions& o) {
+  std::vector<std::string> sets = o.sets;
+  if (o.max_evaluations > 0)
+    sets.push_back("/optimize/max_evaluations=" + std::to_string(o.max_evaluations));
+  const spec::LoadedSpec spec = spec::load_experiment(o.spec_file, sets);
+  optimize::OptimizationPlan plan = spec::build_optimization(spec);
+  if (o.pareto && !plan.pareto)
+    throw UserError(spec.path.string(), "/optimize", "--pareto needs /optimize/pareto");
+  if (!o.pareto) plan.pareto.reset();
+  const int threads = o.threads > 0
+                          ? o.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const fs::path out = o.out_dir.empty()
+                           ? fs::path("results") / (spec.experiment.name + "_optimize")
+                           : fs::path(o.out_dir);
+  std::vector<std::string> files{"history.csv", "summary.json", "best.json", "manifest.json", kLog};
+  if (plan.pareto) {
+    files.push_back("pareto.csv");
+    files.push_back("pareto_summary.json");
+  }
+  if (!o.resume) files.push_back(kLogPartial);
+  io::prepare_output_dir(out, o.force || o.resume, o.resume ? std::vector<std::string>{} : files);
+  for (const auto& w : spec.warnings) std::cerr << "rpbc: warning: " << w << '\n';
+
+  // The evaluation cache: what a previous run of the same spec simulated.
+  optimize::EvaluationCache cache;
+  const std::string header = identity_header(spec.resolved);
+  if (o.resume && !fs::exists(out / kLogPartial) && fs::exists(out / kLog))
+    fs::rename(out / kLog, out / kLogPartial);
+  const bool reopen = o.resume && fs::exists(out / kLogPartial);
+  io::AppendLog log = [&] {
+    if (!reopen) return io::AppendLog::create(out / kLogPartial, header);
+    return io::AppendLog::reopen(out / kLogPartial, header, [&](std::string_view line, long) {
+      std::vector<double> u;
+      optimize::CandidateOutcome outcome;
+      if (!io::parse_evaluation_line(line, plan, u, outcome)) return false;
+      cache.insert(u, std::move(outcome));
+      return true;
+    });
+  }();
+  if (reopen && !o.quiet)
+    std::cerr << "rpbc: resuming with " << cache.size() << " finished evaluations\n";
+
+  InterruptGuard interrupt;
+  const auto wall_start = std::chrono::steady_clock::now();
+  const std::string started = io::utc_timestamp_now();
+  std::vector<double> u0(plan.decision.size());
+  const std::vector<double> values0 = plan.decision.values_of(*plan.base.controller.schedule);
+  for (int i = 0; i < plan.decision.size(); ++i) u0[i] = plan.decision.to_unit(i, values0[i]);
+  // The initial point first: it sets the scales of the terms left unscaled.
+  long initial_simulated = 0;
+  if (!cache.find(u0)) {
+    initial_simulated = 1;
+    auto initial = optimize::evaluate_candidate(plan, values0, threads, interrupt.flag());
+    if (interrupt.flag()->load()) return 128 + std::max(2, interrupt.signal_number());
+    log.append(io::evaluation_line(u0, initial));
+    cache.insert(u0, std::move(initial));
+  }
+  for (const auto& w : optimize::resolve_scales(plan, *cache.find(u0)))
+    std::cerr << "rpbc: warning: " << w << '\n';
+
+  double best_so_far = INFINITY;
+  optimize::Optimizer::Callbacks callbacks;
+  callbacks.on_simulated = [&](const std::vector<double>& u, const optimize::CandidateOutcome& c) {
+    log.append(io::evaluation_line(u, c));
+  };
+  callbacks.on_row = [&](const optimize::HistoryRow& row) {
+    if (row.feasible) best_so_far = std::min(best_so_far, row.objective);
+    if (!o.quiet)
+      std::cerr << "rpbc: evaluation " << row.evaluation << " (run " << row.run
+                << "): " << row.objective << (row.feasible ? "" : " infeasible")
+                << (row.status == "ok" ? "" : " [" + row.reason + "]") << ", best " << best_so_far
+                << '\n';
+  };
+  optimize::Optimizer opt(plan, threads, cache, callbacks, interrupt.flag());
+  optimize::SubProblem main_problem;
+  main_problem.label = "optimize";
+  main_problem.max_evaluations = plan.solver.max_evaluations;
+  const optimize::HistoryRow initial = opt.evaluate(main_problem, u0);
+
+  optimize::HistoryRow best = initial;
+  std::vector<double> best_unit = u0;
+  nlohmann::json solver_json = nullptr;
+  std::optional<optimize::ParetoResult> front;
+  bool interrupted = false;
+  if (plan.pareto) {
+    front = optimize::pareto_sweep(opt, plan, u0, 1);
+    interrupted = front->interrupted;
+    if (front->knee >= 0) {
+      const auto& knee = front->front[front->knee];
+      best = opt.history()[knee.evaluation];
+      for (int i = 0; i < plan.decision.size(); ++i)
+        best_unit[i] = plan.decision.to_unit(i, knee.values[i]);
+    }
+  } else if (!o.evaluate_only) {
+    const optimize::RunReport r = opt.run(main_problem, u0);
+    interrupted = r.interrupted;
+    solver_json = {{"algorithm", plan.solver.algorithm},
+                   {"nlopt_result", r.solver.code_name},
+                   {"nlopt_code", r.solver.nlopt_code},
+                   {"message", r.solver.message},
+                   {"constraint_method", r.solver.constraint_method},
+                   {"evaluations", r.solver.evaluations}};
+    // The best row (feasible first, then lowest J; the initial point counts too).
+    if (!r.best_unit.empty() && (r.best.feasible || !best.feasible) &&
+        (r.best.objective < best.objective || (r.best.feasible && !best.feasible))) {
+      best = r.best;
+      best_unit = r.best_unit;
+    }
+  }
+  if (interrupted) {
+    const int sig = interrupt.signal_number();
+    std::cerr << "rpbc: interrupted; " << (opt.simulated() + initial_simulated)
+              << " new evaluations are in " << (out / kLogPartial).string()
+              << "; continue with the same command and --resume\n";
+    return 128 + (sig > 0 ? sig : 2);
+  }
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+
+  // Outputs.
+  nlohmann::json summary;
+  summary["rpbc_optimize_summary"] = "1";
+  summary["name"] = spec.experiment.name;
+  summary["mode"] = plan.pareto ? "pareto" : o.evaluate_only ? "evaluate" : "optimize";
+  summary["solver"] = solver_json;
+  summary["ensemble"] = {
+      {"members", plan.members.size()},
+      {"plants", plan.ensemble() ? "campaign samples 0…N−1 (common random numbers)" : "the spec's"},
+      {"aggregate", plan.aggregate == optimize::Aggregate::Mean    ? "mean"
+                    : plan.aggregate == optimize::Aggregate::Worst ? "worst"
+                                                                   : "cvar"},
+      {"cvar_level", plan.cvar_level}};
+  summary["initial"] = io::scored_json(plan, initial);
+  summary["best"] = io::scored_json(plan, best);
+  summary["improvement"] = {{"absolute", initial.scored.objective - best.scored.objective},
+                            {"relative", initial.scored.objective != 0
+                                             ? (initial.scored.objective - best.scored.objective) /
+                                                   std::abs(initial.scored.objective)
+                                             : 0.0}};
+  nlohmann::json active = nlohmann::json::array();
+  for (int i = 0; i < plan.decision.size(); ++i) {
+    if (best_unit[i] <= 1e-6)
+      active.push_back({{"variable", plan.decision.variables[i].name}, {"bound", "lower"}});
+    if (best_unit[i] >= 1 - 1e-6)
+      active.push_back({{"variable", plan.decision.variables[i].name}, {"bound", "upper"}});
+  }
+  summary["active_bounds"] = active;
+  nlohmann::json violations = nlohmann::json::object();
+  for (std::size_t k = 0; k < plan.constraints.size(); ++k)
+    if (best.scored.constraints[k] > 0)
+      violations[plan.constraints[k].term.name] = best.scored.constraints[k];
+  summary["constraint_violations"] = violations;
+  // A robust schedule's objective on the spec's own plant too (what best.json reproduces).
+  if (plan.ensemble()) {
+    optimize::OptimizationPlan nominal = plan;
+    nominal.members = {plan.base};
+    nominal.member_samples.clear();
+    nominal.member_failures = {""};
+    const auto outcome = optimize::evaluate_candidate(nominal, best.values, 1);
+    const auto s = optimize::score(nominal, outcome);
+    summary["best_on_spec_plant"] = {
+        {"objective", s.ok ? nlohmann::json(s.objective) : nlohmann::json(nullptr)},
+        {"status", s.ok ? "ok" : "failed"}};
+  }
+  summary["evaluations"] = {{"total", opt.history().size()},
+                            {"simulated", (opt.simulated() + initial_simulated)},
+                            {"from_cache", opt.cache_hits()},
+                            {"simulations", (opt.simulated() + initial_simulated) *
+                                                static_cast<long>(plan.members.size())}};
+  summary["timing"] = {
+      {"wall_time_s", wall},
+      {"threads", threads},
+      {"evaluations_per_second", wall > 0 ? (opt.simulated() + initial_simulated) / wall : 0.0}};
+
+  const std::string history = io::history_csv(plan, opt.history());
+  const std::string summary_text = io::dump_json(summary);
+  const std::string best_text =
+      io::dump_json(io::best_spec(spec.resolved, plan, best.values, spec.path.parent_path(), out));
+  io::write_file_atomically(out / "history.csv", history);
+  io::write_file_atomically(out / "best.json", best_text);
+  io::write_file_atomically(out / "summary.json", summary_text);
+  nlohmann::json manifest = {
+      {"rpbc_manifest", "1"},          {"command", "optimize"},
+      {"spec", spec.path.string()},    {"resolved_spec", spec.resolved},
+      {"started_utc", started},        {"finished_utc", io::utc_timestamp_now()},
+      {"provenance", io::provenance()}};
+  manifest["files"] = {{"history.csv", {{"sha256", io::sha256_hex(history)}}},
+                       {"best.json", {{"sha256", io::sha256_hex(best_text)}}},
+                       {"summary.json", {{"sha256", io::sha256_hex(summary_text)}}}};
+  if (front) {
+    const std::string csv = io::pareto_csv(plan, *front);
+    const std::string ps = io::dump_json(io::pareto_summary(plan, *front));
+    io::write_file_atomically(out / "pareto.csv", csv);
+    io::write_file_atomically(out / "pareto_summary.json", ps);
+    manifest["files"]["pareto.csv"] = {{"sha256", io::sha256_hex(csv)}};
+    manifest["files"]["pareto_summary.json"] = {{"sha256", io::sha256_hex(ps)}};
+  }
+  log.commit(out / kLog);
+  manifest["files"][kLog] = {{"sha256", io::sha256_file_hex(out / kLog)}};
+  io::write_file_atomically(out / "manifest.json", io::dump_json(manifest));
+  if (!o.quiet) {
+    std::cout << spec.experiment.name << ": J " << initial.scored.objective << " → "
+              << best.scored.objective << " in " << opt.history().size() << " evaluations ("
+              << (opt.simulated() + initial_simulated) << " simulated), " << wall << " s";
+    if (front)
+      std::cout << "; front of " << front->front.size() << " points, hypervolume "
+                << front->hypervolume;
+    std::cout << "\nresults in " << out.string() << '\n';
+  }
+  return best.scored.feasible ? kExitOk : kExitCheckFailed;
+}
+
+}  // namespace
+
+void add_optimize_command(CLI::App& root, Context& ctx) {
+  auto o = std::make_shared<OptimizeOptions>();
+  CLI::App* sub = root.add_subcommand(
+      "optimize", "Choose the impedance schedule that minimises the spec's /optimize objective");
+  sub->add_option("spec", o->spec_file,
+                  "Experiment spec (JSON) with /controller/schedule and /optimize")
+      ->required();
+  sub->add_option("--out", o->out_dir, "Output directory (default: results/<name>_optimize)");
+  sub->add_option("--threads", o->threads, "Threads for the ensemble members (default 0: all)");
+  sub->add_option("--max-evaluations", o->max_evaluations, "Sets /optimize/max_evaluations")
+      ->check(CLI::Range(1L, 1000000L));
+  CLI::Option* resume =
+      sub->add_flag("--resume", o->resume, "Continue an interrupted optimisation in --out");
+  sub->add_flag("--force", o->force, "Overwrite results already in the output directory")
+      ->excludes(resume);
+  sub->add_flag("--pareto", o->pareto, "Sweep /optimize/pareto into a Pareto front");
+  sub->add_flag("--evaluate", o->evaluate_only, "Only evaluate the spec's own schedule");
+  sub->add_flag("--quiet", o->quiet, "Print nothing but warnings and errors");
+  add_set_option(*sub, o->sets);
+  sub->callback([o, &ctx] { ctx.exit_code = run_optimize(*o); });
+}
+
+}  // namespace rpbc::cli

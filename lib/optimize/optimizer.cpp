@@ -1,0 +1,99 @@
+#include "optimize/optimizer.hpp"
+
+#include <cstring>
+#include <nlopt.hpp>
+#include <sstream>
+
+namespace rpbc::optimize {
+
+std::string EvaluationCache::key(const std::vector<double>& u) {
+  std::ostringstream os;
+  for (double v : u) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    os << std::hex << bits << ',';
+  }
+  return os.str();
+}
+
+const CandidateOutcome* EvaluationCache::find(const std::vector<double>& u) const {
+  const auto it = entries_.find(key(u));
+  return it == entries_.end() ? nullptr : &it->second;
+}
+
+void EvaluationCache::insert(const std::vector<double>& u, CandidateOutcome outcome) {
+  entries_[key(u)] = std::move(outcome);
+}
+
+Optimizer::Optimizer(const OptimizationPlan& plan, int threads, EvaluationCache& cache,
+                     Callbacks callbacks, const std::atomic<bool>* cancel)
+    : plan_(plan),
+      threads_(threads),
+      cache_(cache),
+      callbacks_(std::move(callbacks)),
+      cancel_(cancel) {}
+
+const CandidateOutcome& Optimizer::outcome(const std::vector<double>& u) {
+  if (const CandidateOutcome* hit = cache_.find(u)) {
+    ++cache_hits_;
+    return *hit;
+  }
+  CandidateOutcome fresh =
+      evaluate_candidate(plan_, plan_.decision.values_from_unit(u), threads_, cancel_);
+  // A cancelled simulation is not a result: it must neither be cached nor logged.
+  if (cancel_ && cancel_->load()) throw nlopt::forced_stop();
+  ++simulated_;
+  if (callbacks_.on_simulated) callbacks_.on_simulated(u, fresh);
+  cache_.insert(u, std::move(fresh));
+  return *cache_.find(u);
+}
+
+HistoryRow Optimizer::evaluate(const SubProblem& sub, const std::vector<double>& u) {
+  HistoryRow row;
+  row.scored = score(plan_, outcome(u));
+  row.evaluation = static_cast<long>(history_.size());
+  row.run = sub.run;
+  row.status = row.scored.ok ? "ok" : "failed";
+  row.reason = row.scored.reason;
+  row.objective = sub.objective ? sub.objective(row.scored) : row.scored.objective;
+  row.feasible = row.scored.feasible;
+  for (const auto& c : sub.extra_constraints) row.feasible = row.feasible && c(row.scored) <= 0;
+  row.values = plan_.decision.values_from_unit(u);
+  history_.push_back(row);
+  if (callbacks_.on_row) callbacks_.on_row(row);
+  return row;
+}
+
+RunReport Optimizer::run(const SubProblem& sub, const std::vector<double>& u0) {
+  const int n = plan_.decision.size();
+  SolverOptions options = plan_.solver;
+  options.max_evaluations = sub.max_evaluations;
+  const int n_constraints =
+      static_cast<int>(plan_.constraints.size() + sub.extra_constraints.size());
+  std::map<std::string, HistoryRow> rows;  // the latest row per point, to report the best
+  auto evaluate_point = [&](const std::vector<double>& u) {
+    const HistoryRow row = evaluate(sub, u);
+    rows[EvaluationCache::key(u)] = row;
+    Evaluation e;
+    e.objective = row.objective;
+    e.constraints = row.scored.constraints;
+    for (const auto& c : sub.extra_constraints) e.constraints.push_back(c(row.scored));
+    return e;
+  };
+  RunReport report;
+  try {
+    report.solver = minimize(options, std::vector<double>(n, 0.0), std::vector<double>(n, 1.0), u0,
+                             n_constraints, evaluate_point, cancel_);
+  } catch (const nlopt::forced_stop&) {
+    // outcome() stops a run whose simulations were cancelled mid-way.
+    report.interrupted = true;
+    return report;
+  }
+  report.interrupted = report.solver.code_name == "FORCED_STOP";
+  report.best_unit = report.solver.x_best;
+  const auto it = rows.find(EvaluationCache::key(report.best_unit));
+  if (it != rows.end()) report.best = it->second;
+  return report;
+}
+
+}  // namespace rpbc::optimize

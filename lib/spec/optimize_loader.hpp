@@ -1,0 +1,20 @@
+#pragma once
+// The /optimize block of an experiment spec → an immutable optimize::OptimizationPlan, with
+// the checks the schema cannot make: variables name IC joints and phases of the schedule,
+// bounds are ordered (positive for log scale) and hold the spec's own values, term names are
+// distinct, the NLopt algorithm exists and is derivative-free.
+#include "optimize/optimization_plan.hpp"
+#include "spec/experiment_loader.hpp"
+
+namespace rpbc::spec {
+
+// One objective term (schema-valid) of `e`'s robot.
+optimize::Term parse_term(const nlohmann::json& doc, const sim::Experiment& e,
+                          const std::string& file, const std::string& pointer);
+
+// The objective terms of /optimize/objective/terms (for `rpbc simulate` to report J).
+std::vector<optimize::Term> parse_objective_terms(const LoadedSpec& spec);
+
+optimize::OptimizationPlan build_optimization(const LoadedSpec& spec);
+
+}  // namespace rpbc::spec

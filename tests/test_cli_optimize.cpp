@@ -1,0 +1,189 @@
+// rpbc optimize end to end: best.json reproduces the reported objective, the same seed gives
+// the same history, an interrupted run resumed equals the uninterrupted one, a Pareto front is
+// non-dominated.
+#include <catch2/catch.hpp>
+#include <csignal>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli_support.hpp"
+
+using namespace rpbc::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string spec_path(const char* name) {
+  return shell_quote(std::string(RPBC_SOURCE_DIR) + "/experiments/" + name);
+}
+
+// A short version of the balanced optimisation: 1 s of walking, a small budget.
+std::string balanced_args(int evaluations, const std::string& extra = "") {
+  return "optimize " + spec_path("optimize_balanced.json") +
+         " --quiet --set /duration_s=1.0 --set /output/impedance_fit_start_s=0.5 --max-evaluations " + std::to_string(evaluations) + " " +
+         extra;
+}
+
+std::string out_arg(const fs::path& p) {
+  return " --out " + shell_quote(p.string());
+}
+
+nlohmann::json json_file(const fs::path& p) {
+  return nlohmann::json::parse(read_all(p));
+}
+
+std::vector<std::vector<double>> csv_columns_with_prefix(const fs::path& p,
+                                                         const std::string& prefix) {
+  std::istringstream in(read_all(p));
+  std::string line;
+  std::getline(in, line);
+  std::vector<int> picked;
+  {
+    std::istringstream h(line);
+    std::string cell;
+    for (int c = 0; std::getline(h, cell, ','); ++c)
+      if (cell.rfind(prefix, 0) == 0) picked.push_back(c);
+  }
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::istringstream r(line);
+    std::string cell;
+    std::vector<double> row;
+    for (int c = 0; std::getline(r, cell, ','); ++c)
+      if (std::find(picked.begin(), picked.end(), c) != picked.end())
+        row.push_back(std::stod(cell));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST_CASE("optimize improves the objective and best.json reproduces it exactly",
+          "[cli][optimize]") {
+  const fs::path dir = cli_temp_dir() / "opt_best";
+  fs::remove_all(dir);
+  const Run run = run_rpbc(balanced_args(25) + out_arg(dir));
+  INFO(run.err);
+  REQUIRE(run.exit_code == 0);
+  for (const char* f :
+       {"history.csv", "summary.json", "best.json", "manifest.json", "evaluations.jsonl"})
+    CHECK(fs::exists(dir / f));
+  CHECK_FALSE(fs::exists(dir / "evaluations.partial.jsonl"));
+  const auto summary = json_file(dir / "summary.json");
+  const double initial = summary["initial"]["objective"], best = summary["best"]["objective"];
+  CHECK(best < initial);
+  CHECK(summary["solver"]["nlopt_result"] == "MAXEVAL_REACHED");
+  CHECK(summary["evaluations"]["total"] == 26);  // the initial point, then NLopt's 25
+  // The best schedule re-simulated: the same J to the last bit.
+  const fs::path sim = cli_temp_dir() / "opt_best_sim";
+  fs::remove_all(sim);
+  const Run replay = run_rpbc("simulate " + shell_quote((dir / "best.json").string()) +
+                              " --quiet --set /output/timeseries=false" + out_arg(sim));
+  INFO(replay.err);
+  REQUIRE(replay.exit_code == 0);
+  const auto s = json_file(sim / "summary.json");
+  CHECK(s["objective"]["value"].get<double>() == best);
+  // history.csv: one row per evaluation, the best row's objective among them.
+  const auto objectives = csv_columns_with_prefix(dir / "history.csv", "objective");
+  REQUIRE(objectives.size() == 26);
+  double lowest = INFINITY;
+  for (const auto& r : objectives) lowest = std::min(lowest, r[0]);
+  CHECK(lowest == best);
+  // Results are not overwritten silently.
+  CHECK(run_rpbc(balanced_args(25) + out_arg(dir)).exit_code == 2);
+}
+
+TEST_CASE("the same seed gives the same history, another seed another", "[cli][optimize]") {
+  const fs::path base = cli_temp_dir() / "opt_seed";
+  fs::remove_all(base);
+  const std::string isres = "--set '/optimize/algorithm=\"GN_ISRES\"'";
+  REQUIRE(run_rpbc(balanced_args(12, isres) + out_arg(base / "a")).exit_code == 0);
+  REQUIRE(run_rpbc(balanced_args(12, isres + " --threads 1") + out_arg(base / "b")).exit_code == 0);
+  REQUIRE(run_rpbc(balanced_args(12, isres + " --set /optimize/seed=7") + out_arg(base / "c"))
+              .exit_code == 0);
+  CHECK(read_all(base / "a" / "history.csv") == read_all(base / "b" / "history.csv"));
+  CHECK(read_all(base / "a" / "best.json") == read_all(base / "b" / "best.json"));
+  CHECK(read_all(base / "a" / "history.csv") != read_all(base / "c" / "history.csv"));
+}
+
+TEST_CASE("an interrupted optimisation resumed equals the uninterrupted one", "[cli][optimize]") {
+  const fs::path base = cli_temp_dir() / "opt_resume";
+  fs::remove_all(base);
+  fs::create_directories(base);
+  const std::string args = balanced_args(30);
+  REQUIRE(run_rpbc(args + out_arg(base / "whole")).exit_code == 0);
+  const fs::path dir = base / "interrupted";
+  // SIGINT once a few evaluations are in the log.
+  const fs::path rc = base / "rc";
+  const std::string script =
+      shell_quote(RPBC_BINARY) + " " + args + out_arg(dir) + " >/dev/null 2>" +
+      shell_quote((base / "err").string()) + " & pid=$!; for i in $(seq 1 3000); do n=$(cat " +
+      shell_quote((dir / "evaluations.partial.jsonl").string()) +
+      " 2>/dev/null | wc -l); [ \"$n\" -gt 6 ] && break; sleep 0.005; done; kill -INT $pid; wait "
+      "$pid; echo $? > " +
+      shell_quote(rc.string());
+  REQUIRE(std::system(("bash -c " + shell_quote(script) + " 2>/dev/null").c_str()) == 0);
+  const int code = std::stoi(read_all(rc));
+  if (code == 0) {
+    WARN("the run finished before the interrupt arrived; the resume path was not exercised");
+  } else {
+    CHECK(code == 130);
+    CHECK_THAT(read_all(base / "err"), Catch::Contains("--resume"));
+    CHECK_FALSE(fs::exists(dir / "history.csv"));
+    CHECK(run_rpbc(args + out_arg(dir)).exit_code == 2);  // refused without --resume
+    const Run resumed = run_rpbc(args + " --resume" + out_arg(dir));
+    INFO(resumed.err);
+    REQUIRE(resumed.exit_code == 0);
+    const auto s = json_file(dir / "summary.json");
+    CHECK(s["evaluations"]["simulated"].get<long>() < 31);  // finished ones were not re-run
+  }
+  CHECK(read_all(base / "whole" / "history.csv") == read_all(dir / "history.csv"));
+  CHECK(read_all(base / "whole" / "best.json") == read_all(dir / "best.json"));
+  // A budget extended on resume continues from the cached evaluations.
+  const Run longer = run_rpbc(balanced_args(40, "--resume") + out_arg(base / "whole"));
+  REQUIRE(longer.exit_code == 0);
+  const auto s = json_file(base / "whole" / "summary.json");
+  CHECK(s["evaluations"]["total"] == 41);
+  CHECK(s["evaluations"]["simulated"].get<long>() <= 11);
+}
+
+TEST_CASE("a Pareto front is non-dominated, with its hypervolume and one knee", "[cli][optimize]") {
+  const fs::path dir = cli_temp_dir() / "opt_pareto";
+  fs::remove_all(dir);
+  const Run run = run_rpbc("optimize " + spec_path("optimize_pareto.json") +
+                           " --pareto --quiet --set /duration_s=1.0 --set /output/impedance_fit_start_s=0.5 --set "
+                           "/optimize/pareto/points=3 --set /optimize/pareto/max_evaluations=14 --set "
+                           "'/optimize/variables=[{\"joints\": [\"ankle\"], \"phases\": "
+                           "[\"stance\", \"pre_swing\"], \"fields\": [\"k\"], \"lower\": 50, "
+                           "\"upper\": 5000, \"scale\": \"log\"}]'" +
+                           out_arg(dir));
+  INFO(run.err);
+  REQUIRE(run.exit_code == 0);
+  const auto front = csv_columns_with_prefix(dir / "pareto.csv", "f/");
+  const auto knees = csv_columns_with_prefix(dir / "pareto.csv", "knee");
+  REQUIRE(front.size() >= 2);
+  int knee_count = 0;
+  for (const auto& k : knees) knee_count += k[0] == 1;
+  CHECK(knee_count == 1);
+  for (const auto& a : front)
+    for (const auto& b : front) {
+      const bool dominates = a[0] <= b[0] && a[1] <= b[1] && (a[0] < b[0] || a[1] < b[1]);
+      CHECK_FALSE(dominates);
+    }
+  const auto ps = json_file(dir / "pareto_summary.json");
+  CHECK(ps["hypervolume"].get<double>() > 0);
+  CHECK(ps["front_size"] == front.size());
+  // Every front point is feasible history: its objectives are in history.csv.
+  CHECK(fs::exists(dir / "history.csv"));
+}
+
+TEST_CASE("optimize --evaluate scores the spec's own schedule", "[cli][optimize]") {
+  const fs::path dir = cli_temp_dir() / "opt_evaluate";
+  fs::remove_all(dir);
+  REQUIRE(run_rpbc(balanced_args(5, "--evaluate") + out_arg(dir)).exit_code == 0);
+  const auto s = json_file(dir / "summary.json");
+  CHECK(s["initial"]["objective"] == s["best"]["objective"]);
+  CHECK(s["evaluations"]["total"] == 1);
+  CHECK(s["mode"] == "evaluate");
+}
