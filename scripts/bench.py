@@ -6,8 +6,9 @@
 Runs BUILD/rpbc_bench (per-call costs of the dynamics terms and the control law, the
 closed-loop right-hand side, the paper's 5 s simulation; medians of repeated batches) and
 scripts/bench_montecarlo.py (campaign samples per second at 1 and 2 threads, peak memory for
-1,000 and 10,000 samples), and adds the machine. Optimization evaluations per second are
-reported as null until `rpbc optimize` exists. Build in Release first (scripts/build.sh).
+1,000 and 10,000 samples) and scripts/bench_optimize.py (optimization evaluations per second,
+nominal and over a 16-member ensemble), and adds the machine. Build in Release first
+(scripts/build.sh).
 """
 import argparse
 import json
@@ -37,8 +38,11 @@ def record(build, mc_samples, repeats):
         [sys.executable, os.path.join(ROOT, "scripts", "bench_montecarlo.py"),
          "--rpbc", os.path.join(build, "rpbc"), "--samples", str(mc_samples),
          "--repeats", str(repeats)]))
+    opt = json.loads(subprocess.check_output(
+        [sys.executable, os.path.join(ROOT, "scripts", "bench_optimize.py"),
+         "--rpbc", os.path.join(build, "rpbc"), "--repeats", str(repeats)]))
     return {"rpbc_bench_record": "1", "machine": machine(), "core": core, "montecarlo": mc,
-            "optimize": {"evaluations_per_second": None}}
+            "optimize": opt}
 
 
 def markdown(r):
@@ -61,6 +65,12 @@ def markdown(r):
         ("Monte Carlo, 5 s paper case, 1 thread", f"{mc['samples_per_second']['threads_1']:.1f} samples/s"),
         ("Monte Carlo, 5 s paper case, 2 threads", f"{mc['samples_per_second']['threads_2']:.1f} samples/s"),
     ]
+    opt = r["optimize"]
+    rows.append(("optimize, 24 parameters, 5 s case, nominal",
+                 f"{opt['nominal']['evaluations_per_second']:.1f} evaluations/s"))
+    rows.append(("optimize, 24 parameters, 16-member ensemble, 2 threads",
+                 f"{opt['ensemble']['evaluations_per_second']:.2f} evaluations/s "
+                 f"(500 evaluations ≈ {opt['ensemble']['projected_500_evaluations_s'] / 60:.1f} min)"))
     for n, m in mc["peak_rss"].items():
         rows.append((f"campaign peak memory, {int(n):,} samples", f"{m['peak_rss_MiB']:.1f} MiB"))
     out = [f"Machine: {r['machine']['cpu']}, {r['machine']['cpus']} CPUs, {r['machine']['system']}; "

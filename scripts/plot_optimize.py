@@ -8,7 +8,7 @@ FIGDIR (default RESULT_DIR):
                    edge when they have no value) and the best feasible objective so far, one
                    step line per run;
   pareto.png       the front sorted by the first objective with the knee marked, over all
-                   evaluated points in grey when history.csv has matching term/<name> columns;
+                   evaluated points in grey when history.csv has matching pareto/<name> columns;
                    3-D for three objectives. The title gives pareto_summary.json's hypervolume.
 A missing file or column, or a cell that is not a number, exits with status 2.
 """
@@ -80,6 +80,9 @@ def load_history(result_dir):
             "feasible": integer(row, "feasible", path, line) == 1,
             "terms": {c[len("term/"):]: number(row, c, path, line)
                       for c in header if c.startswith("term/")},
+            # A Pareto sweep's objectives (pareto/<name>), normalised as in pareto.csv.
+            "pareto": {c[len("pareto/"):]: number(row, c, path, line)
+                       for c in header if c.startswith("pareto/")},
         })
     return evals
 
@@ -165,8 +168,8 @@ def plot_pareto(names, front, evals, hypervolume, out):
     three_d = len(names) == 3
     fig = plt.figure(figsize=(6.5, 5.2) if three_d else (6.5, 4.6))
     ax = fig.add_subplot(projection="3d") if three_d else fig.add_subplot()
-    cloud = [[e["terms"][n] for n in names] for e in evals
-             if e["status"] != "failed" and all(n in e["terms"] for n in names)]
+    cloud = [[e["pareto"][n] for n in names] for e in evals
+             if e["status"] != "failed" and all(n in e["pareto"] for n in names)]
     cloud = [p for p in cloud if all(math.isfinite(v) for v in p)]
     shade = {"depthshade": False} if three_d else {}  # 3-D fading would hide the knee colour
     if cloud:

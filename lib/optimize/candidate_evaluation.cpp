@@ -32,6 +32,7 @@ MemberOutcome run_member(const OptimizationPlan& plan, int i, const std::vector<
     sim::Experiment e = plan.members[i];
     plan.decision.apply(values, *e.controller.schedule);
     const sim::RunResult r = sim::simulate(e, nullptr, cancel);
+    out.solver_steps = r.solver.steps;
     if (!r.ok) {
       out.failure = r.failure.empty() ? r.status : r.failure;
       out.reason = r.reason;
@@ -60,19 +61,25 @@ MemberOutcome run_member(const OptimizationPlan& plan, int i, const std::vector<
 }  // namespace
 
 CandidateOutcome evaluate_candidate(const OptimizationPlan& plan, const std::vector<double>& values,
-                                    int threads, const std::atomic<bool>* cancel) {
+                                    int threads, const std::atomic<bool>* cancel,
+                                    const std::vector<long>* cost_hint) {
   const int n = static_cast<int>(plan.members.size());
   const auto terms = all_terms(plan);
   std::vector<Term> copies;
   for (const Term* t : terms) copies.push_back(*t);
   const bool with_summary = needs_summary(copies);
   CandidateOutcome out(n);
-  // Members go to threads dynamically; each result lands in its own slot, so the outcome is
-  // the same for any thread count.
+  // Members go to threads dynamically, the costliest first (longest-processing-time order);
+  // each result lands in its own slot, so the outcome is the same for any thread count.
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  if (cost_hint && static_cast<int>(cost_hint->size()) == n)
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return (*cost_hint)[a] > (*cost_hint)[b]; });
   std::atomic<int> next{0};
   auto work = [&] {
-    for (int i = next++; i < n; i = next++)
-      out[i] = run_member(plan, i, values, terms, with_summary, cancel);
+    for (int k = next++; k < n; k = next++)
+      out[order[k]] = run_member(plan, order[k], values, terms, with_summary, cancel);
   };
   const int workers = std::clamp(threads, 1, std::max(1, n));
   std::vector<std::thread> pool;

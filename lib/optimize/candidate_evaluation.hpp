@@ -15,15 +15,19 @@ struct MemberOutcome {
   bool ok = false;
   std::string failure, reason;  // when not ok
   std::vector<double> raw;
+  long solver_steps = 0;  // cost of the run (not part of the result; for scheduling)
 };
 using CandidateOutcome = std::vector<MemberOutcome>;  // one per member
 
 // The plan's terms, constraint terms and Pareto objectives, in that order.
 std::vector<const Term*> all_terms(const OptimizationPlan& plan);
 
-// Simulates the schedule `values` (one per decision variable) on every member.
+// Simulates the schedule `values` (one per decision variable) on every member. `cost_hint`
+// (e.g. each member's solver steps last time) only orders the work, longest first, so that one
+// slow plant does not leave the other threads idle; the outcome does not depend on it.
 CandidateOutcome evaluate_candidate(const OptimizationPlan& plan, const std::vector<double>& values,
-                                    int threads, const std::atomic<bool>* cancel = nullptr);
+                                    int threads, const std::atomic<bool>* cancel = nullptr,
+                                    const std::vector<long>* cost_hint = nullptr);
 
 struct Scored {
   bool ok = true;  // every member succeeded

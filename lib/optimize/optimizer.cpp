@@ -38,8 +38,11 @@ const CandidateOutcome& Optimizer::outcome(const std::vector<double>& u) {
     ++cache_hits_;
     return *hit;
   }
-  CandidateOutcome fresh =
-      evaluate_candidate(plan_, plan_.decision.values_from_unit(u), threads_, cancel_);
+  CandidateOutcome fresh = evaluate_candidate(plan_, plan_.decision.values_from_unit(u), threads_,
+                                              cancel_, &member_cost_);
+  member_cost_.resize(fresh.size());
+  for (std::size_t i = 0; i < fresh.size(); ++i)
+    if (fresh[i].solver_steps > 0) member_cost_[i] = fresh[i].solver_steps;
   // A cancelled simulation is not a result: it must neither be cached nor logged.
   if (cancel_ && cancel_->load()) throw nlopt::forced_stop();
   ++simulated_;

@@ -79,6 +79,7 @@ class Optimizer {
   Callbacks callbacks_;
   const std::atomic<bool>* cancel_;
   std::vector<HistoryRow> history_;
+  std::vector<long> member_cost_;  // solver steps of each member at the last simulation
   long simulated_ = 0, cache_hits_ = 0;
 };
 
