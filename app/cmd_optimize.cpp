@@ -68,6 +68,9 @@ int run_optimize(const OptimizeOptions& o) {
   }
   if (!o.resume) files.push_back(kLogPartial);
   io::prepare_output_dir(out, o.force || o.resume, o.resume ? std::vector<std::string>{} : files);
+  // --force starts afresh: the old results must not sit next to a new, unfinished run.
+  if (o.force)
+    for (const auto& f : files) fs::remove(out / f);
   for (const auto& w : spec.warnings) std::cerr << "rpbc: warning: " << w << '\n';
 
   // The evaluation cache: what a previous run of the same spec simulated.

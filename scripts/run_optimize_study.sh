@@ -2,7 +2,7 @@
 # The scheduling study (paper Section V's proposal, issue: rpbc optimize): a four-phase knee and
 # ankle schedule optimised for a balanced objective on the paper's 5 s case, the paper's two
 # constant impedances scored on the same objective, a robust schedule over a 16-member
-# ensemble (CVaR) with the nominal schedule and the constants scored on that ensemble, and a
+# ensemble (CVaR, started from the nominal optimum) with the nominal schedule and the constants scored on that ensemble, and a
 # force-versus-tracking Pareto front. Results go to results/optimize_*/, figures next to them,
 # and the tables to results/optimize_study.md. Needs a Release build (scripts/build.sh).
 # RPBC_OPT_EVALS and RPBC_ROBUST_EVALS override the budgets (for a quick look).
@@ -30,8 +30,10 @@ ok "$rpbc" optimize "$root/experiments/optimize_balanced.json" --evaluate --quie
 # best.json reproduces the reported objective.
 "$rpbc" simulate "$out/optimize_balanced/best.json" --quiet --force --out "$out/optimize_balanced/best_run"
 
-# Robust: CVaR over the ensemble, and every other schedule scored on the same ensemble.
+# Robust: CVaR over the ensemble, started from the nominal optimum (so it robustifies that
+# schedule), and every other schedule scored on the same ensemble.
 ok "$rpbc" optimize "$root/experiments/optimize_robust.json" "${robust_budget[@]}" --quiet --force \
+  --set "/controller/schedule=$(schedule_of "$out/optimize_balanced/best.json")" \
   --out "$out/optimize_robust"
 ok "$rpbc" optimize "$root/experiments/optimize_robust.json" --evaluate --quiet --force \
   --set "/controller/schedule=$(schedule_of "$out/optimize_balanced/best.json")" \

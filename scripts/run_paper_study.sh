@@ -3,7 +3,9 @@
 # low- and high-impedance cases, writes their reports into results/<case>/ and renders the
 # paper's figures as PNG next to them; then runs the Monte Carlo campaign of each case over
 # the paper's 10 % uncertainty (experiments/campaign_*.json, 1,000 plants each;
-# RPBC_STUDY_SAMPLES overrides) into results/campaign_<case>/ with its figures.
+# RPBC_STUDY_SAMPLES overrides) into results/campaign_<case>/ with its figures; then the
+# scheduling study of the paper's Section V proposal (scripts/run_optimize_study.sh:
+# rpbc optimize, nominal, robust and Pareto) into results/optimize_*/.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bash "$root/scripts/build.sh"
@@ -25,3 +27,4 @@ for setting in low high; do
     --out "$out/$campaign" --force --junit "$out/$campaign/junit.xml" || [ $? -eq 3 ]
   /usr/bin/python3 "$root/scripts/plot_campaign.py" "$out/$campaign"
 done
+RPBC_BUILD_DIR="$build" RPBC_RESULTS_DIR="$out" bash "$root/scripts/run_optimize_study.sh"

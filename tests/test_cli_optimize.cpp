@@ -20,8 +20,9 @@ std::string spec_path(const char* name) {
 // A short version of the balanced optimisation: 1 s of walking, a small budget.
 std::string balanced_args(int evaluations, const std::string& extra = "") {
   return "optimize " + spec_path("optimize_balanced.json") +
-         " --quiet --set /duration_s=1.0 --set /output/impedance_fit_start_s=0.5 --max-evaluations " + std::to_string(evaluations) + " " +
-         extra;
+         " --quiet --set /duration_s=1.0 --set /output/impedance_fit_start_s=0.5 "
+         "--max-evaluations " +
+         std::to_string(evaluations) + " " + extra;
 }
 
 std::string out_arg(const fs::path& p) {
@@ -151,13 +152,14 @@ TEST_CASE("an interrupted optimisation resumed equals the uninterrupted one", "[
 TEST_CASE("a Pareto front is non-dominated, with its hypervolume and one knee", "[cli][optimize]") {
   const fs::path dir = cli_temp_dir() / "opt_pareto";
   fs::remove_all(dir);
-  const Run run = run_rpbc("optimize " + spec_path("optimize_pareto.json") +
-                           " --pareto --quiet --set /duration_s=1.0 --set /output/impedance_fit_start_s=0.5 --set "
-                           "/optimize/pareto/points=3 --set /optimize/pareto/max_evaluations=14 --set "
-                           "'/optimize/variables=[{\"joints\": [\"ankle\"], \"phases\": "
-                           "[\"stance\", \"pre_swing\"], \"fields\": [\"k\"], \"lower\": 50, "
-                           "\"upper\": 5000, \"scale\": \"log\"}]'" +
-                           out_arg(dir));
+  const Run run = run_rpbc(
+      "optimize " + spec_path("optimize_pareto.json") +
+      " --pareto --quiet --set /duration_s=1.0 --set /output/impedance_fit_start_s=0.5 --set "
+      "/optimize/pareto/points=3 --set /optimize/pareto/max_evaluations=14 --set "
+      "'/optimize/variables=[{\"joints\": [\"ankle\"], \"phases\": "
+      "[\"stance\", \"pre_swing\"], \"fields\": [\"k\"], \"lower\": 50, "
+      "\"upper\": 5000, \"scale\": \"log\"}]'" +
+      out_arg(dir));
   INFO(run.err);
   REQUIRE(run.exit_code == 0);
   const auto front = csv_columns_with_prefix(dir / "pareto.csv", "f/");
@@ -186,4 +188,36 @@ TEST_CASE("optimize --evaluate scores the spec's own schedule", "[cli][optimize]
   CHECK(s["initial"]["objective"] == s["best"]["objective"]);
   CHECK(s["evaluations"]["total"] == 1);
   CHECK(s["mode"] == "evaluate");
+}
+
+TEST_CASE("a constraint is honoured natively by COBYLA and through AUGLAG by BOBYQA",
+          "[cli][optimize]") {
+  // Minimise the contact force and energy alone while the IC tracking error may not exceed
+  // its initial value: the unconstrained optimum trades tracking away (softer joints).
+  const std::string constraint =
+      "--set '/optimize/objective/terms=[{\"kind\": \"peak_contact_force\", \"scale\": 1000}]' "
+      "--set '/optimize/constraints=[{\"term\": {\"kind\": \"tracking_error\"}, \"max\": "
+      "0.0915}]' --set '/optimize/variables=[{\"joints\": [\"knee\", \"ankle\"], \"phases\": "
+      "[\"stance\"], \"fields\": [\"k\"], \"lower\": 50, \"upper\": 5000, \"scale\": \"log\"}]'";
+  for (const char* algorithm : {"LN_COBYLA", "LN_BOBYQA"}) {
+    const fs::path dir = cli_temp_dir() / (std::string("opt_constraint_") + algorithm);
+    fs::remove_all(dir);
+    const Run run = run_rpbc(
+        balanced_args(30, constraint + " --set '/optimize/algorithm=\"" + algorithm + "\"'") +
+        out_arg(dir));
+    INFO(algorithm << ": " << run.err);
+    REQUIRE(run.exit_code == 0);
+    const auto s = json_file(dir / "summary.json");
+    CHECK(s["solver"]["constraint_method"] ==
+          (std::string(algorithm) == "LN_COBYLA" ? "native" : "augmented_lagrangian"));
+    CHECK(s["best"]["feasible"] == true);
+    CHECK(s["best"]["constraints"]["tracking_error"]["satisfied"] == true);
+    CHECK(s["constraint_violations"].empty());
+    CHECK(s["best"]["objective"].get<double>() < s["initial"]["objective"].get<double>());
+    // Some evaluations were infeasible: the constraint was active, not idle.
+    const auto feasible = csv_columns_with_prefix(dir / "history.csv", "feasible");
+    int infeasible = 0;
+    for (const auto& f : feasible) infeasible += f[0] == 0;
+    CHECK(infeasible > 0);
+  }
 }

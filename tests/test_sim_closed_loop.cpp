@@ -209,3 +209,32 @@ TEST_CASE("any joint split works on other robots: all-MC and all-IC", "[sim]") {
   REQUIRE(r.ok);
   for (const auto& j : r.joints) CHECK(j.peak_square_error < 1e-3);
 }
+
+TEST_CASE("a run whose energy leaves its bound fails with when and how much", "[sim]") {
+  const auto spec = paper("low", {"/duration_s=0.5", "/integrator/max_kinetic_energy_J=1"});
+  const sim::RunResult r = sim::simulate(spec.experiment);
+  CHECK_FALSE(r.ok);
+  CHECK(r.failure == "diverged");
+  CHECK_THAT(r.reason, Catch::Contains("kinetic energy") && Catch::Contains("at t = "));
+  // Within the default bound the same run is healthy and reports its peak kinetic energy.
+  const auto healthy = paper("low", {"/duration_s=0.5"});
+  const sim::RunResult ok = sim::simulate(healthy.experiment);
+  REQUIRE(ok.ok);
+  CHECK(ok.max_kinetic_energy_J > 1);
+  CHECK(ok.max_kinetic_energy_J < 1e3);
+}
+
+TEST_CASE("a plant whose mass matrix loses definiteness fails as such, with the time", "[sim]") {
+  // No loader accepts such a plant; built by hand to check the guard: a negative inertia of
+  // the foot about its joint axis makes M(q) indefinite.
+  auto spec = paper("low", {"/duration_s=0.2"});
+  sim::Experiment& e = spec.experiment;
+  const auto& names = e.params.layout.names;
+  const auto it = std::find(names.begin(), names.end(), "ankle.Izz");
+  REQUIRE(it != names.end());
+  e.plant.pi[it - names.begin()] = -5.0;
+  const sim::RunResult r = sim::simulate(e);
+  CHECK_FALSE(r.ok);
+  CHECK(r.failure == "mass_matrix_indefinite");
+  CHECK_THAT(r.reason, Catch::Contains("not positive definite at t = "));
+}

@@ -120,6 +120,7 @@ nlohmann::json summary_json(const sim::Experiment& e, const spec::PlantInfo& pla
                  {"max_Ytr_norm", finite_or_null(r.max_Ytr_norm)},
                  {"max_robust_torque", finite_or_null(r.max_robust_torque)}};
   s["min_mass_matrix_eigenvalue"] = finite_or_null(r.min_mass_matrix_eigenvalue);
+  s["max_kinetic_energy_J"] = finite_or_null(r.max_kinetic_energy_J);
   s["solver"] = solver_json(r.solver);
   s["samples"] = r.samples;
   s["warnings"] = r.warnings;

@@ -32,6 +32,14 @@ std::string quoted(const std::string& s) {
   return "\"" + s + "\"";
 }
 
+// "[i]". Built by appending: GCC 12 gives a false -Wrestrict for "[" + std::to_string(i).
+std::string index_label(std::size_t i) {
+  std::string s(1, '[');
+  s += std::to_string(i);
+  s += ']';
+  return s;
+}
+
 std::string number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.6g", v);
@@ -41,9 +49,17 @@ std::string number(double v) {
 void check_algorithm(const std::string& field, const std::string& name) {
   const auto& valid = derivative_free_algorithms();
   if (contains(valid, name)) return;
-  if (name == "LN_NEWUOA") {
-    throw std::invalid_argument(field +
-                                ": \"LN_NEWUOA\" ignores the bounds; use \"LN_NEWUOA_BOUND\"");
+  // Derivative-free methods left out, each for what it does in NLopt 2.7.1.
+  static const std::vector<std::pair<std::string, std::string>> excluded{
+      {"LN_NEWUOA", "ignores the bounds"},
+      {"LN_NEWUOA_BOUND", "hangs when the objective is inf or NaN"},
+      {"GN_AGS", "crashes when the objective is inf"}};
+  for (const auto& [excluded_name, reason] : excluded) {
+    if (name == excluded_name) {
+      throw std::invalid_argument(field + ": " + quoted(name) + " is not accepted: it " + reason +
+                                  " in NLopt 2.7.1; use \"LN_BOBYQA\" or another of: " +
+                                  spec::name_hint(name, valid, "algorithms"));
+    }
   }
   if (nlopt_algorithm_from_string(name.c_str()) >= 0) {
     throw std::invalid_argument(field + ": " + quoted(name) +
@@ -132,7 +148,10 @@ class Problem {
       e.feasible = e.feasible && c <= options_.constraint_tolerance;  // NaN is infeasible
       e.violation = std::max(e.violation, std::isnan(c) ? HUGE_VAL : c);
     }
-    if (!have_best_ || better(e, best_)) best_ = e, have_best_ = true;  // ties keep the earliest
+    if (!have_best_ || better(e, best_)) {  // strict: ties keep the earliest
+      best_ = e;
+      have_best_ = true;
+    }
     memo_.push_front(std::move(e));
     if (memo_.size() > kMemoSize) memo_.pop_back();
     return &memo_.front();
@@ -185,17 +204,22 @@ struct ConstraintRef {
   int index;
 };
 
+// NLopt's methods take +inf as "as bad as it gets" (and the DIRECT family fails on NaN).
+double worst_if_nan(double v) {
+  return std::isnan(v) ? HUGE_VAL : v;
+}
+
 double objective_callback(unsigned n, const double* x, double* grad, void* data) {
   if (grad) std::fill(grad, grad + n, 0.0);  // never asked for: all methods are derivative-free
   const Entry* e = static_cast<Problem*>(data)->at(x);
-  return e ? e->value.objective : HUGE_VAL;
+  return e ? worst_if_nan(e->value.objective) : HUGE_VAL;
 }
 
 double constraint_callback(unsigned n, const double* x, double* grad, void* data) {
   if (grad) std::fill(grad, grad + n, 0.0);
   const auto* ref = static_cast<const ConstraintRef*>(data);
   const Entry* e = ref->problem->at(x);
-  return e ? e->value.constraints[ref->index] : HUGE_VAL;
+  return e ? worst_if_nan(e->value.constraints[ref->index]) : HUGE_VAL;
 }
 
 nlopt::opt make_opt(const std::string& name, unsigned n) {
@@ -253,21 +277,21 @@ std::string describe(int code, const std::string& detail) {
 const std::vector<std::string>& derivative_free_algorithms() {
   static const std::vector<std::string> names{
       // Local.
-      "LN_BOBYQA", "LN_COBYLA", "LN_NEWUOA_BOUND", "LN_NELDERMEAD", "LN_SBPLX", "LN_PRAXIS",
-      "LN_AUGLAG", "LN_AUGLAG_EQ",
+      "LN_BOBYQA", "LN_COBYLA", "LN_NELDERMEAD", "LN_SBPLX", "LN_PRAXIS", "LN_AUGLAG",
+      "LN_AUGLAG_EQ",
       // Global.
       "GN_DIRECT", "GN_DIRECT_L", "GN_DIRECT_L_RAND", "GN_DIRECT_NOSCAL", "GN_DIRECT_L_NOSCAL",
       "GN_DIRECT_L_RAND_NOSCAL", "GN_ORIG_DIRECT", "GN_ORIG_DIRECT_L", "GN_CRS2_LM", "GN_ISRES",
-      "GN_ESCH", "GN_AGS", "GN_MLSL", "GN_MLSL_LDS", "G_MLSL", "G_MLSL_LDS",
+      "GN_ESCH", "GN_MLSL", "GN_MLSL_LDS", "G_MLSL", "G_MLSL_LDS",
       // Meta: the augmented Lagrangian around local_algorithm.
       "AUGLAG", "AUGLAG_EQ"};
   return names;
 }
 
 bool algorithm_supports_constraints(const std::string& name) {
-  static const std::vector<std::string> names{"LN_COBYLA",        "GN_ISRES", "GN_ORIG_DIRECT",
-                                              "GN_ORIG_DIRECT_L", "GN_AGS",   "LN_AUGLAG",
-                                              "LN_AUGLAG_EQ",     "AUGLAG",   "AUGLAG_EQ"};
+  static const std::vector<std::string> names{"LN_COBYLA",        "GN_ISRES",  "GN_ORIG_DIRECT",
+                                              "GN_ORIG_DIRECT_L", "LN_AUGLAG", "LN_AUGLAG_EQ",
+                                              "AUGLAG",           "AUGLAG_EQ"};
   return contains(names, name);
 }
 
@@ -280,15 +304,13 @@ bool algorithm_needs_local(const std::string& name) {
 void validate(const SolverOptions& options, int n_variables, int n_constraints) {
   check_algorithm("algorithm", options.algorithm);
   check_algorithm("local_algorithm", options.local_algorithm);
-  if (algorithm_needs_local(options.local_algorithm)) {
-    throw std::invalid_argument("local_algorithm: " + quoted(options.local_algorithm) +
-                                " itself needs a subsidiary method; use a local one such as "
-                                "\"LN_BOBYQA\" or \"LN_COBYLA\"");
-  }
-  if (starts_with(options.algorithm, "G") && algorithm_needs_local(options.algorithm) &&
-      !starts_with(options.local_algorithm, "LN_")) {
-    throw std::invalid_argument("local_algorithm: MLSL needs a local (LN_*) method, got " +
-                                quoted(options.local_algorithm));
+  // MLSL restarts it from many points and AUGLAG from each multiplier update: it must be a
+  // local method that ends on its own tolerances.
+  if (!starts_with(options.local_algorithm, "LN_") ||
+      algorithm_needs_local(options.local_algorithm)) {
+    throw std::invalid_argument(
+        "local_algorithm must be a local method (LN_*, not LN_AUGLAG*), got " +
+        quoted(options.local_algorithm));
   }
   if (n_variables < 1) {
     throw std::invalid_argument("the number of variables must be >= 1, got " +
@@ -296,6 +318,13 @@ void validate(const SolverOptions& options, int n_variables, int n_constraints) 
   }
   if (n_constraints < 0) {
     throw std::invalid_argument("n_constraints must be >= 0, got " + std::to_string(n_constraints));
+  }
+  if (n_constraints > 0 && options.algorithm.find("AUGLAG_EQ") != std::string::npos &&
+      !algorithm_supports_constraints(options.local_algorithm)) {
+    throw std::invalid_argument("local_algorithm: " + quoted(options.algorithm) +
+                                " passes the inequality constraints on to it, so it must take "
+                                "them itself (\"LN_COBYLA\"), got " +
+                                quoted(options.local_algorithm));
   }
   if (options.max_evaluations < 0) {
     throw std::invalid_argument("max_evaluations must be >= 0 (0 = no limit), got " +
@@ -339,7 +368,7 @@ void validate_box(const std::vector<double>& lower, const std::vector<double>& u
                                 " and " + std::to_string(x0.size()));
   }
   for (std::size_t i = 0; i < lower.size(); ++i) {
-    const std::string at = "[" + std::to_string(i) + "]";
+    const std::string at = index_label(i);
     if (!std::isfinite(lower[i]) || !std::isfinite(upper[i])) {
       throw std::invalid_argument("lower" + at + " and upper" + at + " must be finite, got " +
                                   number(lower[i]) + " and " + number(upper[i]));

@@ -35,8 +35,9 @@ struct SolverOptions {
   double constraint_tolerance = 1e-8;  // a point is feasible when every c_i <= this
   double initial_step = 0;  // 0 = NLopt's default; else the same initial step in every coordinate
   // Each run of a subsidiary local method stops on these (it must stop on its own so that MLSL
-  // can start the next search and AUGLAG can update its multipliers).
-  double local_ftol_rel = 1e-6, local_xtol_rel = 1e-6;
+  // can start the next search and AUGLAG can update its multipliers). ftol_rel = 1e-6 is too
+  // loose for AUGLAG: on x + y with x² + y² <= 1, LN_BOBYQA then stops 5e-3 from the optimum.
+  double local_ftol_rel = 1e-10, local_xtol_rel = 1e-6;
 };
 
 struct SolverResult {
@@ -54,11 +55,12 @@ struct SolverResult {
 };
 
 // The derivative-free algorithm names accepted (NLopt spelling). Gradient-based ones (LD_*,
-// GD_*) are not accepted: rpbc has no gradients. LN_NEWUOA is left out because it ignores the
-// bounds (LN_NEWUOA_BOUND is its bounded form).
+// GD_*) are not accepted: rpbc has no gradients. Left out of NLopt 2.7.1's derivative-free
+// methods: LN_NEWUOA (ignores the bounds), LN_NEWUOA_BOUND (hangs on an inf or NaN objective)
+// and GN_AGS (crashes on an inf objective).
 const std::vector<std::string>& derivative_free_algorithms();
 // Whether NLopt takes inequality constraints for this algorithm itself: LN_COBYLA, GN_ISRES,
-// GN_ORIG_DIRECT, GN_ORIG_DIRECT_L, GN_AGS and the AUGLAG family.
+// GN_ORIG_DIRECT, GN_ORIG_DIRECT_L and the AUGLAG family.
 bool algorithm_supports_constraints(const std::string& name);
 // Whether the algorithm runs local_algorithm as its subsidiary: G_MLSL, G_MLSL_LDS, GN_MLSL,
 // GN_MLSL_LDS and the AUGLAG family.
@@ -67,8 +69,8 @@ bool algorithm_needs_local(const std::string& name);
 // Throws std::invalid_argument naming the bad field (for an unknown algorithm with the closest
 // valid name) on bad options or sizes.
 void validate(const SolverOptions& options, int n_variables, int n_constraints);
-// Throws std::invalid_argument unless lower, upper and x0 have one size, are finite, and
-// lower[i] < x0[i] ... lower[i] <= x0[i] <= upper[i] with lower[i] < upper[i].
+// Throws std::invalid_argument unless lower, upper and x0 have one size and are finite, with
+// lower[i] < upper[i] and lower[i] <= x0[i] <= upper[i].
 void validate_box(const std::vector<double>& lower, const std::vector<double>& upper,
                   const std::vector<double>& x0);
 
@@ -77,9 +79,11 @@ void validate_box(const std::vector<double>& lower, const std::vector<double>& u
 // point are served from a memo of the most recent points, keyed by their exact bits.
 // Constraints (n_constraints > 0) go to the algorithm itself when it supports them, otherwise
 // through nlopt::AUGLAG with the chosen algorithm as its subsidiary ("augmented_lagrangian").
-// When *cancel becomes true the run stops at the next request (FORCED_STOP) and returns the best
-// so far. Exceptions thrown by evaluate reach the caller unchanged. The evaluation budget is
-// enforced here as well, since some methods (the DIRECT family) overshoot NLopt's maxeval.
+// The best point is tracked here (feasible first, then objective; NaN counts as worst), not
+// taken from NLopt. When *cancel becomes true the run stops at the next request (FORCED_STOP)
+// and returns the best so far. Exceptions thrown by evaluate reach the caller unchanged. The
+// evaluation budget is also enforced here: GN_ORIG_DIRECT(_L) overshoot NLopt's maxeval.
+// nlopt::srand(seed) seeds NLopt's generator, which is thread-local in Debian's build.
 SolverResult minimize(const SolverOptions& options, const std::vector<double>& lower,
                       const std::vector<double>& upper, const std::vector<double>& x0,
                       int n_constraints,

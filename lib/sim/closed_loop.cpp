@@ -75,7 +75,11 @@ void initial_state(const Experiment& e, double* x0) {
 int closed_loop_rhs(double t, const double* x, double* xdot, void* context) {
   auto* ctx = static_cast<ClosedLoopContext*>(context);
   evaluate_closed_loop(*ctx->experiment, *ctx->workspace, t, x, xdot);
-  if (!ctx->workspace->mass_matrix_ok) return -1;  // the plant's M lost definiteness
+  if (!ctx->workspace->mass_matrix_ok) {  // the plant's M lost definiteness
+    if (std::isnan(ctx->workspace->mass_matrix_failure_t))
+      ctx->workspace->mass_matrix_failure_t = t;
+    return -1;
+  }
   return 0;
 }
 

@@ -18,6 +18,9 @@ struct ClosedLoopWorkspace {
   std::vector<contact::PointContact> contacts;
   VectorN q, qd, z, q_d, qd_d, qdd_d, T_e, qdd;
   bool mass_matrix_ok = true;
+  // The first time the plant's M(q) failed its Cholesky factorisation (a solver failure then
+  // says why), and the smallest diagonal pivot's joint.
+  double mass_matrix_failure_t = NAN;
   // Kinematics, the plant's M(q) and its Cholesky depend on q alone, the reference on t alone:
   // both are reused while q (bitwise) and t repeat, as in the difference-quotient Jacobian's
   // q̇ and z columns and the Newton iterations of one step. Anything else that writes model_ws

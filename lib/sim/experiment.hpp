@@ -21,8 +21,9 @@ struct Plant {
 
 // Guards that end a run with a failed status instead of integrating nonsense.
 struct StateBounds {
-  double max_abs_position = 100.0;  // rad or m
-  double max_abs_velocity = 1.0e4;  // rad/s or m/s
+  double max_abs_position = 100.0;      // rad or m
+  double max_abs_velocity = 1.0e4;      // rad/s or m/s
+  double max_kinetic_energy_J = 1.0e6;  // ½ q̇ᵀ M q̇ of the plant at an output sample
 };
 
 struct Experiment {

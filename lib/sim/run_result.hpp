@@ -62,6 +62,7 @@ struct RunResult {
   double max_Ytr_norm = 0;
   double max_robust_torque = 0;  // max_t ‖Y δΘ‖∞ [N·m]
   double min_mass_matrix_eigenvalue = 0;
+  double max_kinetic_energy_J = 0;  // max over output samples of ½ q̇ᵀ M q̇ (plant)
   long phase_changes = 0;  // scheduled controllers: changes of phase between output samples
   long samples = 0;
   OdeStatistics solver;

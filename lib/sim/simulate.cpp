@@ -132,6 +132,7 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
   RunResult result;
   if (sink) sink->header(timeseries_columns(e));
   std::vector<double> xdot_interp(e.n_states());
+  std::string energy_failure;  // set by record() when the energy bound is crossed
   auto record = [&](double t, const double* state, bool interpolated) {
     evaluate_closed_loop(e, ws, t, state, nullptr);
     if (interpolated) {
@@ -144,6 +145,13 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
         for (int j = 0; j < e.dof(); ++j) ws.qdd[j] = xdot_interp[e.dof() + j];
     }
     const double V = control::lyapunov_function(e.controller, ws.model_ws.M, ws.signals);
+    const double kinetic = 0.5 * ws.qd.dot(ws.model_ws.M * ws.qd);
+    if (!(kinetic <= e.bounds.max_kinetic_energy_J) && energy_failure.empty()) {
+      std::ostringstream os;
+      os << "diverged: the plant's kinetic energy " << kinetic << " J exceeds "
+         << e.bounds.max_kinetic_energy_J << " J at t = " << t << " s";
+      energy_failure = os.str();
+    }
     metrics.add_sample(e, ws, t, V);
     if (sink) {
       write_row(e, ws, t, V, row);
@@ -193,6 +201,14 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
       result.status = "failed";
       result.reason = "solver: " + step.reason;
       result.failure = step.kind;
+      if (!std::isnan(ws.mass_matrix_failure_t)) {
+        // The right-hand side refused a state where the plant's M(q) is not positive definite.
+        std::ostringstream os;
+        os << "the plant's mass matrix M(q) is not positive definite at t = "
+           << ws.mass_matrix_failure_t << " s (" << step.reason << ")";
+        result.reason = os.str();
+        result.failure = "mass_matrix_indefinite";
+      }
       break;
     }
     const std::string health = state_health(e, state, step.t);
@@ -234,6 +250,13 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
     }
     record(t_out, state, true);
     ++k;
+    if (!energy_failure.empty()) {
+      result.ok = false;
+      result.status = "failed";
+      result.reason = energy_failure;
+      result.failure = "diverged";
+      break;
+    }
   }
   result.end_time_s = t_reached;
   result.solver = integrator.statistics();

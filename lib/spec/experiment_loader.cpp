@@ -323,6 +323,7 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
   e.ode.max_steps_per_output = integ["max_steps_per_output"];
   e.bounds.max_abs_position = integ["max_abs_position"];
   e.bounds.max_abs_velocity = integ["max_abs_velocity"];
+  e.bounds.max_kinetic_energy_J = integ["max_kinetic_energy_J"];
   e.duration_s = doc["duration_s"];
   e.output_rate_hz = doc["output"]["rate_hz"];
   if (e.duration_s * e.output_rate_hz > 1e8)
