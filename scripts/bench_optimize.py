@@ -21,9 +21,9 @@ import tempfile
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def run(rpbc, spec, out, evals, threads):
+def run(rpbc, spec, out, evals, threads, extra=()):
     cmd = [rpbc, "optimize", os.path.join(ROOT, "experiments", spec), "--out", out, "--force",
-           "--quiet", "--max-evaluations", str(evals), "--threads", str(threads)]
+           "--quiet", "--max-evaluations", str(evals), "--threads", str(threads)] + list(extra)
     proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     if proc.returncode not in (0, 3):
         sys.exit(f"{' '.join(cmd)} exited with {proc.returncode}: {proc.stderr.decode()}")
@@ -55,7 +55,10 @@ def main():
         }
         record["ensemble"]["projected_500_evaluations_s"] = 500 / record["ensemble"]["evaluations_per_second"]
         if a.full:
-            s = run(a.rpbc, "optimize_robust.json", os.path.join(tmp, "full"), 500, 2)
+            # No tolerance stop: exactly 500 evaluations.
+            s = run(a.rpbc, "optimize_robust.json", os.path.join(tmp, "full"), 500, 2,
+                    ["--set", "/optimize/ftol_rel=0", "--set", "/optimize/xtol_rel=0"])
+            record["ensemble"]["measured_500_evaluations"] = s["evaluations"]["total"] - 1
             record["ensemble"]["measured_500_evaluations_s"] = s["timing"]["wall_time_s"]
         print(json.dumps(record, indent=2))
     finally:

@@ -221,3 +221,34 @@ TEST_CASE("a constraint is honoured natively by COBYLA and through AUGLAG by BOB
     CHECK(infeasible > 0);
   }
 }
+
+TEST_CASE("a three-objective Chebyshev sweep gives a non-dominated front", "[cli][optimize]") {
+  const fs::path dir = cli_temp_dir() / "opt_pareto3";
+  fs::remove_all(dir);
+  const Run run = run_rpbc(
+      "optimize " + spec_path("optimize_pareto.json") +
+      " --pareto --quiet --set /duration_s=1.0 --set /output/impedance_fit_start_s=0.5 "
+      "--set '/optimize/pareto/method=\"chebyshev\"' --set /optimize/pareto/points=2 "
+      "--set /optimize/pareto/max_evaluations=10 --set '/optimize/pareto/objectives/2={\"kind\": "
+      "\"energy_consumed\", \"joints\": [\"knee\", \"ankle\"], \"scale\": 300}' --set "
+      "'/optimize/variables=[{\"joints\": [\"ankle\"], \"phases\": [\"stance\", \"pre_swing\"], "
+      "\"fields\": [\"k\"], \"lower\": 50, \"upper\": 5000, \"scale\": \"log\"}]'" +
+      out_arg(dir));
+  INFO(run.err);
+  REQUIRE(run.exit_code == 0);
+  const auto front = csv_columns_with_prefix(dir / "pareto.csv", "f/");
+  REQUIRE(front.size() >= 2);
+  REQUIRE(front[0].size() == 3);
+  for (const auto& a : front)
+    for (const auto& b : front) {
+      bool no_worse = true, better = false;
+      for (int k = 0; k < 3; ++k)
+        no_worse = no_worse && a[k] <= b[k], better = better || a[k] < b[k];
+      CHECK_FALSE((no_worse && better));
+    }
+  const auto ps = json_file(dir / "pareto_summary.json");
+  CHECK(ps["method"] == "chebyshev");
+  CHECK(ps["hypervolume"].get<double>() > 0);
+  // 3 anchors, then the lattice's 3 interior-or-edge weights of 2 divisions (corners skipped).
+  CHECK(ps["runs"].size() == 6);
+}

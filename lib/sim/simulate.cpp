@@ -65,8 +65,17 @@ std::string state_health(const Experiment& e, const double* x, double t) {
   const int n = e.dof();
   for (int i = 0; i < e.n_states(); ++i) {
     if (!std::isfinite(x[i])) {
+      // Name the quantity: x = (q, q̇, z).
+      std::string what;
+      if (i < n) {
+        what = "q_" + e.model.joints[i].name;
+      } else if (i < 2 * n) {
+        what = "dq_" + e.model.joints[i - n].name;
+      } else {
+        what = "z_" + e.model.joints[e.controller.config.impedance_joints[i - 2 * n]].name;
+      }
       std::ostringstream os;
-      os << "non-finite state component " << i << " at t = " << t << " s";
+      os << "non-finite state: " << what << " = " << x[i] << " at t = " << t << " s";
       return os.str();
     }
   }
