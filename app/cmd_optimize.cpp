@@ -4,6 +4,7 @@
 // evaluations.partial.jsonl as it finishes, so --resume replays them instead of simulating
 // again; history.csv, summary.json, best.json (and pareto.csv) are written atomically at the end.
 #include <chrono>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <thread>
@@ -37,13 +38,28 @@ struct OptimizeOptions {
 
 // What identifies the evaluations of a run: the resolved spec without the stopping settings
 // (a resumed run may be given a larger budget).
-std::string identity_header(const nlohmann::json& resolved) {
+std::string identity_header(const nlohmann::json& resolved, bool pareto) {
+  // A cached outcome depends on the plants, the schedule's fixed part, the decision vector and
+  // the terms, not on how NLopt searches: the search and stopping settings may change.
   nlohmann::json id = resolved;
-  for (const char* key : {"max_evaluations", "max_time_s"}) id["optimize"].erase(key);
-  if (id["optimize"].contains("pareto")) id["optimize"]["pareto"].erase("max_evaluations");
+  for (const char* key : {"max_evaluations", "max_time_s", "ftol_rel", "xtol_rel", "algorithm",
+                          "local_algorithm", "seed", "initial_step", "population"})
+    id["optimize"].erase(key);
+  if (id["optimize"].contains("pareto")) {
+    id["optimize"]["pareto"].erase("max_evaluations");
+    if (!pareto) id["optimize"].erase("pareto");  // its objectives are not computed then
+  }
   return nlohmann::json{{"rpbc_evaluations", "1"}, {"spec_sha256", io::sha256_hex(id.dump())}}
              .dump() +
          "\n";
+}
+
+// The first line of a file ("" when it cannot be read).
+std::string first_line(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  return line + "\n";
 }
 
 int run_optimize(const OptimizeOptions& o) {
@@ -75,9 +91,15 @@ int run_optimize(const OptimizeOptions& o) {
 
   // The evaluation cache: what a previous run of the same spec simulated.
   optimize::EvaluationCache cache;
-  const std::string header = identity_header(spec.resolved);
-  if (o.resume && !fs::exists(out / kLogPartial) && fs::exists(out / kLog))
+  const std::string header = identity_header(spec.resolved, plan.pareto.has_value());
+  if (o.resume && !fs::exists(out / kLogPartial) && fs::exists(out / kLog)) {
+    // A finished run continues only if it is this one; checked before anything is touched.
+    if (first_line(out / kLog) != header)
+      throw UserError((out / kLog).string(), "",
+                      "these evaluations were made with a different spec (or --pareto setting)",
+                      "use another --out, or --force to start afresh");
     fs::rename(out / kLog, out / kLogPartial);
+  }
   const bool reopen = o.resume && fs::exists(out / kLogPartial);
   io::AppendLog log = [&] {
     if (!reopen) return io::AppendLog::create(out / kLogPartial, header);
@@ -124,6 +146,7 @@ int run_optimize(const OptimizeOptions& o) {
                 << '\n';
   };
   optimize::Optimizer opt(plan, threads, cache, callbacks, interrupt.flag());
+  opt.set_exact_values(u0, values0);  // the spec's schedule exactly, not its unit-box image
   optimize::SubProblem main_problem;
   main_problem.label = "optimize";
   main_problem.max_evaluations = plan.solver.max_evaluations;
@@ -140,8 +163,7 @@ int run_optimize(const OptimizeOptions& o) {
     if (front->knee >= 0) {
       const auto& knee = front->front[front->knee];
       best = opt.history()[knee.evaluation];
-      for (int i = 0; i < plan.decision.size(); ++i)
-        best_unit[i] = plan.decision.to_unit(i, knee.values[i]);
+      best_unit = knee.unit;
     }
   } else if (!o.evaluate_only) {
     const optimize::RunReport r = opt.run(main_problem, u0);
@@ -152,9 +174,9 @@ int run_optimize(const OptimizeOptions& o) {
                    {"message", r.solver.message},
                    {"constraint_method", r.solver.constraint_method},
                    {"evaluations", r.solver.evaluations}};
-    // The best row (feasible first, then lowest J; the initial point counts too).
-    if (!r.best_unit.empty() && (r.best.feasible || !best.feasible) &&
-        (r.best.objective < best.objective || (r.best.feasible && !best.feasible))) {
+    // The solver's best (feasible first, then least violation or lowest J), among which the
+    // initial point, which NLopt requests first.
+    if (!r.best_unit.empty()) {
       best = r.best;
       best_unit = r.best_unit;
     }

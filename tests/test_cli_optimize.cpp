@@ -188,6 +188,14 @@ TEST_CASE("optimize --evaluate scores the spec's own schedule", "[cli][optimize]
   CHECK(s["initial"]["objective"] == s["best"]["objective"]);
   CHECK(s["evaluations"]["total"] == 1);
   CHECK(s["mode"] == "evaluate");
+  // best.json holds the spec's own values exactly (not their unit-box round trip).
+  const auto best = json_file(dir / "best.json");
+  const auto& knee = best["controller"]["schedule"]["impedance"]["knee"];
+  for (const char* phase : {"loading_response", "stance", "pre_swing", "swing"}) {
+    CHECK(knee[phase]["k"].get<double>() == 1000.0);
+    CHECK(knee[phase]["b"].get<double>() == 150.0);
+    CHECK(knee[phase]["I"].get<double>() == 0.1);
+  }
 }
 
 TEST_CASE("a constraint is honoured natively by COBYLA and through AUGLAG by BOBYQA",

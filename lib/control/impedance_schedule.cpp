@@ -48,8 +48,11 @@ ScheduleState initial_schedule_state(const ImpedanceSchedule& schedule, int phas
 
 void gait_fraction_phase(const PhaseModel& phases, double t, int& phase, double& start_s) {
   const double T = phases.period_s;
-  const double cycles = std::floor(t / T);
-  const double fraction = t / T - cycles;
+  // A point computed as (c + b)·T may land a rounding error short of boundary b; it belongs to
+  // the phase starting there, as next_schedule_breakpoint means it (1e-12 of a stride).
+  double cycles = std::floor(t / T);
+  double fraction = t / T - cycles + 1e-12;
+  if (fraction >= 1) fraction -= 1, cycles += 1;
   const auto& b = phases.boundaries;
   const int P = static_cast<int>(b.size());
   // The last boundary not after the fraction; before the first one the stride's last phase
@@ -68,7 +71,9 @@ int active_phase(const ImpedanceSchedule& schedule, const ScheduleState& state, 
                  bool* in_transition) {
   int phase = state.phase;
   double start = state.switch_time_s;
-  bool moving = true;
+  bool moving = false;
+  for (std::size_t c = 0; c < state.from.size(); ++c)
+    moving = moving || !same(state.from[c], schedule.targets[phase][c]);
   if (schedule.phases.source == PhaseSource::GaitFraction) {
     gait_fraction_phase(schedule.phases, t, phase, start);
     const int P = schedule.phases.size();

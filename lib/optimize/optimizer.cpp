@@ -33,13 +33,22 @@ Optimizer::Optimizer(const OptimizationPlan& plan, int threads, EvaluationCache&
       callbacks_(std::move(callbacks)),
       cancel_(cancel) {}
 
+void Optimizer::set_exact_values(const std::vector<double>& u, const std::vector<double>& values) {
+  exact_values_[EvaluationCache::key(u)] = values;
+}
+
+std::vector<double> Optimizer::values_at(const std::vector<double>& u) const {
+  const auto it = exact_values_.find(EvaluationCache::key(u));
+  return it != exact_values_.end() ? it->second : plan_.decision.values_from_unit(u);
+}
+
 const CandidateOutcome& Optimizer::outcome(const std::vector<double>& u) {
   if (const CandidateOutcome* hit = cache_.find(u)) {
     ++cache_hits_;
     return *hit;
   }
-  CandidateOutcome fresh = evaluate_candidate(plan_, plan_.decision.values_from_unit(u), threads_,
-                                              cancel_, &member_cost_);
+  CandidateOutcome fresh =
+      evaluate_candidate(plan_, values_at(u), threads_, cancel_, &member_cost_);
   member_cost_.resize(fresh.size());
   for (std::size_t i = 0; i < fresh.size(); ++i)
     if (fresh[i].solver_steps > 0) member_cost_[i] = fresh[i].solver_steps;
@@ -61,7 +70,8 @@ HistoryRow Optimizer::evaluate(const SubProblem& sub, const std::vector<double>&
   row.objective = sub.objective ? sub.objective(row.scored) : row.scored.objective;
   row.feasible = row.scored.feasible;
   for (const auto& c : sub.extra_constraints) row.feasible = row.feasible && c(row.scored) <= 0;
-  row.values = plan_.decision.values_from_unit(u);
+  row.values = values_at(u);
+  row.unit = u;
   history_.push_back(row);
   if (callbacks_.on_row) callbacks_.on_row(row);
   return row;

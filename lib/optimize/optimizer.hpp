@@ -22,6 +22,7 @@ struct HistoryRow {
   bool feasible = true;
   Scored scored;
   std::vector<double> values;  // the variables, in their SI units
+  std::vector<double> unit;    // the point in the unit box, exactly as NLopt gave it
 };
 
 // Outcomes by exact unit-space point (bit patterns).
@@ -62,6 +63,10 @@ class Optimizer {
   Optimizer(const OptimizationPlan& plan, int threads, EvaluationCache& cache, Callbacks callbacks,
             const std::atomic<bool>* cancel);
 
+  // The values to simulate at u instead of values_from_unit(u), which does not round-trip
+  // bit for bit: the spec's own schedule at its unit point.
+  void set_exact_values(const std::vector<double>& u, const std::vector<double>& values);
+  std::vector<double> values_at(const std::vector<double>& u) const;
   // The outcome of point u (simulated, or from the cache).
   const CandidateOutcome& outcome(const std::vector<double>& u);
   // Evaluates u for `sub` and records the row.
@@ -79,7 +84,9 @@ class Optimizer {
   Callbacks callbacks_;
   const std::atomic<bool>* cancel_;
   std::vector<HistoryRow> history_;
-  std::vector<long> member_cost_;  // solver steps of each member at the last simulation
+  std::vector<long> member_cost_;
+  std::map<std::string, std::vector<double>>
+      exact_values_;  // solver steps of each member at the last simulation
   long simulated_ = 0, cache_hits_ = 0;
 };
 

@@ -24,10 +24,8 @@ std::vector<double> best_start(const Optimizer& opt, const OptimizationPlan& pla
     const double value = sub.objective(row.scored);
     if (value < best) best = value, chosen = &row;
   }
-  if (!chosen) return fallback;
-  std::vector<double> u(plan.decision.size());
-  for (int i = 0; i < plan.decision.size(); ++i) u[i] = plan.decision.to_unit(i, chosen->values[i]);
-  return u;
+  (void)plan;
+  return chosen ? chosen->unit : fallback;
 }
 
 std::string format_levels(const char* what, const std::vector<double>& v) {
@@ -131,7 +129,7 @@ ParetoResult pareto_sweep(Optimizer& opt, const OptimizationPlan& plan,
   });
   std::vector<std::vector<double>> front;
   for (int i : keep) {
-    out.front.push_back({rows[i]->evaluation, points[i], rows[i]->values});
+    out.front.push_back({rows[i]->evaluation, points[i], rows[i]->values, rows[i]->unit});
     front.push_back(points[i]);
   }
   // Reference: the nadir pushed out by 10 % of the range, so the extremes count.

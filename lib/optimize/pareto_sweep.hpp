@@ -16,6 +16,7 @@ struct ParetoPoint {
   long evaluation = 0;    // row of history.csv
   std::vector<double> f;  // normalised objectives
   std::vector<double> values;
+  std::vector<double> unit;
 };
 
 struct ParetoResult {

@@ -250,6 +250,13 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
     if (coincide || t_out == t_stop) {
       std::vector<double> x_hold(state, state + e.n_states());
       if (coincide) record(t_out, x_hold.data(), false), ++k;
+      if (!energy_failure.empty()) {
+        result.ok = false;
+        result.status = "failed";
+        result.reason = energy_failure;
+        result.failure = "diverged";
+        break;
+      }
       if (t_hold == t_stop) {
         latch_robust_term(t_out, x_hold.data());
         ++hold_index;

@@ -97,6 +97,12 @@ optimize::Term parse_term(const nlohmann::json& doc, const sim::Experiment& e,
     if (!doc.contains("pointer"))
       throw UserError(file, pointer, "kind metric needs a \"pointer\" into summary.json");
     t.pointer = doc["pointer"];
+    try {
+      (void)nlohmann::json::json_pointer(t.pointer);
+    } catch (const nlohmann::json::exception&) {
+      throw UserError(file, pointer + "/pointer", "\"" + t.pointer + "\" is not a JSON pointer",
+                      "escape ~ as ~0 and / inside a key as ~1");
+    }
     name = t.pointer.substr(1);
     std::replace(name.begin(), name.end(), '/', '.');
   }
@@ -234,9 +240,14 @@ optimize::OptimizationPlan build_optimization(const LoadedSpec& spec) {
   if (o.contains("pareto")) {
     const auto& p = o["pareto"];
     optimize::ParetoPlan pp;
-    for (std::size_t i = 0; i < p["objectives"].size(); ++i)
-      pp.objectives.push_back(parse_term(p["objectives"][i], e, file,
-                                         "/optimize/pareto/objectives/" + std::to_string(i)));
+    for (std::size_t i = 0; i < p["objectives"].size(); ++i) {
+      const std::string ptr = "/optimize/pareto/objectives/" + std::to_string(i);
+      pp.objectives.push_back(parse_term(p["objectives"][i], e, file, ptr));
+      if (pp.objectives.back().credit())
+        throw UserError(file, ptr + "/kind",
+                        "a Pareto objective is minimised: a credit cannot be one",
+                        "use energy_consumed, or put the credit into the objective terms");
+    }
     require_distinct_names(pp.objectives, file, "/optimize/pareto/objectives");
     pp.method = p["method"] == "chebyshev" ? optimize::ParetoMethod::Chebyshev
                                            : optimize::ParetoMethod::EpsilonConstraint;
