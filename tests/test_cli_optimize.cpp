@@ -25,6 +25,16 @@ std::string balanced_args(int evaluations, const std::string& extra = "") {
          std::to_string(evaluations) + " " + extra;
 }
 
+// The Pareto spec on 1 s runs with two decision variables (the ankle's stance and pre-swing k).
+std::string pareto_args(const std::string& extra) {
+  return "optimize " + spec_path("optimize_pareto.json") +
+         " --pareto --quiet --set /duration_s=1.0 --set /output/impedance_fit_start_s=0.5 --set "
+         "'/optimize/variables=[{\"joints\": [\"ankle\"], \"phases\": [\"stance\", "
+         "\"pre_swing\"], \"fields\": [\"k\"], \"lower\": 50, \"upper\": 5000, \"scale\": "
+         "\"log\"}]' " +
+         extra;
+}
+
 std::string out_arg(const fs::path& p) {
   return " --out " + shell_quote(p.string());
 }
@@ -153,12 +163,7 @@ TEST_CASE("a Pareto front is non-dominated, with its hypervolume and one knee", 
   const fs::path dir = cli_temp_dir() / "opt_pareto";
   fs::remove_all(dir);
   const Run run = run_rpbc(
-      "optimize " + spec_path("optimize_pareto.json") +
-      " --pareto --quiet --set /duration_s=1.0 --set /output/impedance_fit_start_s=0.5 --set "
-      "/optimize/pareto/points=3 --set /optimize/pareto/max_evaluations=14 --set "
-      "'/optimize/variables=[{\"joints\": [\"ankle\"], \"phases\": "
-      "[\"stance\", \"pre_swing\"], \"fields\": [\"k\"], \"lower\": 50, "
-      "\"upper\": 5000, \"scale\": \"log\"}]'" +
+      pareto_args("--set /optimize/pareto/points=3 --set /optimize/pareto/max_evaluations=14") +
       out_arg(dir));
   INFO(run.err);
   REQUIRE(run.exit_code == 0);
@@ -234,13 +239,10 @@ TEST_CASE("a three-objective Chebyshev sweep gives a non-dominated front", "[cli
   const fs::path dir = cli_temp_dir() / "opt_pareto3";
   fs::remove_all(dir);
   const Run run = run_rpbc(
-      "optimize " + spec_path("optimize_pareto.json") +
-      " --pareto --quiet --set /duration_s=1.0 --set /output/impedance_fit_start_s=0.5 "
-      "--set '/optimize/pareto/method=\"chebyshev\"' --set /optimize/pareto/points=2 "
-      "--set /optimize/pareto/max_evaluations=10 --set '/optimize/pareto/objectives/2={\"kind\": "
-      "\"energy_consumed\", \"joints\": [\"knee\", \"ankle\"], \"scale\": 300}' --set "
-      "'/optimize/variables=[{\"joints\": [\"ankle\"], \"phases\": [\"stance\", \"pre_swing\"], "
-      "\"fields\": [\"k\"], \"lower\": 50, \"upper\": 5000, \"scale\": \"log\"}]'" +
+      pareto_args(
+          "--set '/optimize/pareto/method=\"chebyshev\"' --set /optimize/pareto/points=2 "
+          "--set /optimize/pareto/max_evaluations=10 --set '/optimize/pareto/objectives/2="
+          "{\"kind\": \"energy_consumed\", \"joints\": [\"knee\", \"ankle\"], \"scale\": 300}'") +
       out_arg(dir));
   INFO(run.err);
   REQUIRE(run.exit_code == 0);

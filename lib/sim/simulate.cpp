@@ -176,6 +176,15 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
     ws.held_delta_theta = ws.signals.delta_theta;
     ws.hold_robust_term = true;
   };
+  // Ends the run as diverged once record() has seen the energy bound crossed.
+  auto energy_bound_crossed = [&] {
+    if (energy_failure.empty()) return false;
+    result.ok = false;
+    result.status = "failed";
+    result.reason = energy_failure;
+    result.failure = "diverged";
+    return true;
+  };
   long hold_index = 1;
   if (sampled) latch_robust_term(0.0, x.data());
   record(0.0, x.data(), false);
@@ -250,13 +259,7 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
     if (coincide || t_out == t_stop) {
       std::vector<double> x_hold(state, state + e.n_states());
       if (coincide) record(t_out, x_hold.data(), false), ++k;
-      if (!energy_failure.empty()) {
-        result.ok = false;
-        result.status = "failed";
-        result.reason = energy_failure;
-        result.failure = "diverged";
-        break;
-      }
+      if (energy_bound_crossed()) break;
       if (t_hold == t_stop) {
         latch_robust_term(t_out, x_hold.data());
         ++hold_index;
@@ -266,13 +269,7 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
     }
     record(t_out, state, true);
     ++k;
-    if (!energy_failure.empty()) {
-      result.ok = false;
-      result.status = "failed";
-      result.reason = energy_failure;
-      result.failure = "diverged";
-      break;
-    }
+    if (energy_bound_crossed()) break;
   }
   result.end_time_s = t_reached;
   result.solver = integrator.statistics();
