@@ -212,6 +212,8 @@ sim::Experiment sample_experiment(const sim::Experiment& base, const SampleDraw&
   sim::Experiment e = base;
   e.plant = draw.plant;
   e.environment.belt = draw.belt;
+  // Each sample's sensor noise is its own stream, a function of (noise seed, index) alone.
+  e.digital.noise_seed = RandomStream::sample_seed(base.digital.noise_seed, draw.index);
   return e;
 }
 

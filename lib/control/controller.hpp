@@ -1,5 +1,7 @@
 #pragma once
-// The mixed robust tracking/impedance controller of paper Section II.
+// The mixed robust tracking/impedance controller of paper Section II, and the controllers it is
+// compared with (issue 6; docs/controllers.md): the same robot, reference and sensing, one
+// law selected per experiment.
 #include <array>
 #include <optional>
 #include <vector>
@@ -17,7 +19,24 @@ namespace rpbc::control {
 // T_e is compensated, so Full is the default.
 enum class ForceFeedthrough { Full, ImpedanceJoints };
 
+// Which control law closes the loop.
+enum class ControllerKind {
+  RobustPassivity,       // paper Eq. 4 with δΘ by the robust law (Eq. 13)
+  Passivity,             // paper Eq. 4 with δΘ = 0: the non-robust passivity-based law
+  ComputedTorque,        // inverse dynamics with Θ₀, PD on the error
+  PdGravity,             // PD plus the nominal gravity torque
+  FiniteStateImpedance,  // per-phase spring-damper of today's prostheses
+};
+
+// The spec's names of the kinds (/controller/type), in enum order.
+inline constexpr const char* kControllerKindNames[] = {
+    "robust_passivity", "passivity", "computed_torque", "pd_gravity", "finite_state_impedance"};
+inline const char* controller_kind_name(ControllerKind kind) {
+  return kControllerKindNames[static_cast<int>(kind)];
+}
+
 struct ControllerConfig {
+  ControllerKind kind = ControllerKind::RobustPassivity;
   std::vector<int> impedance_joints;    // joint indices of the IC set, in joint order
   VectorN K;                            // diag K, per joint
   VectorN Lambda;                       // diag Λ = diag(Λ_M, Λ_I), per joint
@@ -31,6 +50,14 @@ struct ControllerConfig {
   // error-controlled integrator). 0 evaluates it continuously.
   double switching_hold_s = 1e-5;
   ForceFeedthrough feedthrough = ForceFeedthrough::Full;
+  // Computed torque: q̈_d − K_d q̃̇ − K_p q̃ is the commanded acceleration [1/s², 1/s].
+  VectorN ct_K_p, ct_K_d;
+  // PD with gravity compensation (and the finite-state law's motion-controlled joints)
+  // [N·m/rad or N/m, N·m·s/rad or N·s/m].
+  VectorN pd_K_p, pd_K_d;
+  // Actuator limits |u_j| ≤ torque_limit_j [N·m or N], applied to every law's output (a
+  // saturating actuator); empty for none, +∞ for a joint without a limit.
+  VectorN torque_limit;
 };
 
 // Immutable controller: configuration, derived gains and the nominal model estimate Θ₀.
@@ -43,6 +70,9 @@ struct Controller {
   std::optional<ImpedanceSchedule> schedule;
 };
 
+// Builds the controller; gains a law needs but the config leaves empty take their defaults:
+// computed torque K_p = Λ², K_d = 2Λ (the error's poles at −Λ, those of the sliding surface
+// r = q̃̇ + Λ q̃), PD K_p = K Λ, K_d = K (the PD part −K r of Eq. 4).
 Controller make_controller(const ControllerConfig& config, int dof, const ParamVector& theta0);
 
 // Everything the law computes at one instant (kept for outputs and metrics).
@@ -50,7 +80,8 @@ struct ControlSignals {
   VectorN tracking_error, tracking_error_rate;  // q̃, q̃̇
   VectorN v, a, r;                              // paper Eqs. 5–10
   VectorN compensator_rate;                     // ż (Eq. 3), per IC joint
-  VectorN u;                                    // control torque (Eq. 4)
+  VectorN u;                                    // control torque (Eq. 4), after saturation
+  VectorN u_command;                            // before saturation (only with limits)
   ParamVector Ytr, delta_theta;                 // Yᵀr and δΘ (base parameters)
   double Ytr_norm = 0;
   bool in_deadzone = false;
@@ -66,14 +97,23 @@ struct ControlSignals {
   std::array<TargetImpedance, kMaxDof> target_now, target_rate;
   CompensatorGains scheduled_gains;
   VectorN F_r_rate;
+  // Scratch of the comparison laws: the commanded acceleration and the nominal g(q).
+  VectorN commanded_acceleration, gravity;
 };
 
 // A scheduled controller: the target impedance and compensator gains at time t.
 void update_scheduled_gains(const Controller& controller, const ScheduleState& state, double t,
                             ControlSignals& signals);
 
-// Evaluates the law at (q, q̇, z) with the measured T_e and reference (q_d, q̇_d, q̈_d). Needs
-// update_kinematics(model, ws, q), and update_scheduled_gains first for a scheduled controller.
+// The target in force for IC slot c: the schedule's at this instant, else the constant one.
+inline const TargetImpedance& target_in_force(const Controller& controller, const ControlSignals& s,
+                                              int c) {
+  return controller.schedule ? s.target_now[c] : controller.config.target[c];
+}
+
+// Evaluates the selected law at (q, q̇, z) with the measured T_e and reference (q_d, q̇_d, q̈_d).
+// Needs update_kinematics(model, ws, q), and update_scheduled_gains first for a scheduled
+// controller.
 void evaluate_control_law(const model::Model& model, const model::Parameterization& params,
                           const Controller& controller, model::Workspace& ws, const VectorN& q,
                           const VectorN& qd, const VectorN& z, const VectorN& T_e,

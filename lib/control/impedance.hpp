@@ -14,13 +14,21 @@
 namespace rpbc::control {
 
 struct TargetImpedance {
-  double inertia = 1;    // I  [kg·m² or kg]
-  double damping = 0;    // b  [N·m·s/rad or N·s/m]
-  double stiffness = 0;  // k  [N·m/rad or N/m]
+  double inertia = 1;      // I  [kg·m² or kg]
+  double damping = 0;      // b  [N·m·s/rad or N·s/m]
+  double stiffness = 0;    // k  [N·m/rad or N/m]
+  double equilibrium = 0;  // q₀ [rad or m]: rest point (of q̃; of q for the finite-state law)
+  double force = 0;        // f  [N·m or N]: bias force of the target
 };
+
+// w = f + k q₀, what the target's offsets add to the compensator's input (above).
+inline double target_offset(const TargetImpedance& t) {
+  return t.force + t.stiffness * t.equilibrium;
+}
 
 struct CompensatorGains {
   VectorN A, F_r, K_p, K_d, K_f;  // diagonals, one entry per IC joint
+  VectorN offset;                 // w = f + k q₀ per IC joint
 };
 
 // The gains of one IC joint for its target (the matching above).
@@ -34,9 +42,11 @@ inline void joint_compensator_gains(const TargetImpedance& t, double Lambda_I, d
 inline CompensatorGains compensator_gains(const std::vector<TargetImpedance>& target,
                                           const VectorN& Lambda_I, const VectorN& A) {
   const int m = static_cast<int>(target.size());
-  CompensatorGains g{A, VectorN(m), VectorN(m), VectorN(m), VectorN::Ones(m)};
-  for (int c = 0; c < m; ++c)
+  CompensatorGains g{A, VectorN(m), VectorN(m), VectorN(m), VectorN::Ones(m), VectorN(m)};
+  for (int c = 0; c < m; ++c) {
     joint_compensator_gains(target[c], Lambda_I[c], A[c], g.F_r[c], g.K_p[c], g.K_d[c]);
+    g.offset[c] = target_offset(target[c]);
+  }
   return g;
 }
 

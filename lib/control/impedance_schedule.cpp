@@ -7,7 +7,8 @@ namespace rpbc::control {
 namespace {
 
 bool same(const TargetImpedance& a, const TargetImpedance& b) {
-  return a.inertia == b.inertia && a.damping == b.damping && a.stiffness == b.stiffness;
+  return a.inertia == b.inertia && a.damping == b.damping && a.stiffness == b.stiffness &&
+         a.equilibrium == b.equilibrium && a.force == b.force;
 }
 
 // The transition from `from` to `to` begun tau seconds ago. T = from + σ(to − from) keeps T
@@ -20,9 +21,13 @@ void blend(const TargetImpedance& from, const TargetImpedance& to, double tau, d
   target.inertia = from.inertia + sigma * (to.inertia - from.inertia);
   target.damping = from.damping + sigma * (to.damping - from.damping);
   target.stiffness = from.stiffness + sigma * (to.stiffness - from.stiffness);
+  target.equilibrium = from.equilibrium + sigma * (to.equilibrium - from.equilibrium);
+  target.force = from.force + sigma * (to.force - from.force);
   rate.inertia = sigma_rate * (to.inertia - from.inertia);
   rate.damping = sigma_rate * (to.damping - from.damping);
   rate.stiffness = sigma_rate * (to.stiffness - from.stiffness);
+  rate.equilibrium = sigma_rate * (to.equilibrium - from.equilibrium);
+  rate.force = sigma_rate * (to.force - from.force);
 }
 
 // Strictly later than t, beyond rounding: a breakpoint just reached is not the next one.
@@ -118,7 +123,7 @@ void scheduled_target(const ImpedanceSchedule& schedule, const ScheduleState& st
       blend(from[c], to[c], std::max(0.0, tau), schedule.blend_s, target[c], rate[c]);
     } else {
       target[c] = to[c];
-      rate[c] = TargetImpedance{0, 0, 0};
+      rate[c] = TargetImpedance{0, 0, 0, 0, 0};
     }
   }
 }

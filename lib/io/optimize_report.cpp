@@ -190,9 +190,7 @@ nlohmann::json best_spec(const nlohmann::json& resolved, const optimize::Optimiz
   for (int i = 0; i < plan.decision.size(); ++i) {
     const auto& v = plan.decision.variables[i];
     const std::string joint = plan.base.model.joints[ic[v.slot]].name;
-    const char* field = v.field == optimize::Field::Inertia   ? "I"
-                        : v.field == optimize::Field::Damping ? "b"
-                                                              : "k";
+    const char* field = optimize::field_name(v.field);
     doc["controller"]["schedule"]["impedance"][joint][schedule.phases.names[v.phase]][field] =
         values[i];
   }

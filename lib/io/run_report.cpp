@@ -74,6 +74,9 @@ nlohmann::json summary_json(const sim::Experiment& e, const spec::PlantInfo& pla
                       {"max_abs_error", finite_or_null(j.max_abs_error)},
                       {"max_abs_torque", finite_or_null(j.max_abs_torque)},
                       {"torque_total_variation", finite_or_null(j.torque_total_variation)},
+                      {"ultimate_abs_error", finite_or_null(j.ultimate_abs_error)},
+                      {"ultimate_abs_r", finite_or_null(j.ultimate_abs_r)},
+                      {"saturation_fraction", finite_or_null(j.saturation_fraction)},
                       {"energy_consumed_J", finite_or_null(j.energy_consumed_J)},
                       {"energy_regenerated_J", finite_or_null(j.energy_regenerated_J)}};
   s["joints"] = joints;
@@ -119,6 +122,10 @@ nlohmann::json summary_json(const sim::Experiment& e, const spec::PlantInfo& pla
                  {"deadzone_fraction", finite_or_null(r.deadzone_fraction)},
                  {"max_Ytr_norm", finite_or_null(r.max_Ytr_norm)},
                  {"max_robust_torque", finite_or_null(r.max_robust_torque)}};
+  s["controller"] = {{"type", control::controller_kind_name(cfg.kind)},
+                     {"digital", e.digital.enabled},
+                     {"sample_rate_hz", e.digital.enabled ? e.digital.sample_rate_hz : 0.0},
+                     {"control_steps", r.control_steps}};
   s["min_mass_matrix_eigenvalue"] = finite_or_null(r.min_mass_matrix_eigenvalue);
   s["max_kinetic_energy_J"] = finite_or_null(r.max_kinetic_energy_J);
   s["solver"] = solver_json(r.solver);
@@ -188,6 +195,9 @@ nlohmann::json manifest_json(const spec::LoadedSpec& spec, const sim::RunResult&
   m["wall_time_s"] = r.wall_time_s;
   m["real_time_factor"] = r.wall_time_s > 0 ? r.end_time_s / r.wall_time_s : 0.0;
   m["solver"] = solver_json(r.solver);
+  // The sampled law's cost per control step on this machine (not deterministic).
+  if (r.control_steps > 0)
+    m["control_law_ns_per_step"] = r.control_law_time_ns / static_cast<double>(r.control_steps);
   nlohmann::json f = nlohmann::json::object();
   for (const auto& w : files) f[w.name] = {{"sha256", w.sha256}};
   m["files"] = f;

@@ -6,7 +6,18 @@
 namespace rpbc::optimize {
 
 double& field_of(control::TargetImpedance& t, Field f) {
-  return f == Field::Inertia ? t.inertia : f == Field::Damping ? t.damping : t.stiffness;
+  switch (f) {
+    case Field::Inertia:
+      return t.inertia;
+    case Field::Damping:
+      return t.damping;
+    case Field::Stiffness:
+      return t.stiffness;
+    case Field::Equilibrium:
+      return t.equilibrium;
+    default:
+      return t.force;
+  }
 }
 
 double DecisionVector::to_unit(int i, double value) const {

@@ -10,14 +10,15 @@
 
 namespace rpbc::optimize {
 
-enum class Field { Inertia = 0, Damping = 1, Stiffness = 2 };
+// The target's I, b, k, and its rest point q₀ and bias force f (the finite-state law's θ₀).
+enum class Field { Inertia = 0, Damping = 1, Stiffness = 2, Equilibrium = 3, Force = 4 };
 
 struct Variable {
   int phase = 0, slot = 0;  // schedule phase and IC slot
   Field field = Field::Stiffness;
   double lower = 0, upper = 1;
   bool log_scale = false;
-  std::string name;  // "<joint>/<phase>/<I|b|k>"
+  std::string name;  // "<joint>/<phase>/<I|b|k|q0|f>"
 };
 
 struct DecisionVector {
@@ -34,5 +35,11 @@ struct DecisionVector {
 };
 
 double& field_of(control::TargetImpedance& t, Field f);
+
+// The spec's name of a field ("I", "b", "k", "q0", "f").
+inline const char* field_name(Field f) {
+  static constexpr const char* names[] = {"I", "b", "k", "q0", "f"};
+  return names[static_cast<int>(f)];
+}
 
 }  // namespace rpbc::optimize

@@ -18,7 +18,8 @@ ClosedLoopWorkspace::ClosedLoopWorkspace(const Experiment& e)
       qd_d(e.dof()),
       qdd_d(e.dof()),
       T_e(e.dof()),
-      qdd(e.dof()) {
+      qdd(e.dof()),
+      digital(e.digital.noise_seed) {
   if (e.controller.schedule)
     schedule_state = control::initial_schedule_state(*e.controller.schedule, 0);
 }
@@ -42,11 +43,19 @@ void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t
     e.reference.evaluate(t, ws.q_d, ws.qd_d, ws.qdd_d);
     ws.reference_t = t;
   }
-  control::update_scheduled_gains(e.controller, ws.schedule_state, t, ws.signals);
-  control::evaluate_control_law(e.model, e.params, e.controller, mws, ws.q, ws.qd, ws.z, ws.T_e,
-                                ws.q_d, ws.qd_d, ws.qdd_d, ws.signals,
-                                ws.hold_robust_term ? &ws.held_delta_theta : nullptr,
-                                /*diagnostics=*/xdot == nullptr);
+  const bool sampled_law = e.digital.enabled;
+  if (!sampled_law || !xdot) {
+    // The continuous law; for a sampled one, its signals at the true state (for outputs).
+    control::update_scheduled_gains(e.controller, ws.schedule_state, t, ws.signals);
+    control::evaluate_control_law(e.model, e.params, e.controller, mws, ws.q, ws.qd, ws.z, ws.T_e,
+                                  ws.q_d, ws.qd_d, ws.qdd_d, ws.signals,
+                                  ws.hold_robust_term ? &ws.held_delta_theta : nullptr,
+                                  /*diagnostics=*/xdot == nullptr);
+  }
+  if (sampled_law) {  // zero-order hold: the plant sees u_k between samples
+    ws.signals.u = ws.digital.held_u;
+    ws.signals.u_command = ws.digital.held_u_command;
+  }
   // Plant: M q̈ = u − T_e − (C q̇ + g + R) (Eq. 1) with the true parameters, as
   // model::forward_dynamics with the factor of M kept.
   model::bias_torque(e.model, e.params.layout, e.plant.pi, mws, ws.qd, mws.tau);
@@ -58,7 +67,7 @@ void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t
     xdot[i] = x[n + i];
     xdot[n + i] = ws.qdd[i];
   }
-  for (int c = 0; c < m; ++c) xdot[2 * n + c] = ws.signals.compensator_rate[c];
+  for (int c = 0; c < m; ++c) xdot[2 * n + c] = sampled_law ? 0.0 : ws.signals.compensator_rate[c];
 }
 
 void initial_state(const Experiment& e, double* x0) {

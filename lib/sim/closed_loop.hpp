@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "sim/digital_controller.hpp"
 #include "sim/experiment.hpp"
 
 namespace rpbc::sim {
@@ -33,10 +34,13 @@ struct ClosedLoopWorkspace {
   ParamVector held_delta_theta;
   // A scheduled controller's phase (contact events: set by the driver at touchdown/lift-off).
   control::ScheduleState schedule_state;
+  // The sampled controller's state (used when experiment.digital.enabled).
+  DigitalControllerState digital;
 };
 
-// Evaluates everything at (t, x) and writes ẋ; with xdot null it computes the diagnostics too
-// (regressor, robust torque) for outputs and metrics. After the call the workspace
+// Evaluates everything at (t, x) and writes ẋ (with a digital controller: the plant under the
+// held u, ż = 0, the compensator advancing at the samples); with xdot null it computes the
+// diagnostics too (regressor, robust torque) for outputs and metrics. After the call the workspace
 // holds the signals (u, r, contact forces, q̈, plant M in model_ws.M).
 void evaluate_closed_loop(const Experiment& experiment, ClosedLoopWorkspace& ws, double t,
                           const double* x, double* xdot);

@@ -10,6 +10,7 @@
 #include "model/chain.hpp"
 #include "model/parameters.hpp"
 #include "reference/trajectory.hpp"
+#include "sim/digital_controller.hpp"
 #include "sim/ode_integrator.hpp"
 
 namespace rpbc::sim {
@@ -34,6 +35,7 @@ struct Experiment {
   control::Controller controller;
   reference::Reference reference;
   contact::Environment environment;
+  DigitalControllerConfig digital;  // disabled: the continuous law of the paper
   OdeOptions ode;
   StateBounds bounds;
   double duration_s = 5.0;

@@ -32,6 +32,7 @@ int n_phases(const Experiment& e) {
 MetricsAccumulator::MetricsAccumulator(const Experiment& e)
     : sum_square_error_(e.dof(), 0.0),
       previous_joint_power_(VectorN::Zero(e.dof())),
+      saturated_samples_(e.dof(), 0),
       fit_AtA_(n_phases(e) * e.n_impedance(), Eigen::Matrix3d::Zero()),
       fit_Aty_(n_phases(e) * e.n_impedance(), Eigen::Vector3d::Zero()),
       fit_yty_(n_phases(e) * e.n_impedance(), 0.0),
@@ -63,6 +64,12 @@ void MetricsAccumulator::add_sample(const Experiment& e, const ClosedLoopWorkspa
     jm.max_abs_torque = std::max(jm.max_abs_torque, std::abs(s.u[j]));
     sum_square_error_[j] += err * err;
     if (!first_) jm.torque_total_variation += std::abs(s.u[j] - previous_u_[j]);
+    if (t >= e.impedance_fit_start_s) {  // past the start transient: the ultimate bounds
+      jm.ultimate_abs_error = std::max(jm.ultimate_abs_error, std::abs(err));
+      jm.ultimate_abs_r = std::max(jm.ultimate_abs_r, std::abs(s.r[j]));
+    }
+    const VectorN& limit = e.controller.config.torque_limit;
+    if (limit.size() != 0 && std::abs(s.u_command[j]) > limit[j]) ++saturated_samples_[j];
     const double p = s.u[j] * ws.qd[j];
     if (!first_) {
       const double dt = t - previous_t_, p_prev = previous_joint_power_[j];
@@ -121,7 +128,8 @@ void MetricsAccumulator::add_sample(const Experiment& e, const ClosedLoopWorkspa
       const int j = e.controller.config.impedance_joints[slot];
       const Eigen::Vector3d phi(ws.qdd[j] - ws.qdd_d[j], s.tracking_error_rate[j],
                                 s.tracking_error[j]);
-      const double y = -ws.T_e[j];
+      const double y =
+          control::target_offset(control::target_in_force(e.controller, s, slot)) - ws.T_e[j];
       fit_AtA_[c] += phi * phi.transpose();
       fit_Aty_[c] += phi * y;
       fit_yty_[c] += y * y;
@@ -148,14 +156,20 @@ void MetricsAccumulator::finish(const Experiment& e, RunResult& result) const {
   const double end_time = result.end_time_s;
   const OdeStatistics solver = result.solver;
   const double wall = result.wall_time_s;
+  const long control_steps = result.control_steps;
+  const double law_ns = result.control_law_time_ns;
   const auto warnings = result.warnings;
   result = partial_;
   result.ok = ok, result.status = status, result.reason = reason, result.end_time_s = end_time;
   result.failure = failure;
   result.solver = solver, result.wall_time_s = wall, result.warnings = warnings;
-  for (int j = 0; j < e.dof(); ++j)
+  result.control_steps = control_steps, result.control_law_time_ns = law_ns;
+  for (int j = 0; j < e.dof(); ++j) {
     result.joints[j].rms_error =
         partial_.samples > 0 ? std::sqrt(sum_square_error_[j] / partial_.samples) : 0.0;
+    result.joints[j].saturation_fraction =
+        partial_.samples > 0 ? static_cast<double>(saturated_samples_[j]) / partial_.samples : 0.0;
+  }
   result.deadzone_fraction =
       partial_.samples > 0 ? static_cast<double>(deadzone_samples_) / partial_.samples : 0.0;
   const int m = e.n_impedance();

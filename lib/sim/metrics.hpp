@@ -25,10 +25,11 @@ class MetricsAccumulator {
   VectorN previous_u_;
   double previous_t_ = 0, previous_power_pos_ = 0, previous_power_neg_ = 0, previous_V_ = 0;
   long deadzone_samples_ = 0;
+  std::vector<long> saturated_samples_;  // per joint
   int previous_phase_ = -1;
   bool first_ = true;
   // Normal equations of the impedance fit, per (phase, IC joint) at phase·m + joint:
-  // φ = (q̃̈, q̃̇, q̃), y = −T_I.
+  // φ = (q̃̈, q̃̇, q̃), y = w − T_I with the target's offset w = f + k q₀.
   std::vector<Eigen::Matrix3d> fit_AtA_;
   std::vector<Eigen::Vector3d> fit_Aty_;
   std::vector<double> fit_yty_;

@@ -16,8 +16,13 @@ struct JointMetrics {
   double max_abs_error = 0;
   double max_abs_torque = 0;          // max_t |u| [N·m or N]
   double torque_total_variation = 0;  // Σ |u(t_k) − u(t_{k−1})| over output samples: chattering
-  double energy_consumed_J = 0;       // ∫ max(0, u q̇) dt of this joint's actuator
-  double energy_regenerated_J = 0;    // ∫ max(0, −u q̇) dt
+  // After the start transient (t ≥ impedance_fit_start_s): the ultimate bounds max |q̃| and
+  // max |r| (r of Eqs. 7, 10), and the share of samples where the actuator saturated.
+  double ultimate_abs_error = 0;
+  double ultimate_abs_r = 0;
+  double saturation_fraction = 0;
+  double energy_consumed_J = 0;     // ∫ max(0, u q̇) dt of this joint's actuator
+  double energy_regenerated_J = 0;  // ∫ max(0, −u q̇) dt
 };
 
 struct ContactMetrics {
@@ -66,6 +71,9 @@ struct RunResult {
   long phase_changes = 0;  // scheduled controllers: changes of phase between output samples
   long samples = 0;
   OdeStatistics solver;
+  long control_steps = 0;  // a digital controller's samples
+  // Wall time inside its control law, summed over the steps [ns] (manifest only).
+  double control_law_time_ns = 0;
   double wall_time_s = 0;  // not deterministic: reported in the manifest, not the summary
   std::vector<std::string> warnings;
 };

@@ -132,6 +132,10 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
   initial_state(e, x.data());
   std::vector<bool> in_contact;
   initial_contact_phase(e, ws, x.data(), in_contact);
+  // A digital controller takes its first sample at t = 0, and one every period after.
+  const bool digital = e.digital.enabled;
+  long control_index = 1;
+  if (digital) digital_control_step(e, ws, 0.0, x.data());
   integrator.reset(0.0, x.data());
   const auto& schedule = e.controller.schedule;
   const bool event_phases =
@@ -169,7 +173,9 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
   };
   // The sampled switching law: evaluate δΘ at the hold instants and keep it in between.
   const auto& cfg = e.controller.config;
-  const bool sampled = cfg.law == control::RobustLaw::Switching && cfg.switching_hold_s > 0;
+  // (A digital controller samples it with everything else.)
+  const bool sampled =
+      !digital && cfg.law == control::RobustLaw::Switching && cfg.switching_hold_s > 0;
   auto latch_robust_term = [&](double t, const double* state) {
     ws.hold_robust_term = false;
     evaluate_closed_loop(e, ws, t, state, nullptr);
@@ -206,7 +212,10 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
     const double t_break =
         schedule ? control::next_schedule_breakpoint(*schedule, ws.schedule_state, t_reached)
                  : INFINITY;
-    const double t_stop = std::min(t_hold, t_break);
+    // (No step at the end of the run: its u would act on nothing.)
+    double t_control = digital ? control_index * e.digital.period_s() : INFINITY;
+    if (t_control >= e.duration_s * (1 - 1e-12)) t_control = INFINITY;
+    const double t_stop = std::min({t_hold, t_break, t_control});
     // A stop within rounding of a sample is that sample (both are k·Δ products).
     const bool coincide = std::abs(t_stop - t_sample) <= 1e-12 * std::max(1.0, t_sample);
     const double t_out = coincide ? t_sample : std::min(t_sample, t_stop);
@@ -258,6 +267,10 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
     }
     if (coincide || t_out == t_stop) {
       std::vector<double> x_hold(state, state + e.n_states());
+      if (t_control == t_stop) {  // u_k is in force from t_k on: sample before recording
+        digital_control_step(e, ws, t_out, x_hold.data());
+        ++control_index;
+      }
       if (coincide) record(t_out, x_hold.data(), false), ++k;
       if (energy_bound_crossed()) break;
       if (t_hold == t_stop) {
@@ -273,6 +286,8 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
   }
   result.end_time_s = t_reached;
   result.solver = integrator.statistics();
+  result.control_steps = ws.digital.samples;
+  result.control_law_time_ns = ws.digital.law_time_ns;
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   metrics.finish(e, result);

@@ -191,6 +191,14 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
   // Controller.
   const auto& c = doc["controller"];
   control::ControllerConfig cfg;
+  {
+    const std::string type = c["type"];
+    for (int k = 0; k < 5; ++k)
+      if (type == control::kControllerKindNames[k])
+        cfg.kind = static_cast<control::ControllerKind>(k);
+  }
+  const bool passivity_based = cfg.kind == control::ControllerKind::RobustPassivity ||
+                               cfg.kind == control::ControllerKind::Passivity;
   std::vector<int> all(m.dof());
   for (int j = 0; j < m.dof(); ++j) all[j] = j;
   std::set<int> ic;
@@ -231,7 +239,15 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
     const int j = cfg.impedance_joints[s];
     const std::string& name = m.joints[j].name;
     if (imp.contains(name)) {
-      constant.push_back(control::TargetImpedance{imp[name]["I"], imp[name]["b"], imp[name]["k"]});
+      const auto& t = imp[name];
+      // The finite-state law has no inertia term: I is optional there (and ignored).
+      if (!t.contains("I") && passivity_based)
+        throw UserError(
+            file, "/controller/impedance/" + name,
+            "the " + c["type"].get<std::string>() + " controller needs the target inertia I",
+            "give {\"I\": …, \"b\": …, \"k\": …}");
+      constant.push_back(
+          control::TargetImpedance{t.value("I", 1.0), t["b"], t["k"], t["q0"], t["f"]});
     } else if (c.contains("schedule")) {
       constant.push_back(std::nullopt);  // the schedule must then give every phase and field
     } else {
@@ -259,8 +275,50 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
                     "each hold restarts the solver (about 0.1 ms); use 1e-5 s or more");
   cfg.feedthrough = c["force_feedthrough"] == "full" ? control::ForceFeedthrough::Full
                                                      : control::ForceFeedthrough::ImpedanceJoints;
-  auto schedule = build_schedule(c, doc["reference"]["stride_period_s"].get<double>(), m,
-                                 e.environment, cfg.impedance_joints, constant, file);
+  // The comparison laws' gains (empty: make_controller's defaults) and the actuator limits.
+  auto optional_gains = [&](const char* block, const char* key, VectorN& out) {
+    if (!c.contains(block) || !c[block].contains(key)) return;
+    const std::string ptr = std::string("/controller/") + block + "/" + key;
+    out = per_joint(c[block][key], m, file, ptr, {}, NAN);  // NaN: make_controller's default
+    for (int j = 0; j < m.dof(); ++j)
+      if (!std::isnan(out[j]) && !(out[j] >= 0))
+        throw UserError(file, ptr + "/" + m.joints[j].name, "gains must be non-negative");
+  };
+  optional_gains("computed_torque", "K_p", cfg.ct_K_p);
+  optional_gains("computed_torque", "K_d", cfg.ct_K_d);
+  optional_gains("pd_gravity", "K_p", cfg.pd_K_p);
+  optional_gains("pd_gravity", "K_d", cfg.pd_K_d);
+  if (!c["torque_limits"].empty()) {
+    cfg.torque_limit =
+        per_joint(c["torque_limits"], m, file, "/controller/torque_limits", {}, INFINITY);
+    for (int j = 0; j < m.dof(); ++j)
+      if (!(cfg.torque_limit[j] > 0))
+        throw UserError(file, "/controller/torque_limits/" + m.joints[j].name,
+                        "a torque limit must be positive");
+  }
+  const auto& digital = c["digital"];
+  e.digital.enabled = digital["enabled"];
+  e.digital.sample_rate_hz = digital["sample_rate_hz"];
+  e.digital.velocity = digital["velocity"] == "backward_difference"
+                           ? sim::VelocitySource::BackwardDifference
+                           : sim::VelocitySource::Measured;
+  e.digital.velocity_filter_hz = digital["velocity_filter_hz"];
+  e.digital.position_noise_std = digital["noise"]["position_std"];
+  e.digital.velocity_noise_std = digital["noise"]["velocity_std"];
+  e.digital.force_noise_std = digital["noise"]["force_std"];
+  e.digital.noise_seed = digital["noise"]["seed"].get<std::uint64_t>();
+  if (e.digital.enabled && doc["duration_s"].get<double>() * e.digital.sample_rate_hz > 1e8)
+    throw UserError(file, "/controller/digital/sample_rate_hz",
+                    "more than 1e8 control steps over the run: it would not finish",
+                    "each step restarts the solver; 1–10 kHz is the range of real prostheses");
+  if (e.digital.enabled && e.digital.velocity == sim::VelocitySource::BackwardDifference &&
+      e.digital.velocity_filter_hz >= 0.5 * e.digital.sample_rate_hz)
+    throw UserError(file, "/controller/digital/velocity_filter_hz",
+                    "the velocity filter's cutoff must be below the Nyquist rate",
+                    "use less than half of sample_rate_hz, or 0 for no filter");
+  auto schedule =
+      build_schedule(c, doc["reference"]["stride_period_s"].get<double>(), m, e.environment,
+                     cfg.impedance_joints, constant, file, passivity_based);
   // Without a schedule the target is the constant one; with one, the first phase's stands in
   // for reports of the configuration.
   for (std::size_t s = 0; s < constant.size(); ++s)

@@ -173,9 +173,9 @@ optimize::OptimizationPlan build_optimization(const LoadedSpec& spec) {
           const std::string field = grp["fields"][f];
           optimize::Variable v;
           v.phase = p, v.slot = slot;
-          v.field = field == "I"   ? optimize::Field::Inertia
-                    : field == "b" ? optimize::Field::Damping
-                                   : optimize::Field::Stiffness;
+          for (int k = 0; k < 5; ++k)
+            if (field == optimize::field_name(static_cast<optimize::Field>(k)))
+              v.field = static_cast<optimize::Field>(k);
           v.lower = lower, v.upper = upper, v.log_scale = log;
           v.name = e.model.joints[joints[ji]].name + "/" + phase_names[p] + "/" + field;
           if (!seen.insert({p, slot, static_cast<int>(v.field)}).second)

@@ -27,7 +27,8 @@ int contact_slot(const model::Model& m, const contact::Environment& env, const s
 std::optional<control::ImpedanceSchedule> build_schedule(
     const nlohmann::json& controller, double stride_period_s, const model::Model& m,
     const contact::Environment& env, const std::vector<int>& impedance_joints,
-    const std::vector<std::optional<control::TargetImpedance>>& constant, const std::string& file) {
+    const std::vector<std::optional<control::TargetImpedance>>& constant, const std::string& file,
+    bool inertia_required) {
   if (!controller.contains("schedule")) return std::nullopt;
   const auto& doc = controller["schedule"];
   const std::string base = "/controller/schedule";
@@ -105,20 +106,25 @@ std::optional<control::ImpedanceSchedule> build_schedule(
       const nlohmann::json entry = imp.contains(joint) && imp[joint].contains(ph.names[p])
                                        ? imp[joint][ph.names[p]]
                                        : nlohmann::json::object();
-      double value[3];
-      const char* keys[3] = {"I", "b", "k"};
-      for (int f = 0; f < 3; ++f) {
+      // I, b, k, q0, f; q0 and f default to 0, and I to 1 where the law has no inertia term.
+      double value[5];
+      const char* keys[5] = {"I", "b", "k", "q0", "f"};
+      for (int f = 0; f < 5; ++f) {
         if (entry.contains(keys[f])) {
           value[f] = entry[keys[f]].get<double>();
         } else if (constant[s]) {
           const auto& c = *constant[s];
-          value[f] = f == 0 ? c.inertia : f == 1 ? c.damping : c.stiffness;
+          const double fields[5] = {c.inertia, c.damping, c.stiffness, c.equilibrium, c.force};
+          value[f] = fields[f];
+        } else if (f >= 3 || (f == 0 && !inertia_required)) {
+          value[f] = f == 0 ? 1.0 : 0.0;
         } else {
           throw UserError(file, ptr, std::string("no value for ") + keys[f],
                           "give it here or in /controller/impedance/" + joint);
         }
       }
-      schedule.targets[p][s] = control::TargetImpedance{value[0], value[1], value[2]};
+      schedule.targets[p][s] =
+          control::TargetImpedance{value[0], value[1], value[2], value[3], value[4]};
     }
   }
   return schedule;

@@ -18,6 +18,7 @@ namespace rpbc::spec {
 std::optional<control::ImpedanceSchedule> build_schedule(
     const nlohmann::json& controller, double stride_period_s, const model::Model& model,
     const contact::Environment& environment, const std::vector<int>& impedance_joints,
-    const std::vector<std::optional<control::TargetImpedance>>& constant, const std::string& file);
+    const std::vector<std::optional<control::TargetImpedance>>& constant, const std::string& file,
+    bool inertia_required = true);
 
 }  // namespace rpbc::spec
