@@ -21,11 +21,12 @@ void add_simulate_command(CLI::App& root, Context& ctx);
 void add_montecarlo_command(CLI::App& root, Context& ctx);
 void add_merge_command(CLI::App& root, Context& ctx);
 void add_optimize_command(CLI::App& root, Context& ctx);
+void add_sweep_command(CLI::App& root, Context& ctx);
 
 using AddCommand = void (*)(CLI::App& root, Context& ctx);
 inline constexpr AddCommand kCommands[] = {
-    &add_simulate_command, &add_montecarlo_command, &add_merge_command,  &add_optimize_command,
-    &add_model_command,    &add_validate_command,   &add_schema_command,
+    &add_simulate_command, &add_montecarlo_command, &add_sweep_command,    &add_merge_command,
+    &add_optimize_command, &add_model_command,      &add_validate_command, &add_schema_command,
 };
 
 }  // namespace rpbc::cli

@@ -7,11 +7,6 @@ namespace {
 
 using json = nlohmann::json;
 
-json parse_value(const std::string& text) {
-  json v = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  return v.is_discarded() ? json(text) : v;
-}
-
 void apply_one(json& doc, const std::string& assignment, const std::string& file_label) {
   const std::size_t eq = assignment.find('=');
   if (eq == std::string::npos) {
@@ -30,7 +25,7 @@ void apply_one(json& doc, const std::string& assignment, const std::string& file
     throw UserError(file_label, pointer_text, "invalid JSON pointer",
                     "'~' must be written ~0 and a '/' inside a key ~1");
   }
-  const json value = parse_value(assignment.substr(eq + 1));
+  const json value = parse_override_value(assignment.substr(eq + 1));
   const json::json_pointer parent_ptr = pointer.parent_pointer();
   const std::string parent_text = parent_ptr.to_string();
   if (!doc.contains(parent_ptr)) {
@@ -82,6 +77,11 @@ void apply_one(json& doc, const std::string& assignment, const std::string& file
 }
 
 }  // namespace
+
+json parse_override_value(const std::string& text) {
+  json v = json::parse(text, nullptr, /*allow_exceptions=*/false);
+  return v.is_discarded() ? json(text) : v;
+}
 
 void apply_overrides(json& doc, const std::vector<std::string>& assignments,
                      const std::string& file_label) {

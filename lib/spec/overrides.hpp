@@ -16,4 +16,7 @@ namespace rpbc::spec {
 void apply_overrides(nlohmann::json& doc, const std::vector<std::string>& assignments,
                      const std::string& file_label);
 
+// The value of one assignment as apply_overrides reads it (shared with `rpbc sweep --vary`).
+nlohmann::json parse_override_value(const std::string& text);
+
 }  // namespace rpbc::spec

@@ -1,0 +1,132 @@
+#include "io/sweep_report.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "io/atomic_file.hpp"
+#include "io/json_output.hpp"
+#include "io/provenance.hpp"
+#include "io/sha256.hpp"
+#include "spec/overrides.hpp"
+#include "sweep/sweep_runner.hpp"
+
+namespace rpbc::io {
+namespace {
+
+void append_field(std::string& out, const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) {
+    out += s;
+    return;
+  }
+  out += '"';
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  out += '"';
+}
+
+void append_number(std::string& out, double x) {
+  if (std::isnan(x)) return;  // no value: an empty cell, as in samples.csv
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  out.append(buf, r.ptr);
+}
+
+std::string cell_value(const std::string& typed) {
+  const nlohmann::json v = spec::parse_override_value(typed);
+  return v.is_string() ? v.get<std::string>() : typed;
+}
+
+}  // namespace
+
+std::vector<std::string> sweep_metric_columns(const std::vector<sweep::PointResult>& results) {
+  std::vector<std::string> out;
+  std::set<std::string> seen;
+  for (const auto& r : results)
+    for (const auto& c : r.columns)
+      if (seen.insert(c).second) out.push_back(c);
+  return out;
+}
+
+std::string sweep_csv(const std::vector<sweep::SweepAxis>& axes,
+                      const std::vector<sweep::PointResult>& results, bool campaign) {
+  const std::vector<std::string> metrics = sweep_metric_columns(results);
+  std::string out = "point";
+  for (const auto& a : axes) append_field(out += ',', a.pointer);
+  out += campaign ? ",status,reason,samples_ok,samples_failed" : ",status,reason";
+  for (const auto& m : metrics) append_field(out += ',', m);
+  out += '\n';
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const auto& r = results[i];
+    out += std::to_string(i);
+    const auto coords = sweep::point_coordinates(axes, static_cast<long>(i));
+    for (std::size_t k = 0; k < axes.size(); ++k)
+      append_field(out += ',', cell_value(axes[k].values[coords[k]]));
+    append_field(out += ',', r.status);
+    append_field(out += ',', r.reason);
+    if (campaign)
+      out += ',' + std::to_string(r.samples_ok) + ',' + std::to_string(r.samples_failed);
+    std::map<std::string, double> values;
+    for (std::size_t j = 0; j < r.columns.size(); ++j) values.emplace(r.columns[j], r.values[j]);
+    for (const auto& m : metrics) {
+      out += ',';
+      if (const auto it = values.find(m); it != values.end()) append_number(out, it->second);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+std::vector<std::string> sweep_output_names() {
+  return {"sweep.csv", "manifest.json", "points"};
+}
+
+void write_sweep_reports(const std::filesystem::path& out_dir, const SweepRun& run,
+                         const std::vector<sweep::PointResult>& results) {
+  const sweep::SweepRequest& request = *run.request;
+  nlohmann::json files = nlohmann::json::object();
+  nlohmann::json points = nlohmann::json::array();
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const long index = static_cast<long>(i);
+    const std::filesystem::path dir = sweep::point_dir(out_dir, index);
+    const std::string relative = "points/" + std::to_string(i) + "/summary.json";
+    if (!request.campaign()) {
+      std::filesystem::create_directories(dir);
+      const std::string text = dump_json(results[i].summary);
+      write_file_atomically(dir / "summary.json", text);
+      files[relative] = {{"sha256", sha256_hex(text)}};
+    } else {
+      files[relative] = {{"sha256", sha256_file_hex(dir / "summary.json")}};
+    }
+    points.push_back({{"index", index},
+                      {"vary", sweep::point_overrides_json(request.axes, index)},
+                      {"status", results[i].status},
+                      {"dir", "points/" + std::to_string(i)}});
+  }
+  const std::string csv = sweep_csv(request.axes, results, request.campaign());
+  write_file_atomically(out_dir / "sweep.csv", csv);
+  files["sweep.csv"] = {{"sha256", sha256_hex(csv)}};
+
+  nlohmann::json manifest = {{"rpbc_manifest", "1"},
+                             {"kind", "sweep"},
+                             {"spec_file", request.spec_file.string()},
+                             {"set", request.sets},
+                             {"resolved_base_spec", run.resolved_base},
+                             {"axes", sweep::axes_json(request.axes)},
+                             {"point_count", results.size()},
+                             {"points", points},
+                             {"mode", request.campaign() ? "montecarlo" : "simulate"},
+                             {"provenance", provenance()},
+                             {"started_utc", run.started_utc},
+                             {"wall_time_s", run.wall_time_s},
+                             {"threads", run.threads},
+                             {"files", files}};
+  if (request.campaign()) {
+    manifest["samples"] = request.samples;
+    manifest["seed"] =
+        request.seed.empty() ? nlohmann::json(nullptr) : spec::parse_override_value(request.seed);
+  }
+  write_file_atomically(out_dir / "manifest.json", dump_json(manifest));
+}
+
+}  // namespace rpbc::io

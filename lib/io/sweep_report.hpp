@@ -1,0 +1,40 @@
+#pragma once
+// The reports of a finished sweep: sweep.csv (tidy, one row per point: point, one column per
+// varied pointer, status, reason, for campaigns the sample counts, then the metrics in a fixed
+// order), points/<i>/summary.json for single runs (campaign points write theirs as they finish) and
+// manifest.json (base spec, axes, points, provenance, wall time), each written atomically,
+// manifest.json last.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "sweep/point_result.hpp"
+#include "sweep/sweep_points.hpp"
+
+namespace rpbc::io {
+
+// The metric columns of the table: every point's columns, in first-seen order by point.
+std::vector<std::string> sweep_metric_columns(const std::vector<sweep::PointResult>& results);
+
+// sweep.csv (campaigns add samples_ok and samples_failed after reason); numbers in the shortest
+// form that parses back to the same double, no value an empty cell. A varied value is written as
+// typed, a string value without its JSON quotes.
+std::string sweep_csv(const std::vector<sweep::SweepAxis>& axes,
+                      const std::vector<sweep::PointResult>& results, bool campaign);
+
+struct SweepRun {
+  const sweep::SweepRequest* request = nullptr;
+  nlohmann::json resolved_base;  // sweep::resolved_base_spec
+  std::string started_utc;
+  double wall_time_s = 0;
+  int threads = 1;
+};
+
+void write_sweep_reports(const std::filesystem::path& out_dir, const SweepRun& run,
+                         const std::vector<sweep::PointResult>& results);
+
+// The files a sweep writes into its output directory (for prepare_output_dir and --force).
+std::vector<std::string> sweep_output_names();
+
+}  // namespace rpbc::io

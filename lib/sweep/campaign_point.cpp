@@ -1,0 +1,90 @@
+#include "sweep/campaign_point.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "campaign/campaign_runner.hpp"
+#include "io/atomic_file.hpp"
+#include "io/campaign_report.hpp"
+#include "io/provenance.hpp"
+#include "sweep/check_reason.hpp"
+
+namespace rpbc::sweep {
+
+PointResult run_campaign_point(const SweepPoint& point, const std::filesystem::path& dir,
+                               const CampaignPointOptions& options) {
+  const spec::LoadedSpec& spec = point.spec;
+  const spec::LoadedCampaign& loaded = *point.campaign;
+  const campaign::CampaignPlan& plan = loaded.plan;
+  const campaign::SampleRange range{0, plan.samples};
+  const std::string header = plan.layout.header_line();
+  PointResult out;
+  std::filesystem::create_directories(dir);
+  nlohmann::json manifest = {
+      {"rpbc_manifest", "1"},
+      {"kind", "montecarlo"},
+      {"spec_file", spec.path.string()},
+      {"resolved_spec", spec.resolved},
+      {"campaign", io::campaign_identity(spec.resolved, spec.path.parent_path(), plan.seed,
+                                         plan.samples, 1, 1, range, header)},
+      {"sweep_point", {{"index", point.index}, {"vary", point.assignments}}},
+      {"started_utc", io::utc_timestamp_now()}};
+
+  io::AtomicFile samples(dir / "samples.csv");
+  samples.stream() << header;
+  campaign::RunOptions ro;
+  ro.threads = options.threads;
+  ro.stop = options.stop;
+  const auto start = std::chrono::steady_clock::now();
+  const campaign::RunOutcome outcome =
+      campaign::run_samples(plan, range.first, range.end, ro, [&](const campaign::SampleRecord& r) {
+        samples.stream() << campaign::format_sample_row(r);
+        if (options.sample_done) options.sample_done(r.status != "ok");
+      });
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (outcome.interrupted) {
+    out.cancelled = true;
+    return out;  // the temporary samples file goes with `samples`
+  }
+  samples.commit();
+
+  const campaign::AggregateInput in{dir / "samples.csv",
+                                    spec.experiment.name,
+                                    plan.seed,
+                                    plan.samples,
+                                    range,
+                                    plan.base.controller.config.rho,
+                                    spec.checks,
+                                    loaded.campaign_checks};
+  const campaign::Aggregate agg = io::write_campaign_reports(
+      dir, in, {wall, plan.samples, options.threads}, std::move(manifest), "");
+
+  const nlohmann::json& metrics = agg.summary.at("metrics");
+  for (const auto& m : plan.layout.metrics) {
+    const nlohmann::json& stats = metrics.at(nlohmann::json::json_pointer(m));
+    for (const char* s : kCampaignStatistics) {
+      out.columns.push_back(m.substr(1) + "." + s);
+      const auto& v = stats.at(s);
+      out.values.push_back(v.is_number() ? v.get<double>() : NAN);
+    }
+  }
+  out.samples_failed = agg.failed;
+  out.samples_ok = agg.completed - agg.failed;
+  if (agg.failed > 0) {
+    out.status = "failed";
+    out.reason =
+        std::to_string(agg.failed) + " of " + std::to_string(agg.completed) + " samples failed";
+    std::string kinds;
+    for (const auto& [kind, f] : agg.summary.at("failures").items())
+      kinds += (kinds.empty() ? "" : ", ") + kind + " " + f.at("count").dump();
+    if (!kinds.empty()) out.reason += " (" + kinds + ")";
+  } else if (const std::string failed = failed_checks_reason(agg.outcomes); !failed.empty()) {
+    out.status = "check_failed";
+    out.reason = failed;
+  }
+  out.summary = agg.summary;
+  return out;
+}
+
+}  // namespace rpbc::sweep

@@ -1,0 +1,29 @@
+#pragma once
+// One sweep point as `rpbc montecarlo` runs it: its samples on the campaign runner (parallel
+// inside the point, delivered in index order), then samples.csv, summary.json,
+// sensitivity.csv and manifest.json in the point's directory, exactly as montecarlo writes
+// them, and the row of sweep.csv from the campaign summary's statistics.
+#include <atomic>
+#include <filesystem>
+#include <functional>
+
+#include "sweep/point_result.hpp"
+#include "sweep/sweep_points.hpp"
+
+namespace rpbc::sweep {
+
+// The statistics of each metric in sweep.csv, in this order: columns <metric>.<statistic>.
+inline constexpr const char* kCampaignStatistics[] = {"count", "mean", "std", "min",   "max",
+                                                      "p5",    "p50",  "p95", "cvar95"};
+
+struct CampaignPointOptions {
+  int threads = 1;
+  const std::atomic<bool>* stop = nullptr;
+  std::function<void(bool failed)> sample_done;  // progress, from one thread at a time
+};
+
+// Writes into `dir` (created); a cancelled result leaves no samples.csv there.
+PointResult run_campaign_point(const SweepPoint& point, const std::filesystem::path& dir,
+                               const CampaignPointOptions& options);
+
+}  // namespace rpbc::sweep

@@ -1,0 +1,19 @@
+#pragma once
+// What one sweep point produced: its status and the metrics of its row in sweep.csv.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace rpbc::sweep {
+
+struct PointResult {
+  std::string status = "ok";         // "ok", "failed" (the run or a sample failed), "check_failed"
+  std::string reason;                // why not ok
+  std::vector<std::string> columns;  // metric column names, e.g. joints/knee/peak_square_error
+  std::vector<double> values;        // one per column; NaN: no value (an empty cell)
+  long samples_ok = 0, samples_failed = 0;  // campaigns
+  nlohmann::json summary;                   // a single run's summary.json
+  bool cancelled = false;                   // interrupted: no result
+};
+
+}  // namespace rpbc::sweep

@@ -1,0 +1,138 @@
+#include "sweep/sweep_points.hpp"
+
+#include "campaign/aggregate.hpp"
+#include "io/run_report.hpp"
+#include "spec/error.hpp"
+#include "spec/json_file.hpp"
+#include "spec/optimize_loader.hpp"
+#include "spec/overrides.hpp"
+#include "spec/schema.hpp"
+
+namespace rpbc::sweep {
+namespace {
+
+// p is q or lies inside q.
+bool within(const std::string& p, const std::string& q) {
+  return p == q || p.rfind(q + "/", 0) == 0;
+}
+
+std::string join(const std::vector<std::string>& parts, const char* sep) {
+  std::string out;
+  for (const auto& s : parts) out += (out.empty() ? "" : sep) + s;
+  return out;
+}
+
+// The error of one point, with a hint that names the --vary value (or --set) behind it.
+[[noreturn]] void rethrow_for_point(const UserError& e, const SweepRequest& request,
+                                    const std::vector<std::string>& assignments, long index,
+                                    long count) {
+  const std::string where = "sweep point " + std::to_string(index) + " of " + std::to_string(count);
+  std::string cause;
+  // The --vary value wrote the value (or the block) at fault, or created the key in it.
+  for (const auto& a : assignments) {
+    const std::string pointer = a.substr(0, a.find('='));
+    if (!e.pointer().empty() && (within(e.pointer(), pointer) || within(pointer, e.pointer()))) {
+      cause = "the value comes from --vary " + a + " (" + where + ")";
+      break;
+    }
+  }
+  if (cause.empty())
+    for (auto it = request.sets.rbegin(); it != request.sets.rend(); ++it)
+      if (!e.pointer().empty() && within(e.pointer(), it->substr(0, it->find('=')))) {
+        cause = "the value comes from --set " + *it + " (" + where + ")";
+        break;
+      }
+  if (cause.empty())
+    cause = "at " + where + (assignments.empty() ? "" : ": --vary " + join(assignments, ", "));
+  // An override that could not be applied names the spec it was applied to.
+  const std::string file =
+      e.file() == "--vary" || e.file() == "--set" ? request.spec_file.string() : e.file();
+  throw UserError(file, e.pointer(), e.message(),
+                  e.hint().empty() ? cause : e.hint() + "; " + cause);
+}
+
+// What --samples and --seed set, as montecarlo applies them: after every --set.
+std::vector<std::string> campaign_overrides(const SweepRequest& request) {
+  std::vector<std::string> out;
+  if (!request.campaign()) return out;
+  out.push_back("/campaign/samples=" + std::to_string(request.samples));
+  if (!request.seed.empty()) out.push_back("/campaign/seed=" + request.seed);
+  return out;
+}
+
+void check_axes(const SweepRequest& request) {
+  if (!request.campaign()) return;
+  for (const auto& a : request.axes) {
+    if (within("/campaign/samples", a.pointer))
+      throw UserError("--vary", a.pointer, "conflicts with --samples, which sets /campaign/samples",
+                      "vary the sample count in separate sweeps");
+    if (!request.seed.empty() && within("/campaign/seed", a.pointer))
+      throw UserError("--vary", a.pointer, "conflicts with --seed, which sets /campaign/seed",
+                      "drop --seed to vary the seed");
+  }
+}
+
+// As spec::load_experiment, with the override labels a sweep's messages need.
+SweepPoint load_point(const nlohmann::json& file_doc, const SweepRequest& request, long index) {
+  SweepPoint p;
+  p.index = index;
+  p.assignments = point_assignments(request.axes, index);
+  nlohmann::json doc = file_doc;
+  spec::apply_overrides(doc, request.sets, "--set");
+  spec::apply_overrides(doc, p.assignments, "--vary");
+  spec::apply_overrides(doc, campaign_overrides(request), "--set");
+  const std::string label = request.spec_file.string();
+  spec::validate_against_schema(doc, "spec", label);
+  p.spec = spec::build_experiment(doc, label, request.spec_file.parent_path());
+  p.spec.path = request.spec_file;
+  if (request.campaign()) {
+    p.campaign = spec::build_campaign(p.spec);
+    campaign::validate_campaign_checks(p.campaign->plan.layout, p.spec.checks,
+                                       p.campaign->campaign_checks, label);
+  } else {
+    io::validate_check_metrics(p.spec);
+    if (p.spec.resolved.contains("optimize")) p.objective = spec::parse_objective_terms(p.spec);
+  }
+  return p;
+}
+
+}  // namespace
+
+std::vector<std::string> point_overrides(const SweepRequest& request,
+                                         const std::vector<std::string>& assignments) {
+  std::vector<std::string> out = request.sets;
+  out.insert(out.end(), assignments.begin(), assignments.end());
+  const auto campaign = campaign_overrides(request);
+  out.insert(out.end(), campaign.begin(), campaign.end());
+  return out;
+}
+
+std::vector<SweepPoint> load_points(const SweepRequest& request) {
+  check_axes(request);
+  const long count = grid_size(request.axes);
+  const nlohmann::json file_doc = spec::load_json_file(request.spec_file);
+  std::vector<SweepPoint> points;
+  points.reserve(static_cast<std::size_t>(count));
+  for (long i = 0; i < count; ++i) {
+    try {
+      points.push_back(load_point(file_doc, request, i));
+    } catch (const UserError& e) {
+      rethrow_for_point(e, request, point_assignments(request.axes, i), i, count);
+    }
+  }
+  return points;
+}
+
+nlohmann::json resolved_base_spec(const SweepRequest& request) {
+  nlohmann::json doc = spec::load_json_file(request.spec_file);
+  spec::apply_overrides(doc, request.sets, "--set");
+  try {
+    spec::validate_against_schema(doc, "spec", request.spec_file.string());
+    return spec::build_experiment(doc, request.spec_file.string(), request.spec_file.parent_path())
+        .resolved;
+  } catch (const UserError&) {
+    return doc;  // valid only with the --vary values: the document as given
+  }
+}
+
+}  // namespace rpbc::sweep

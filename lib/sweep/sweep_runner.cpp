@@ -1,0 +1,78 @@
+#include "sweep/sweep_runner.hpp"
+
+#include <algorithm>
+#include <mutex>
+#include <thread>
+
+#include "sweep/campaign_point.hpp"
+#include "sweep/single_run.hpp"
+
+namespace rpbc::sweep {
+
+std::filesystem::path point_dir(const std::filesystem::path& out_dir, long index) {
+  return out_dir / "points" / std::to_string(index);
+}
+
+namespace {
+
+bool stopped(const std::atomic<bool>* stop) {
+  return stop && stop->load(std::memory_order_relaxed);
+}
+
+SweepOutcome run_single_points(const std::vector<SweepPoint>& points,
+                               const SweepRunOptions& options) {
+  SweepOutcome out;
+  out.results.resize(points.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex mutex;
+  auto worker = [&] {
+    for (;;) {
+      if (stopped(options.stop)) return;
+      const std::size_t i = next.fetch_add(1);
+      if (i >= points.size()) return;
+      PointResult r;
+      try {
+        r = run_single_point(points[i], options.stop);
+      } catch (const std::exception& e) {
+        // As in a campaign: one run's internal error is that point's failure, not the sweep's.
+        r.status = "failed";
+        r.reason = std::string("internal error: ") + e.what();
+      }
+      std::lock_guard lock(mutex);
+      if (options.done && !r.cancelled) options.done(r.status != "ok");
+      out.results[i] = std::move(r);
+    }
+  };
+  const int threads = std::max(1, std::min(options.threads, static_cast<int>(points.size())));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  out.interrupted = stopped(options.stop);
+  for (const auto& r : out.results) out.interrupted = out.interrupted || r.cancelled;
+  return out;
+}
+
+}  // namespace
+
+SweepOutcome run_sweep(const std::vector<SweepPoint>& points, bool campaign,
+                       const std::filesystem::path& out_dir, const SweepRunOptions& options) {
+  if (!campaign) return run_single_points(points, options);
+  SweepOutcome out;
+  CampaignPointOptions co{options.threads, options.stop, options.done};
+  for (const auto& p : points) {
+    if (stopped(options.stop)) {
+      out.interrupted = true;
+      break;
+    }
+    PointResult r = run_campaign_point(p, point_dir(out_dir, p.index), co);
+    if (r.cancelled) {
+      out.interrupted = true;
+      break;
+    }
+    out.results.push_back(std::move(r));
+  }
+  return out;
+}
+
+}  // namespace rpbc::sweep

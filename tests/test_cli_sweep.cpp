@@ -1,0 +1,269 @@
+// `rpbc sweep` end to end: every row is what a separate `rpbc simulate` (or `rpbc montecarlo`)
+// with the same --set gives, the same bytes for any thread count, user errors before any
+// work, --dry-run, and the spec's checks per point.
+#include <algorithm>
+#include <charconv>
+#include <nlohmann/json.hpp>
+
+#include "campaign/samples_file.hpp"
+#include "cli_support.hpp"
+#include "test_support.hpp"
+
+using namespace rpbc::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kPlanar = source_path("experiments/planar_2link_sinusoid.json").string();
+const std::string kPaper = source_path("experiments/paper_low_impedance.json").string();
+
+// The small two-link task, shortened: a run takes a few milliseconds.
+const std::string kPlanarSets = " --set /duration_s=0.5";
+const std::string kPlanarAxes =
+    " --vary /controller/K/shoulder=40,60 --vary /controller/Lambda/elbow=15,25";
+
+std::string sweep_planar(const std::string& extra) {
+  return "sweep " + shell_quote(kPlanar) + kPlanarSets + kPlanarAxes + " --progress none" + extra;
+}
+
+std::string out_arg(const fs::path& dir) {
+  return " --out " + shell_quote(dir.string());
+}
+
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::size_t column(const std::string& name) const {
+    const auto it = std::find(header.begin(), header.end(), name);
+    REQUIRE(it != header.end());
+    return static_cast<std::size_t>(it - header.begin());
+  }
+};
+
+Table read_table(const fs::path& csv) {
+  std::istringstream in(read_all(csv));
+  Table t;
+  std::string line;
+  REQUIRE(std::getline(in, line));
+  t.header = rpbc::campaign::split_csv_line(line);
+  while (std::getline(in, line)) {
+    t.rows.push_back(rpbc::campaign::split_csv_line(line));
+    REQUIRE(t.rows.back().size() == t.header.size());
+  }
+  return t;
+}
+
+// A cell compared exactly with a summary value: empty is null.
+void require_same_value(const std::string& cell, const nlohmann::json& value,
+                        const std::string& what) {
+  INFO(what << " = \"" << cell << "\" vs " << value.dump());
+  if (cell.empty()) {
+    CHECK(value.is_null());
+    return;
+  }
+  double x = 0;
+  const auto r = std::from_chars(cell.data(), cell.data() + cell.size(), x);
+  REQUIRE(r.ec == std::errc());
+  REQUIRE(value.is_number());
+  CHECK(x == value.get<double>());
+}
+
+nlohmann::json summary_without_timing(const fs::path& dir) {
+  auto s = nlohmann::json::parse(read_all(dir / "summary.json"));
+  s.erase("timing");
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("sweep: every row equals a separate rpbc simulate with the same --set", "[cli][sweep]") {
+  const fs::path base = cli_temp_dir() / "sweep_simulate";
+  fs::remove_all(base);
+  const Run sweep = run_rpbc(sweep_planar(" --threads 2" + out_arg(base / "sweep")));
+  INFO(sweep.err);
+  REQUIRE((sweep.exit_code == 0 || sweep.exit_code == 3));
+  const Table t = read_table(base / "sweep" / "sweep.csv");
+  REQUIRE(t.rows.size() == 4);
+  REQUIRE(t.header.size() > 6);
+  CHECK(std::vector<std::string>(t.header.begin(), t.header.begin() + 5) ==
+        std::vector<std::string>{"point", "/controller/K/shoulder", "/controller/Lambda/elbow",
+                                 "status", "reason"});
+  const std::vector<std::pair<std::string, std::string>> grid = {
+      {"40", "15"}, {"40", "25"}, {"60", "15"}, {"60", "25"}};
+  bool any_failed = false;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto& row = t.rows[i];
+    CHECK(row[0] == std::to_string(i));
+    CHECK(row[1] == grid[i].first);
+    CHECK(row[2] == grid[i].second);
+    const fs::path dir = base / ("simulate" + std::to_string(i));
+    const Run sim =
+        run_rpbc("simulate " + shell_quote(kPlanar) + kPlanarSets +
+                 " --set /controller/K/shoulder=" + grid[i].first +
+                 " --set /controller/Lambda/elbow=" + grid[i].second + " --quiet" + out_arg(dir));
+    REQUIRE((sim.exit_code == 0 || sim.exit_code == 3));
+    CHECK((row[3] == "ok") == (sim.exit_code == 0));
+    any_failed = any_failed || sim.exit_code != 0;
+    // The point's summary is simulate's, byte for byte; the row holds its metrics exactly.
+    const std::string text = read_all(dir / "summary.json");
+    CHECK(read_all(base / "sweep" / "points" / std::to_string(i) / "summary.json") == text);
+    const auto summary = nlohmann::json::parse(text);
+    for (std::size_t c = 5; c < t.header.size(); ++c)
+      require_same_value(row[c], summary.at(nlohmann::json::json_pointer("/" + t.header[c])),
+                         t.header[c]);
+  }
+  CHECK(sweep.exit_code == (any_failed ? 3 : 0));
+  const auto m = nlohmann::json::parse(read_all(base / "sweep" / "manifest.json"));
+  CHECK(m["kind"] == "sweep");
+  CHECK(m["point_count"] == 4);
+  CHECK(m["axes"][0]["pointer"] == "/controller/K/shoulder");
+  CHECK(m["axes"][0]["values"] == nlohmann::json::array({40, 60}));
+  CHECK(m["points"][3]["vary"][1]["value"] == 25);
+  CHECK(m["resolved_base_spec"]["duration_s"] == 0.5);
+  CHECK(m["provenance"].contains("git_commit"));
+  CHECK(m["files"]["sweep.csv"]["sha256"].get<std::string>().size() == 64);
+}
+
+TEST_CASE("sweep: sweep.csv is byte-identical for 1 and 2 threads; --force", "[cli][sweep]") {
+  const fs::path base = cli_temp_dir() / "sweep_threads";
+  fs::remove_all(base);
+  const Run one = run_rpbc(sweep_planar(" --threads 1 --quiet" + out_arg(base / "t1")));
+  INFO(one.err);
+  REQUIRE((one.exit_code == 0 || one.exit_code == 3));
+  const Run two = run_rpbc(sweep_planar(" --threads 2 --quiet" + out_arg(base / "t2")));
+  REQUIRE(two.exit_code == one.exit_code);
+  CHECK(read_all(base / "t1" / "sweep.csv") == read_all(base / "t2" / "sweep.csv"));
+  for (int i = 0; i < 4; ++i) {
+    const fs::path p = fs::path("points") / std::to_string(i) / "summary.json";
+    CHECK(read_all(base / "t1" / p) == read_all(base / "t2" / p));
+  }
+  // An existing sweep is kept unless --force; a forced smaller sweep leaves no stale points.
+  const Run again = run_rpbc(sweep_planar(" --quiet" + out_arg(base / "t1")));
+  CHECK(again.exit_code == 2);
+  CHECK(again.err.find("already holds results") != std::string::npos);
+  const Run forced = run_rpbc("sweep " + shell_quote(kPlanar) + kPlanarSets +
+                              " --vary /controller/K/shoulder=40 --progress none --quiet --force" +
+                              out_arg(base / "t1"));
+  CHECK((forced.exit_code == 0 || forced.exit_code == 3));
+  CHECK(fs::exists(base / "t1" / "points" / "0" / "summary.json"));
+  CHECK_FALSE(fs::exists(base / "t1" / "points" / "1"));
+  CHECK(read_table(base / "t1" / "sweep.csv").rows.size() == 1);
+}
+
+TEST_CASE("sweep: a campaign point's row equals the montecarlo summary of that point",
+          "[cli][sweep]") {
+  const fs::path base = cli_temp_dir() / "sweep_campaign";
+  fs::remove_all(base);
+  const std::string sets = " --set /duration_s=0.4 --set /output/impedance_fit_start_s=0.2";
+  const Run sweep =
+      run_rpbc("sweep " + shell_quote(kPaper) + sets +
+               " --vary /controller/robust/epsilon=50,100 --samples 4 --seed 11 --threads 2"
+               " --progress none --quiet" +
+               out_arg(base / "sweep"));
+  INFO(sweep.err);
+  REQUIRE(sweep.exit_code == 0);
+  const Table t = read_table(base / "sweep" / "sweep.csv");
+  REQUIRE(t.rows.size() == 2);
+  CHECK(std::vector<std::string>(t.header.begin(), t.header.begin() + 6) ==
+        std::vector<std::string>{"point", "/controller/robust/epsilon", "status", "reason",
+                                 "samples_ok", "samples_failed"});
+  const std::string eps[] = {"50", "100"};
+  for (std::size_t i = 0; i < 2; ++i) {
+    const fs::path dir = base / ("mc" + std::to_string(i));
+    const Run mc = run_rpbc(
+        "montecarlo " + shell_quote(kPaper) + sets + " --set /controller/robust/epsilon=" + eps[i] +
+        " --samples 4 --seed 11 --threads 1 --progress none --quiet" + out_arg(dir));
+    REQUIRE(mc.exit_code == 0);
+    const fs::path point = base / "sweep" / "points" / std::to_string(i);
+    CHECK(read_all(point / "samples.csv") == read_all(dir / "samples.csv"));
+    CHECK(read_all(point / "sensitivity.csv") == read_all(dir / "sensitivity.csv"));
+    const auto summary = summary_without_timing(dir);
+    CHECK(summary_without_timing(point) == summary);
+    const auto& row = t.rows[i];
+    CHECK(row[1] == eps[i]);
+    CHECK(row[2] == "ok");
+    CHECK(row[4] == summary["succeeded"].dump());
+    CHECK(row[5] == summary["failed"].dump());
+    std::size_t stats = 0;
+    for (std::size_t c = 6; c < t.header.size(); ++c) {
+      const std::string& h = t.header[c];
+      const std::size_t dot = h.rfind('.');
+      REQUIRE(dot != std::string::npos);
+      const auto ptr = nlohmann::json::json_pointer("/" + h.substr(0, dot));
+      require_same_value(row[c], summary["metrics"].at(ptr).at(h.substr(dot + 1)), h);
+      ++stats;
+    }
+    CHECK(stats > 9);
+  }
+}
+
+TEST_CASE("sweep: a bad value or pointer at one point is exit 2 and writes nothing",
+          "[cli][sweep]") {
+  const fs::path out = cli_temp_dir() / "sweep_errors";
+  fs::remove_all(out);
+  // The value of the second point is wrong: the message names file, pointer and value.
+  Run r = run_rpbc("sweep " + shell_quote(kPlanar) +
+                   " --vary /duration_s=0.2 --vary /controller/K/elbow=30,abc" + out_arg(out));
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find(kPlanar + ": /controller/K/elbow: ") != std::string::npos);
+  CHECK(r.err.find("--vary /controller/K/elbow=abc (sweep point 1 of 2)") != std::string::npos);
+  CHECK_FALSE(fs::exists(out));
+  // A misspelt key is rejected by the schema, at the pointer the --vary created.
+  r = run_rpbc("sweep " + shell_quote(kPlanar) + " --vary /controller/Kp=1,2" + out_arg(out));
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("/controller/Kp") != std::string::npos);
+  CHECK(r.err.find("--vary /controller/Kp=1 (sweep point 0 of 2)") != std::string::npos);
+  CHECK_FALSE(fs::exists(out));
+  // A pointer through a number cannot be set at all.
+  r = run_rpbc("sweep " + shell_quote(kPlanar) + " --vary /duration_s/x=1" + out_arg(out));
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find(kPlanar + ": /duration_s/x: cannot set") != std::string::npos);
+  CHECK_FALSE(fs::exists(out));
+  // Malformed axes, and --seed without --samples.
+  for (const char* bad : {" --vary /duration_s", " --vary duration_s=1", " --vary /duration_s=1,",
+                          " --vary /duration_s=1 --vary /duration_s=2", " --seed 3"}) {
+    r = run_rpbc("sweep " + shell_quote(kPlanar) + bad + out_arg(out));
+    INFO(bad);
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("rpbc: error: ") != std::string::npos);
+  }
+  CHECK_FALSE(fs::exists(out));
+}
+
+TEST_CASE("sweep: --dry-run prints the grid and runs nothing", "[cli][sweep]") {
+  const fs::path out = cli_temp_dir() / "sweep_dry_run";
+  fs::remove_all(out);
+  const Run r = run_rpbc(sweep_planar(" --dry-run" + out_arg(out)));
+  INFO(r.err);
+  CHECK(r.exit_code == 0);
+  CHECK(r.out.find("planar_2link_sinusoid: 4 points, one run each\n") != std::string::npos);
+  CHECK(r.out.find("  0: /controller/K/shoulder=40 /controller/Lambda/elbow=15\n") !=
+        std::string::npos);
+  CHECK(r.out.find("  3: /controller/K/shoulder=60 /controller/Lambda/elbow=25\n") !=
+        std::string::npos);
+  CHECK_FALSE(fs::exists(out));
+  // The grid is validated even so.
+  const Run bad = run_rpbc("sweep " + shell_quote(kPlanar) +
+                           " --vary /duration_s=0.5,-1 --dry-run" + out_arg(out));
+  CHECK(bad.exit_code == 2);
+  CHECK(bad.err.find("/duration_s") != std::string::npos);
+}
+
+TEST_CASE("sweep: the spec's checks apply at each point; a failed one is exit 3", "[cli][sweep]") {
+  const fs::path out = cli_temp_dir() / "sweep_checks";
+  fs::remove_all(out);
+  const Run r = run_rpbc("sweep " + shell_quote(kPlanar) + kPlanarSets +
+                         " --set /checks/1/max=1 --vary /checks/0/max=1,1e-30 --progress none" +
+                         out_arg(out));
+  INFO(r.err);
+  CHECK(r.exit_code == 3);
+  const Table t = read_table(out / "sweep.csv");
+  REQUIRE(t.rows.size() == 2);
+  CHECK(t.rows[0][t.column("status")] == "ok");
+  CHECK(t.rows[1][t.column("status")] == "check_failed");
+  CHECK(t.rows[1][t.column("reason")].find("failed") != std::string::npos);
+  CHECK(t.rows[0][t.column("/checks/0/max")] == "1");
+  const auto s = nlohmann::json::parse(read_all(out / "points" / "1" / "summary.json"));
+  CHECK(s["checks"][0]["passed"] == false);
+  CHECK(r.out.find("point 1: check_failed") != std::string::npos);
+}

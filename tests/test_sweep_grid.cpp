@@ -1,0 +1,122 @@
+// The grid of `rpbc sweep`: axis parsing, order and size, value parsing shared with --set,
+// points equal to the spec --set would load, and the table's columns.
+#include <cmath>
+
+#include "io/sweep_report.hpp"
+#include "spec/error.hpp"
+#include "spec/overrides.hpp"
+#include "sweep/sweep_grid.hpp"
+#include "sweep/sweep_points.hpp"
+#include "test_support.hpp"
+
+using namespace rpbc;
+using sweep::parse_axes;
+
+TEST_CASE("sweep grid: cartesian product with the first axis slowest", "[sweep]") {
+  const auto axes = parse_axes({"/a=1,2,3", "/b/c=x,y"});
+  REQUIRE(axes.size() == 2);
+  CHECK(axes[0].pointer == "/a");
+  CHECK(axes[1].values == std::vector<std::string>{"x", "y"});
+  REQUIRE(sweep::grid_size(axes) == 6);
+  const std::vector<std::vector<std::string>> expected = {{"/a=1", "/b/c=x"}, {"/a=1", "/b/c=y"},
+                                                          {"/a=2", "/b/c=x"}, {"/a=2", "/b/c=y"},
+                                                          {"/a=3", "/b/c=x"}, {"/a=3", "/b/c=y"}};
+  for (long i = 0; i < 6; ++i) CHECK(sweep::point_assignments(axes, i) == expected[i]);
+  CHECK(sweep::point_coordinates(axes, 5) == std::vector<std::size_t>{2, 1});
+  // No axes: one point, the spec itself.
+  CHECK(sweep::grid_size({}) == 1);
+  CHECK(sweep::point_assignments({}, 0).empty());
+  // Three axes: the middle one between the two.
+  const auto three = parse_axes({"/a=1,2", "/b=1,2,3", "/c=1,2"});
+  CHECK(sweep::grid_size(three) == 12);
+  CHECK(sweep::point_assignments(three, 7) == std::vector<std::string>{"/a=2", "/b=1", "/c=2"});
+}
+
+TEST_CASE("sweep grid: values are parsed exactly as --set parses them", "[sweep]") {
+  const auto axes = parse_axes({"/v=40,2.5e-3,true,null,\"7\",abc,[1 2]"});
+  const auto points = sweep::axes_json(axes).at(0).at("values");
+  const nlohmann::json expected =
+      nlohmann::json::array({40, 2.5e-3, true, nullptr, "7", "abc", "[1 2]"});
+  CHECK(points == expected);
+  for (long i = 0; i < sweep::grid_size(axes); ++i) {
+    nlohmann::json by_set = nlohmann::json::object();
+    spec::apply_overrides(by_set, sweep::point_assignments(axes, i), "--set");
+    CHECK(by_set.at("v") == sweep::point_overrides_json(axes, i).at(0).at("value"));
+    CHECK(by_set.at("v") == expected[static_cast<std::size_t>(i)]);
+  }
+  CHECK(spec::parse_override_value("40").is_number_integer());
+  CHECK(spec::parse_override_value("4e1").is_number_float());
+}
+
+TEST_CASE("sweep grid: malformed --vary arguments are user errors", "[sweep]") {
+  auto message = [](const std::vector<std::string>& texts) {
+    try {
+      (void)parse_axes(texts);
+    } catch (const UserError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK(message({"/a"}).find("has no '='") != std::string::npos);
+  CHECK(message({"a=1,2"}).find("is not a JSON pointer") != std::string::npos);
+  CHECK(message({"/a~2=1"}).find("invalid JSON pointer") != std::string::npos);
+  CHECK(message({"/a=1,,2"}).find("/a: value 2 of \"1,,2\" is empty") != std::string::npos);
+  CHECK(message({"/a="}).find("is empty") != std::string::npos);
+  CHECK(message({"/a=1", "/a=2"}).find("varied twice") != std::string::npos);
+  CHECK(message({"/a=1", "/b=2"}) == "no error");
+}
+
+TEST_CASE("sweep points: each point is the spec that --set with its values loads", "[sweep]") {
+  sweep::SweepRequest request;
+  request.spec_file = test::source_path("experiments/planar_2link_sinusoid.json");
+  request.sets = {"/duration_s=0.2"};
+  // /integrator is not in the file: --vary creates it as --set would.
+  request.axes = parse_axes({"/controller/K/shoulder=40,60", "/integrator/rtol=1e-6,1e-7"});
+  const auto points = sweep::load_points(request);
+  REQUIRE(points.size() == 4);
+  for (const auto& p : points) {
+    const auto overrides = sweep::point_overrides(request, p.assignments);
+    CHECK(overrides.front() == "/duration_s=0.2");
+    const auto by_set = spec::load_experiment(request.spec_file, overrides);
+    CHECK(p.spec.resolved == by_set.resolved);
+  }
+  CHECK(points[3].spec.resolved["controller"]["K"]["shoulder"] == 60);
+  CHECK(points[3].spec.resolved["integrator"]["rtol"] == 1e-7);
+}
+
+TEST_CASE("sweep points: a bad value at one point names the file, pointer and --vary value",
+          "[sweep]") {
+  sweep::SweepRequest request;
+  request.spec_file = test::source_path("experiments/planar_2link_sinusoid.json");
+  request.axes = parse_axes({"/duration_s=0.2,0.3", "/controller/K/elbow=30,-5"});
+  try {
+    (void)sweep::load_points(request);
+    FAIL("no error");
+  } catch (const UserError& e) {
+    CHECK(e.file() == request.spec_file.string());
+    CHECK(e.pointer() == "/controller/K/elbow");
+    CHECK(e.hint().find("--vary /controller/K/elbow=-5 (sweep point 1 of 4)") != std::string::npos);
+  }
+  // A campaign sweep cannot also vary what --samples sets.
+  request.axes = parse_axes({"/campaign/samples=2,3"});
+  request.samples = 4;
+  CHECK_THROWS_WITH(sweep::load_points(request), Catch::Contains("conflicts with --samples"));
+}
+
+TEST_CASE("sweep table: the union of metric columns, missing values empty", "[sweep]") {
+  std::vector<sweep::PointResult> results(2);
+  results[0].columns = {"m/a", "m/b"};
+  results[0].values = {1.5, NAN};
+  results[1].status = "failed";
+  results[1].reason = "diverged, at t = 1";
+  results[1].columns = {"m/a", "m/c"};
+  results[1].values = {0.1, 3};
+  CHECK(io::sweep_metric_columns(results) == std::vector<std::string>{"m/a", "m/b", "m/c"});
+  const auto axes = parse_axes({"/name=\"quoted\",plain"});
+  CHECK(io::sweep_csv(axes, results, false) ==
+        "point,/name,status,reason,m/a,m/b,m/c\n"
+        "0,quoted,ok,,1.5,,\n"
+        "1,plain,failed,\"diverged, at t = 1\",0.1,,3\n");
+  CHECK(io::sweep_csv({}, {results[0]}, true) ==
+        "point,status,reason,samples_ok,samples_failed,m/a,m/b\n0,ok,,0,0,1.5,\n");
+}
