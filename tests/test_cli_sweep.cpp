@@ -124,7 +124,7 @@ TEST_CASE("sweep: every row equals a separate rpbc simulate with the same --set"
   CHECK(m["files"]["sweep.csv"]["sha256"].get<std::string>().size() == 64);
 }
 
-TEST_CASE("sweep: sweep.csv is byte-identical for 1 and 2 threads; --force", "[cli][sweep]") {
+TEST_CASE("sweep: sweep.csv is byte-identical for 1 and 2 threads, and --force", "[cli][sweep]") {
   const fs::path base = cli_temp_dir() / "sweep_threads";
   fs::remove_all(base);
   const Run one = run_rpbc(sweep_planar(" --threads 1 --quiet" + out_arg(base / "t1")));
@@ -189,7 +189,9 @@ TEST_CASE("sweep: a campaign point's row equals the montecarlo summary of that p
       const std::string& h = t.header[c];
       const std::size_t dot = h.rfind('.');
       REQUIRE(dot != std::string::npos);
-      const auto ptr = nlohmann::json::json_pointer("/" + h.substr(0, dot));
+      std::string metric = "/";  // not "/" + …: GCC 12 warns (-Wrestrict) falsely on that
+      metric.append(h, 0, dot);
+      const auto ptr = nlohmann::json::json_pointer(metric);
       require_same_value(row[c], summary["metrics"].at(ptr).at(h.substr(dot + 1)), h);
       ++stats;
     }
@@ -249,7 +251,8 @@ TEST_CASE("sweep: --dry-run prints the grid and runs nothing", "[cli][sweep]") {
   CHECK(bad.err.find("/duration_s") != std::string::npos);
 }
 
-TEST_CASE("sweep: the spec's checks apply at each point; a failed one is exit 3", "[cli][sweep]") {
+TEST_CASE("sweep: the spec's checks apply at each point, and a failed one is exit 3",
+          "[cli][sweep]") {
   const fs::path out = cli_temp_dir() / "sweep_checks";
   fs::remove_all(out);
   const Run r = run_rpbc("sweep " + shell_quote(kPlanar) + kPlanarSets +

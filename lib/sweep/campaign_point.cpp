@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "campaign/campaign_runner.hpp"
 #include "io/atomic_file.hpp"
@@ -30,24 +31,27 @@ PointResult run_campaign_point(const SweepPoint& point, const std::filesystem::p
       {"sweep_point", {{"index", point.index}, {"vary", point.assignments}}},
       {"started_utc", io::utc_timestamp_now()}};
 
-  io::AtomicFile samples(dir / "samples.csv");
-  samples.stream() << header;
+  std::optional<io::AtomicFile> samples(std::in_place, dir / "samples.csv");
+  samples->stream() << header;
   campaign::RunOptions ro;
   ro.threads = options.threads;
   ro.stop = options.stop;
   const auto start = std::chrono::steady_clock::now();
   const campaign::RunOutcome outcome =
       campaign::run_samples(plan, range.first, range.end, ro, [&](const campaign::SampleRecord& r) {
-        samples.stream() << campaign::format_sample_row(r);
+        samples->stream() << campaign::format_sample_row(r);
         if (options.sample_done) options.sample_done(r.status != "ok");
       });
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (outcome.interrupted) {
     out.cancelled = true;
-    return out;  // the temporary samples file goes with `samples`
+    samples.reset();  // its temporary file goes now, so that the empty directory can too
+    std::error_code ignored;
+    std::filesystem::remove(dir, ignored);
+    return out;
   }
-  samples.commit();
+  samples->commit();
 
   const campaign::AggregateInput in{dir / "samples.csv",
                                     spec.experiment.name,
