@@ -94,11 +94,12 @@ int run_model(ModelOptions& o) {
   model::Workspace ws(m);
   model::update_kinematics(m, ws, q);
   MatrixN M, C;
-  VectorN g, R, tau;
+  VectorN g, spring, R, tau;
   RegressorMatrix Y, Yb;
   model::mass_matrix(m, pi, ws, M);
   model::coriolis_matrix(m, params.layout, pi, ws, qd, C);
-  model::gravity_torque(m, params.layout, pi, ws, g);
+  model::gravity_torque(m, params.layout, pi, ws, g);  // gravity + springs
+  model::spring_torque(m, params.layout, pi, ws, spring);
   model::friction_torque(m, params.layout, pi, qd, R);
   model::slotine_li_torque(m, params.layout, pi, ws, qd, v, a, tau);
   model::base_regressor(m, params, ws, qd, v, a, Y, Yb);
@@ -125,6 +126,10 @@ int run_model(ModelOptions& o) {
   out["M"] = matrix_json(M);
   out["C"] = matrix_json(C);
   out["g"] = vector_json(g);
+  out["spring"] = vector_json(spring);
+  out["g_doc"] =
+      "g is the whole potential force: gravity plus the joint springs' spring = "
+      "k_s (q - q_rest), which is also listed alone";
   out["R"] = vector_json(R);
   out["tau"] = vector_json(tau);
   out["tau_doc"] = "M a + C v + g + R = Y theta_standard = Y_base theta_base";
@@ -151,7 +156,9 @@ int run_model(ModelOptions& o) {
 void add_model_command(CLI::App& root, Context& ctx) {
   auto o = std::make_shared<ModelOptions>();
   CLI::App* sub = root.add_subcommand(
-      "model", "Print a model's parameters and its M, C, g, R, Y and contact Jacobians at a state");
+      "model",
+      "Print a model's parameters and its M, C, g (with springs), spring, R, Y and contact "
+      "Jacobians at a state");
   sub->add_option("file", o->file, "Model file")->required();
   sub->add_option("--q", o->q, "Joint positions [rad or m], one per joint")->delimiter(',');
   sub->add_option("--qd", o->qd, "Joint velocities")->delimiter(',');

@@ -24,7 +24,7 @@ inline std::filesystem::path model_path(const std::string& name) {
 }
 
 inline const char* const kShippedModels[] = {"prosthesis_test_robot", "planar_2link",
-                                             "spatial_3dof"};
+                                             "spatial_3dof", "prosthesis_test_robot_springs"};
 
 struct RandomState {
   VectorN q, qd, v, a;

@@ -20,10 +20,14 @@ std::string physical_violation(const model::Model& model, const model::Parameter
   const auto& base = params.base;
   for (int k = 0; k < base.size(); ++k) {
     const std::string& name = base.names[k];
+    // A joint spring's stiffness is a coefficient like friction: it stores energy, never
+    // supplies it. Its preload ks_qrest may have either sign.
     const bool friction = ends_with(name, ".fv") || ends_with(name, ".fc");
+    const bool stiffness = ends_with(name, ".ks");
     const bool positive = ends_with(name, ".m") || ends_with(name, ".Ixx") ||
                           ends_with(name, ".Iyy") || ends_with(name, ".Izz");
     if (friction && theta[k] < 0) return "negative friction coefficient " + name;
+    if (stiffness && theta[k] < 0) return "negative spring stiffness " + name;
     if (positive && theta0[k] > 0 && !(theta[k] > 0)) return "non-positive " + name;
   }
   const ParamVector pi = model::standard_from_base(base, params.layout, theta);

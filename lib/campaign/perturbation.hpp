@@ -29,7 +29,8 @@ struct PerturbedPlant {
   std::string rejection;  // why the last rejected draw was not physical
 };
 
-// Physical plausibility of base parameters Θ: friction coefficients non-negative, lumped
+// Physical plausibility of base parameters Θ: friction coefficients and spring stiffnesses
+// non-negative, lumped
 // masses and diagonal inertias that are positive in Θ₀ stay positive, and M(q) positive
 // definite at 64 fixed pseudo-random configurations. Returns "" or the reason.
 std::string physical_violation(const model::Model& model, const model::Parameterization& params,

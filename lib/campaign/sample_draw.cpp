@@ -8,7 +8,13 @@ namespace rpbc::campaign {
 
 namespace {
 
-enum class PhysicalKind { Mass, Com, SecondMoment, Viscous, Coulomb };
+enum class PhysicalKind { Mass, Com, SecondMoment, Viscous, Coulomb, SpringStiffness, SpringRest };
+
+// A spring's rest position is perturbed absolutely (its nominal value is often 0): by
+// p·ξ·scale with this scale, so p = 0.1 moves a revolute rest by up to ±0.1 rad (5.7°) and a
+// prismatic one by up to ±10 mm.
+constexpr double kSpringRestScaleRevolute_rad = 1.0;
+constexpr double kSpringRestScalePrismatic_m = 0.1;
 
 struct PhysicalFactor {
   int joint;
@@ -41,6 +47,16 @@ std::vector<PhysicalFactor> physical_factors(const model::Model& m, const Physic
     if (s.friction && f.has_viscous && f.viscous != 0) out.push_back({j, PhysicalKind::Viscous, 0});
     if (s.friction && f.has_coulomb && f.coulomb != 0) out.push_back({j, PhysicalKind::Coulomb, 0});
   }
+  // Springs after every body and friction factor: the factor list, and so the draws, of a
+  // model without springs are what they were before springs existed.
+  if (s.spring) {
+    for (int j = 0; j < m.dof() && j < static_cast<int>(m.springs.size()); ++j) {
+      const auto& sp = m.springs[j];
+      if (!sp.present || sp.stiffness == 0) continue;  // a zero spring has no rest to move
+      out.push_back({j, PhysicalKind::SpringStiffness, 0});
+      out.push_back({j, PhysicalKind::SpringRest, 0});
+    }
+  }
   return out;
 }
 
@@ -56,6 +72,10 @@ std::string physical_factor_name(const model::Model& m, const PhysicalFactor& f)
       return joint + "/second_moment_" + axes[f.axis];
     case PhysicalKind::Viscous:
       return joint + "/viscous";
+    case PhysicalKind::SpringStiffness:
+      return joint + "/spring_stiffness";
+    case PhysicalKind::SpringRest:
+      return joint + "/spring_rest";
     default:
       return joint + "/coulomb";
   }
@@ -92,6 +112,15 @@ std::string perturb_physical(const std::vector<PhysicalFactor>& factors,
       case PhysicalKind::Coulomb:
         if (!(scale >= 0)) return "negative Coulomb friction at " + m.joints[f.joint].name;
         m.friction[f.joint].coulomb *= scale;
+        break;
+      case PhysicalKind::SpringStiffness:
+        if (!(scale >= 0)) return "negative spring stiffness at " + m.joints[f.joint].name;
+        m.springs[f.joint].stiffness *= scale;
+        break;
+      case PhysicalKind::SpringRest:
+        m.springs[f.joint].rest += delta[i] * (m.joints[f.joint].type == model::JointType::Revolute
+                                                   ? kSpringRestScaleRevolute_rad
+                                                   : kSpringRestScalePrismatic_m);
         break;
     }
   }

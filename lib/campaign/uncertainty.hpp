@@ -9,7 +9,8 @@ namespace rpbc::campaign {
 enum class PerturbationModel {
   Paper,  // Θ = Θ₀ + Θ̃, ‖Θ̃‖ = p‖Θ₀‖ exactly, random direction (paper Section IV)
   Base,      // each base parameter independently: Θ_k = Θ₀_k (1 + p ξ_k)
-  Physical,  // masses, COM, second moments of mass, friction, each (1 + p ξ); Θ follows
+  Physical,  // masses, COM, second moments of mass, friction, spring stiffness, each (1 + p ξ),
+             // spring rest positions + p ξ·(1 rad or 0.1 m); Θ follows
 };
 
 enum class Distribution {
@@ -17,9 +18,11 @@ enum class Distribution {
   Gaussian,  // ξ standard normal: a relative deviation with standard deviation p
 };
 
-// Which physical parameters the Physical model perturbs.
+// Which physical parameters the Physical model perturbs. `spring` (joint spring stiffness and
+// rest position) has no switch in the experiment spec yet: declared springs are always
+// perturbed there.
 struct PhysicalSelection {
-  bool mass = true, com = true, inertia = true, friction = true;
+  bool mass = true, com = true, inertia = true, friction = true, spring = true;
 };
 
 // Relative, uniform ±p perturbations of the belt (0: not perturbed).

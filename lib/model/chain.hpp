@@ -38,6 +38,16 @@ struct Friction {
   double coulomb_velocity = 0.01;  // m/s or rad/s, smoothing width of the Coulomb term
 };
 
+// Parallel joint spring: the generalized force τ_s = k_s (q − q_rest) enters the equation of
+// motion like gravity, M q̈ + C q̇ + g(q) + τ_s(q) + R(q̇) + T_e = u, so the spring pushes the
+// joint back towards q_rest with −τ_s. Its parameters k_s and k_s·q_rest enter π only when the
+// joint declares a spring.
+struct Spring {
+  bool present = false;
+  double stiffness = 0;  // k_s ≥ 0, N·m/rad or N/m
+  double rest = 0;       // q_rest, rad or m
+};
+
 struct ContactPoint {
   std::string name;
   int body = 0;                  // index of the joint whose body carries the point
@@ -50,6 +60,7 @@ struct Model {
   std::vector<Joint> joints;
   std::vector<Body> bodies;        // bodies[i] is moved by joints[i]
   std::vector<Friction> friction;  // friction[i] acts at joints[i]
+  std::vector<Spring> springs;     // springs[i] acts at joints[i] (may be empty: no springs)
   std::vector<ContactPoint> contact_points;
   Vec3 gravity = Vec3(0, 0, -9.81);  // m/s², in the world (base) frame
 

@@ -10,7 +10,21 @@ namespace {
 spatial::BodyParams body_params(const ParamVector& pi, int i) {
   return pi.segment<kParamsPerBody>(kParamsPerBody * i);
 }
+
+// tau += τ_s = k_s·q − k_s·q_rest at the joints with a spring (ws.q from update_kinematics).
+void add_spring_torque(const ParameterLayout& layout, const ParamVector& pi, const Workspace& ws,
+                       VectorN& tau) {
+  if (layout.n_springs == 0) return;
+  for (int i = 0; i < ws.dof; ++i)
+    if (const int k = layout.spring_index[i]; k >= 0) tau[i] += pi[k] * ws.q[i] - pi[k + 1];
+}
 }  // namespace
+
+void spring_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                   const Workspace& ws, VectorN& tau_s) {
+  tau_s.setZero(model.dof());
+  add_spring_torque(layout, pi, ws, tau_s);
+}
 
 void friction_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                      const VectorN& qd, VectorN& R) {
@@ -44,6 +58,7 @@ void torque_from_pass(const Model& model, const ParameterLayout& layout, const P
     tau[i] = ws.S[i].dot(ws.f[i]);
     if (i > 0) ws.f[i - 1] += ws.X[i].apply_transpose_force(ws.f[i]);
   }
+  if (terms.gravity) add_spring_torque(layout, pi, ws, tau);
   if (terms.friction) {
     for (int i = 0; i < n; ++i) {
       if (layout.viscous_index[i] >= 0) tau[i] += pi[layout.viscous_index[i]] * qd[i];
@@ -113,6 +128,7 @@ void bias_torque(const Model& model, const ParameterLayout& layout, const ParamV
     tau[i] = ws.S[i].dot(ws.f[i]);
     if (i > 0) ws.f[i - 1] += ws.X[i].apply_transpose_force(ws.f[i]);
   }
+  add_spring_torque(layout, pi, ws, tau);
   for (int i = 0; i < n; ++i) {
     if (layout.viscous_index[i] >= 0) tau[i] += pi[layout.viscous_index[i]] * qd[i];
     if (layout.coulomb_index[i] >= 0)
@@ -122,7 +138,7 @@ void bias_torque(const Model& model, const ParameterLayout& layout, const ParamV
 
 void forward_dynamics(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                       Workspace& ws, const VectorN& qd, const VectorN& u_minus_Te, VectorN& qdd) {
-  bias_torque(model, layout, pi, ws, qd, ws.tau);  // C q̇ + g + R
+  bias_torque(model, layout, pi, ws, qd, ws.tau);  // C q̇ + g + τ_s + R
   mass_matrix(model, pi, ws, ws.M);
   ws.mass_llt.compute(ws.M);
   qdd = ws.mass_llt.solve(u_minus_Te - ws.tau);
@@ -134,11 +150,24 @@ double kinetic_energy(const Model& model, const ParamVector& pi, Workspace& ws, 
 }
 
 double potential_energy(const Model& model, const ParamVector& pi, const Workspace& ws) {
+  return potential_energy(model, make_parameter_layout(model), pi, ws);
+}
+
+double potential_energy(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                        const Workspace& ws) {
   double U = 0;
   for (int i = 0; i < model.dof(); ++i) {
     const spatial::BodyParams p = body_params(pi, i);
     const Vec3 first_moment_world = p[0] * ws.p_world[i] + ws.R_world[i] * p.segment<3>(1);
     U -= model.gravity.dot(first_moment_world);
+  }
+  // ½k_s(q − q_rest)² = ½k_s q² − (k_s q_rest) q + ½(k_s q_rest)²/k_s; with k_s = 0 the
+  // preload alone is a constant torque, of potential −(k_s q_rest) q.
+  for (int i = 0; i < static_cast<int>(layout.spring_index.size()); ++i) {
+    const int k = layout.spring_index[i];
+    if (k < 0) continue;
+    const double ks = pi[k], preload = pi[k + 1], q = ws.q[i];
+    U += 0.5 * ks * q * q - preload * q + (ks != 0.0 ? 0.5 * preload * preload / ks : 0.0);
   }
   return U;
 }

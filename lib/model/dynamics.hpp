@@ -2,17 +2,21 @@
 // Dynamics terms of M(q)q̈ + C(q,q̇)q̇ + g(q) + R(q̇) + T_e = u (paper Eq. 1) as free
 // functions over an immutable model, a parameter vector π (standard set) and a workspace.
 // All need update_kinematics(model, ws, q) to have been called for the same q.
+//
+// Parallel joint springs τ_s(q) = k_s (q − q_rest) (chain.hpp) are a potential force like
+// gravity: wherever g(q) is included below, "g" means the whole potential term g(q) + τ_s(q),
+// so Eq. 1 reads M q̈ + C q̇ + g + τ_s + R + T_e = u. spring_torque gives τ_s alone.
 #include "model/parameters.hpp"
 #include "model/workspace.hpp"
 
 namespace rpbc::model {
 
 struct TorqueTerms {
-  bool gravity = true;
+  bool gravity = true;  // the potential forces: gravity g(q) and the joint springs τ_s(q)
   bool friction = true;
 };
 
-// τ = M(q)a + C(q,q̇)v + g(q) + R(q̇): the Slotine–Li recursive Newton–Euler pass. C is the
+// τ = M(q)a + C(q,q̇)v + g(q) + τ_s(q) + R(q̇): the Slotine–Li recursive Newton–Euler pass. C is the
 // Christoffel-consistent Coriolis matrix (Ṁ − 2C skew-symmetric), so this is exactly the
 // regressor product Y(q,q̇,v,a)·π of paper Eq. 4.
 void slotine_li_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
@@ -34,24 +38,35 @@ void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, Matri
 void coriolis_matrix(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                      Workspace& ws, const VectorN& qd, MatrixN& C);
 
+// g(q) + τ_s(q), the whole potential force (gravity alone for a model without springs).
 void gravity_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                     Workspace& ws, VectorN& g);
+
+// τ_s(q) = k_s (q − q_rest) = k_s·q − (k_s·q_rest) per joint with a spring, zero elsewhere: the
+// generalized force the joint needs to hold the spring at q (the spring itself pushes with
+// −τ_s, towards q_rest).
+void spring_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                   const Workspace& ws, VectorN& tau_s);
 
 // R(q̇) = f_v q̇ + f_c tanh(q̇ / v_c).
 void friction_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                      const VectorN& qd, VectorN& R);
 
-// C(q,q̇)q̇ + g(q) + R(q̇) by the plain recursive Newton–Euler pass (the Slotine–Li pass with
+// C(q,q̇)q̇ + g(q) + τ_s(q) + R(q̇) by the plain recursive Newton–Euler pass (the Slotine–Li pass with
 // v = q̇, a = 0, at less cost).
 void bias_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                  Workspace& ws, const VectorN& qd, VectorN& tau);
 
-// q̈ = M⁻¹(u − T_e − C q̇ − g − R).
+// q̈ = M⁻¹(u − T_e − C q̇ − g − τ_s − R).
 void forward_dynamics(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                       Workspace& ws, const VectorN& qd, const VectorN& u_minus_Te, VectorN& qdd);
 
-// ½ q̇ᵀ M q̇ and the gravitational potential, for energy checks.
+// ½ q̇ᵀ M q̇ and the potential energy (gravity plus ½k_s(q − q_rest)² per spring), for energy
+// checks. The overload without a layout derives it from the model (allocates: not for hot
+// paths).
 double kinetic_energy(const Model& model, const ParamVector& pi, Workspace& ws, const VectorN& qd);
 double potential_energy(const Model& model, const ParamVector& pi, const Workspace& ws);
+double potential_energy(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                        const Workspace& ws);
 
 }  // namespace rpbc::model

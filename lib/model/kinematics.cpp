@@ -4,6 +4,7 @@ namespace rpbc::model {
 
 Workspace::Workspace(const Model& model)
     : dof(model.dof()),
+      q(VectorN::Zero(dof)),
       X(dof),
       S(dof),
       R_world(dof),
@@ -22,6 +23,7 @@ Workspace::Workspace(const Model& model)
       mass_llt(dof) {}
 
 void update_kinematics(const Model& model, Workspace& ws, const VectorN& q) {
+  ws.q = q;
   Mat3 R_parent = Mat3::Identity();
   Vec3 p_parent = Vec3::Zero();
   for (int i = 0; i < model.dof(); ++i) {

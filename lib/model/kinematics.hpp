@@ -5,7 +5,7 @@
 
 namespace rpbc::model {
 
-// Fills ws.X, ws.S, ws.R_world, ws.p_world for configuration q. Call first.
+// Fills ws.q, ws.X, ws.S, ws.R_world, ws.p_world for configuration q. Call first.
 void update_kinematics(const Model& model, Workspace& ws, const VectorN& q);
 
 // Position of a point given in the frame of `body`, after update_kinematics.

@@ -121,6 +121,21 @@ Model build_model(const nlohmann::json& raw, const std::string& file) {
       fr.coulomb_velocity = f.value("coulomb_velocity", 0.01);
     }
     m.friction.push_back(fr);
+    Spring sp;
+    if (jj.contains("spring")) {
+      const auto& s = jj["spring"];
+      sp.present = true;
+      sp.stiffness = s["stiffness"].get<double>();
+      sp.rest = s.value("rest", 0.0);
+      // The schema says so too; this also guards documents that skipped validation.
+      if (!(sp.stiffness >= 0))
+        throw UserError(file, ptr("/joints", i, "/spring/stiffness"),
+                        "the spring stiffness is negative (" + std::to_string(sp.stiffness) +
+                            "): a parallel spring stores energy, it cannot supply it",
+                        "give k_s ≥ 0 in N·m/rad (revolute) or N/m (prismatic); the spring "
+                        "torque is k_s·(q − rest)");
+    }
+    m.springs.push_back(sp);
   }
   std::vector<std::string> joint_names(names.begin(), names.end());
   std::set<std::string> point_names;

@@ -31,6 +31,16 @@ ParameterLayout make_parameter_layout(const Model& model) {
       layout.names.push_back(model.joints[i].name + ".fc");
     }
   }
+  // Springs after all friction terms: a model without springs keeps its layout.
+  layout.spring_index.assign(n, -1);
+  for (int i = 0; i < n && i < static_cast<int>(model.springs.size()); ++i) {
+    if (!model.springs[i].present) continue;
+    layout.spring_index[i] = next;
+    next += kMaxSpringPerJoint;
+    ++layout.n_springs;
+    layout.names.push_back(model.joints[i].name + ".ks");
+    layout.names.push_back(model.joints[i].name + ".ks_qrest");
+  }
   layout.size = next;
   return layout;
 }
@@ -51,6 +61,11 @@ ParamVector standard_parameters(const Model& model, const ParameterLayout& layou
   for (int i = 0; i < model.dof(); ++i) {
     if (layout.viscous_index[i] >= 0) pi[layout.viscous_index[i]] = model.friction[i].viscous;
     if (layout.coulomb_index[i] >= 0) pi[layout.coulomb_index[i]] = model.friction[i].coulomb;
+    if (const int k = layout.spring_index[i]; k >= 0) {
+      const Spring& s = model.springs[i];
+      pi[k] = s.stiffness;
+      pi[k + 1] = s.stiffness * s.rest;
+    }
   }
   return pi;
 }
@@ -135,6 +150,15 @@ Parameterization make_parameterization(const Model& model) {
 
 ParamVector base_from_standard(const BaseParameters& base, const ParamVector& pi) {
   return base.K * pi;
+}
+
+Spring spring_from_standard(const ParameterLayout& layout, const ParamVector& pi, int j) {
+  const int k = layout.spring_index[j];
+  Spring s;
+  s.present = true;
+  s.stiffness = pi[k];
+  s.rest = pi[k] != 0.0 ? pi[k + 1] / pi[k] : 0.0;
+  return s;
 }
 
 ParamVector standard_from_base(const BaseParameters& base, const ParameterLayout& layout,

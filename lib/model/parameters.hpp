@@ -2,11 +2,18 @@
 // Parameter sets of the linear parameterization Y(q, q̇, v, a)·Θ (paper Section II).
 //
 // Standard set π: per body (m, m·c, inertia about the body origin: Ixx Ixy Ixz Iyy Iyz Izz),
-// then per joint the declared friction terms (viscous, Coulomb). Base set Θ_b: the
+// then per joint the declared friction terms (viscous, Coulomb), then per joint with a
+// parallel spring its stiffness k_s ("ks") and preload k_s·q_rest ("ks_qrest"): the spring
+// torque τ_s = k_s·q − k_s·q_rest has regressor columns q_j and −1 in joint j's row. A model
+// without springs has exactly the parameters it had before springs existed. Base set Θ_b: the
 // identifiable combinations, Θ_b = K·π, with Y_b = the standard regressor's independent
 // columns, so that Y_b·Θ_b = Y·π for every π. Found numerically (rank-revealing, in order):
 // a column is kept when it is independent of the ones kept before it, so dependent
-// parameters of distal bodies are lumped into proximal ones, as in the model card.
+// parameters of distal bodies are lumped into proximal ones, as in the model card. The spring
+// columns come last, so should one of them depend on the rigid-body or friction columns (the
+// constant −1 column could only match a configuration- and acceleration-independent torque,
+// which the Slotine–Li regressor does not have; in practice both are always kept) it is lumped
+// into those, and the rigid-body base set of a model never changes when springs are added.
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -20,7 +27,9 @@ struct ParameterLayout {
   int size = 0;                    // number of standard parameters
   std::vector<int> viscous_index;  // per joint, index in π or -1
   std::vector<int> coulomb_index;  // per joint, index in π or -1
-  std::vector<std::string> names;  // "thigh.m", "thigh.mx", …, "knee.fv", "knee.fc"
+  std::vector<int> spring_index;   // per joint, index of k_s in π (k_s·q_rest follows) or -1
+  int n_springs = 0;               // joints with a spring
+  std::vector<std::string> names;  // "thigh.m", …, "knee.fv", "knee.fc", "knee.ks", "knee.ks_qrest"
 };
 
 struct BaseParameters {
@@ -38,7 +47,8 @@ struct Parameterization {
 
 ParameterLayout make_parameter_layout(const Model& model);
 
-// π from the model's physical data (inertia shifted from the COM to the body origin).
+// π from the model's physical data (inertia shifted from the COM to the body origin; a spring
+// gives k_s and k_s·q_rest).
 ParamVector standard_parameters(const Model& model, const ParameterLayout& layout);
 
 // Identifies the base set from the regressor at `samples` seeded random states.
@@ -49,6 +59,9 @@ Parameterization make_parameterization(const Model& model);
 
 // Θ_b = K·π.
 ParamVector base_from_standard(const BaseParameters& base, const ParamVector& pi);
+// The physical spring of joint j from π: k_s and q_rest = (k_s·q_rest)/k_s (q_rest = 0 when
+// k_s = 0). Requires layout.spring_index[j] >= 0.
+Spring spring_from_standard(const ParameterLayout& layout, const ParamVector& pi, int j);
 // A standard vector with the same dynamics as Θ_b: π_independent = Θ_b, all others zero.
 // Not physically meaningful per body, but Y·π = Y_b·Θ_b, so M, C, g, R agree.
 ParamVector standard_from_base(const BaseParameters& base, const ParameterLayout& layout,

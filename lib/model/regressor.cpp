@@ -31,6 +31,14 @@ void standard_regressor(const Model& model, const ParameterLayout& layout, Works
     if (layout.coulomb_index[i] >= 0)
       Y(i, layout.coulomb_index[i]) = std::tanh(qd[i] / model.friction[i].coulomb_velocity);
   }
+  if (layout.n_springs > 0) {
+    for (int i = 0; i < n; ++i) {
+      if (const int k = layout.spring_index[i]; k >= 0) {
+        Y(i, k) = ws.q[i];  // τ_s = k_s·q − (k_s·q_rest)
+        Y(i, k + 1) = -1.0;
+      }
+    }
+  }
 }
 
 void regressor_transpose_times(const Model& model, const ParameterLayout& layout, Workspace& ws,
@@ -51,6 +59,14 @@ void regressor_transpose_times(const Model& model, const ParameterLayout& layout
     if (layout.viscous_index[i] >= 0) w[layout.viscous_index[i]] = qd[i] * r[i];
     if (layout.coulomb_index[i] >= 0)
       w[layout.coulomb_index[i]] = std::tanh(qd[i] / model.friction[i].coulomb_velocity) * r[i];
+  }
+  if (layout.n_springs > 0) {
+    for (int i = 0; i < n; ++i) {
+      if (const int k = layout.spring_index[i]; k >= 0) {
+        w[k] = ws.q[i] * r[i];
+        w[k + 1] = -r[i];
+      }
+    }
   }
 }
 

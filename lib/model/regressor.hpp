@@ -1,6 +1,7 @@
 #pragma once
-// The Slotine–Li regressor Y(q, q̇, v, a) with Y·π = M(q)a + C(q,q̇)v + g(q) + R(q̇)
-// (paper Section II, the linearity-in-parameters property used in Eq. 4 and Eq. 11).
+// The Slotine–Li regressor Y(q, q̇, v, a) with Y·π = M(q)a + C(q,q̇)v + g(q) + τ_s(q) + R(q̇)
+// (paper Section II, the linearity-in-parameters property used in Eq. 4 and Eq. 11). A joint
+// spring's columns (k_s, k_s·q_rest) are (q_j, −1) in joint j's row.
 #include "model/parameters.hpp"
 #include "model/workspace.hpp"
 
@@ -12,7 +13,8 @@ void standard_regressor(const Model& model, const ParameterLayout& layout, Works
 
 // w = Y(q, q̇, v, a)ᵀ r for the standard regressor without forming Y, in O(n): with ν_i the
 // body velocity that joint rates r would produce, body i's block is Φ_iᵀ ν_i. Needs
-// reference_pass (dynamics.hpp) for the same q̇, v, a.
+// reference_pass (dynamics.hpp) for the same q̇, v, a. The friction and spring entries are
+// always included, as in the full regressor.
 void regressor_transpose_times(const Model& model, const ParameterLayout& layout, Workspace& ws,
                                const VectorN& qd, const VectorN& r, ParamVector& w);
 

@@ -8,7 +8,9 @@ namespace rpbc {
 inline constexpr int kMaxDof = 32;
 inline constexpr int kParamsPerBody = 10;       // m, m*c (3), inertia about the body origin (6)
 inline constexpr int kMaxFrictionPerJoint = 2;  // viscous, Coulomb
-inline constexpr int kMaxStandardParams = kMaxDof * (kParamsPerBody + kMaxFrictionPerJoint);
+inline constexpr int kMaxSpringPerJoint = 2;    // stiffness k_s, preload k_s·q_rest
+inline constexpr int kMaxStandardParams =
+    kMaxDof * (kParamsPerBody + kMaxFrictionPerJoint + kMaxSpringPerJoint);
 inline constexpr int kMaxContactPoints = 16;
 
 using Vec3 = Eigen::Vector3d;

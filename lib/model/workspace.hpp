@@ -12,8 +12,10 @@ struct Workspace {
   explicit Workspace(const Model& model);
 
   int dof = 0;
-  // Kinematics, filled by update_kinematics(): the parent→body transform of each joint, its
-  // motion subspace S (body coordinates), and the body pose in the world frame.
+  // Kinematics, filled by update_kinematics(): the configuration q itself (for the joint
+  // springs), the parent→body transform of each joint, its motion subspace S (body
+  // coordinates), and the body pose in the world frame.
+  VectorN q;
   std::vector<spatial::Transform> X;
   std::vector<Vec6> S;
   std::vector<Mat3> R_world;
