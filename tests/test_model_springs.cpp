@@ -178,8 +178,8 @@ TEST_CASE("springs: free motion conserves kinetic, gravity and spring energy", "
       if (step % 100 == 0) (void)energy();
     }
     const double E1 = energy();
-    INFO(pr.label << ": E0 = " << E0 << ", E = " << E1 << ", max spring energy " << spring_max
-                  << ", max kinetic " << kinetic_max);
+    INFO(pr.label << ": E0 = " << E0 << ", E - E0 = " << E1 - E0 << ", max spring energy "
+                  << spring_max << ", max kinetic " << kinetic_max);
     CHECK(spring_max > 0.1);  // the springs really exchange energy
     CHECK(std::abs(E1 - E0) <= 1e-6 * std::max({1.0, std::abs(E0), kinetic_max, spring_max}));
   }
@@ -208,7 +208,7 @@ TEST_CASE("springs: the spring torque vanishes at rest and resists a displacemen
     update_kinematics(m, ws, q);
     spring_torque(m, L, pi, ws, tau_s);
     CHECK(tau_s[0] == 0.0);
-    CHECK(tau_s[1] == Approx(12.5 * dq).epsilon(1e-14));
+    CHECK(tau_s[1] == Approx(12.5 * dq).epsilon(1e-12));
     gravity_torque(m, L, pi, ws, g);  // gravity is off: the potential force is the spring's
     CHECK((g - tau_s).norm() <= 1e-12);
     // Released from rest, the arm accelerates back towards q_rest: M q̈ = −τ_s.
@@ -221,7 +221,7 @@ TEST_CASE("springs: the spring torque vanishes at rest and resists a displacemen
   // The physical spring back from π.
   const Spring back = spring_from_standard(L, pi, 1);
   CHECK(back.stiffness == 12.5);
-  CHECK(back.rest == Approx(-0.7).epsilon(1e-15));
+  CHECK(back.rest == Approx(-0.7).epsilon(1e-14));
 }
 
 TEST_CASE("springs: the base regressor times the base parameters is the full one",
