@@ -1,5 +1,6 @@
 // rpbc's benchmark suite: prints one JSON record with the cost of the dynamics terms and the
-// control law per call (the 4-DOF prosthesis robot), the closed-loop right-hand side, and the
+// control law per call (the 4-DOF prosthesis robot), one digital control step (kinematics +
+// scheduled gains + law) per controller type, the closed-loop right-hand side, and the
 // paper's 5 s simulation (wall time, steps, RHS evaluations, real-time factor). Every figure is
 // the median of repeated runs. Usage: rpbc_bench [SOURCE_DIR] (default: the current directory).
 #include <sys/resource.h>
@@ -10,6 +11,7 @@
 
 #include "bench_support.hpp"
 #include "contact/belt.hpp"
+#include "control/controller.hpp"
 #include "model/dynamics.hpp"
 #include "model/kinematics.hpp"
 #include "model/regressor.hpp"
@@ -107,6 +109,79 @@ int main(int argc, char** argv) {
         bench::keep(signals.u);
       },
       N);
+  // One digital control step per controller type (sim/digital_controller.cpp's timed part):
+  // kinematics of the measured q, the scheduled gains and the law, at states along the
+  // reference with small offsets, cycling through a stride's worth of sample times.
+  auto control_step_ns = [&](const spec::LoadedSpec& loaded) {
+    const sim::Experiment& ex = loaded.experiment;
+    const int states = 64;
+    const double stride_s = loaded.resolved.at("reference").at("stride_period_s").get<double>();
+    struct State {
+      double t;
+      VectorN q, qd, q_d, qd_d, qdd_d, T_e;
+    };
+    std::vector<State> at(states);
+    model::Workspace sws(ex.model);
+    std::vector<contact::PointContact> pc(ex.environment.points.size());
+    for (int k = 0; k < states; ++k) {
+      State& s = at[k];
+      s.t = stride_s * k / states;
+      ex.reference.evaluate(s.t, s.q_d, s.qd_d, s.qdd_d);
+      s.q = s.q_d + VectorN::Constant(n, 0.01 * ((k % 3) - 1));
+      s.qd = s.qd_d + VectorN::Constant(n, 0.05 * ((k % 5) - 2));
+      model::update_kinematics(ex.model, sws, s.q);
+      s.T_e.resize(n);
+      contact::contact_forces(ex.model, sws, ex.environment, s.qd, pc.data(), s.T_e);
+    }
+    const control::ScheduleState schedule_state =
+        ex.controller.schedule ? control::initial_schedule_state(*ex.controller.schedule, 0)
+                               : control::ScheduleState{};
+    model::Workspace lws(ex.model);
+    control::ControlSignals out;
+    const VectorN zs = VectorN::Constant(ex.n_impedance(), 0.01);
+    long k = 0;
+    return bench::median_ns_per_call(
+        [&] {
+          const State& s = at[k++ % states];
+          model::update_kinematics(ex.model, lws, s.q);
+          control::update_scheduled_gains(ex.controller, schedule_state, s.t, out);
+          control::evaluate_control_law(ex.model, ex.params, ex.controller, lws, s.q, s.qd, zs,
+                                        s.T_e, s.q_d, s.qd_d, s.qdd_d, out);
+          bench::keep(out.u);
+        },
+        N);
+  };
+  for (const char* kind : control::kControllerKindNames) {
+    const spec::LoadedSpec typed = spec::load_experiment(
+        root / "experiments/paper_low_impedance.json",
+        {"/output/timeseries=false", std::string("/controller/type=\"") + kind + "\""});
+    per_call[std::string("control_step_") + kind] = control_step_ns(typed);
+  }
+  // The finite-state controller with its 4-phase schedule, and the robust law with the
+  // paper's schedule (both per gait fraction, so the sample times above visit every phase).
+  {
+    spec::LoadedSpec fsi;
+    try {
+      fsi = spec::load_experiment(root / "experiments/optimize_finite_state.json",
+                                  {"/output/timeseries=false"});
+    } catch (const std::exception& error) {
+      std::cerr << "rpbc_bench: experiments/optimize_finite_state.json: " << error.what()
+                << "; using paper_low_impedance.json with a 4-phase schedule\n";
+      fsi = spec::load_experiment(
+          root / "experiments/paper_low_impedance.json",
+          {"/output/timeseries=false", "/controller/type=\"finite_state_impedance\"",
+           "/controller/schedule={\"phases\": {\"source\": \"gait_fraction\", \"boundaries\": "
+           "[0.0, 0.1, 0.5, 0.61]}, \"blend_s\": 0.02, \"impedance\": {"
+           "\"knee\": {\"loading_response\": {\"k\": 250, \"b\": 5}, \"stance\": {\"k\": 250}, "
+           "\"pre_swing\": {\"k\": 60, \"b\": 3}, \"swing\": {\"k\": 30, \"b\": 2}}, "
+           "\"ankle\": {\"loading_response\": {\"k\": 300}, \"stance\": {\"k\": 400}, "
+           "\"pre_swing\": {\"k\": 200}, \"swing\": {\"k\": 50}}}}"});
+    }
+    per_call["control_step_finite_state_impedance_scheduled"] = control_step_ns(fsi);
+    const spec::LoadedSpec balanced = spec::load_experiment(
+        root / "experiments/optimize_balanced.json", {"/output/timeseries=false"});
+    per_call["control_step_robust_passivity_scheduled"] = control_step_ns(balanced);
+  }
   sim::ClosedLoopWorkspace cws(e);
   std::vector<double> x(e.n_states()), xdot(e.n_states());
   sim::initial_state(e, x.data());

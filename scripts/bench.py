@@ -3,8 +3,9 @@
 
   bench.py [--build build] [--markdown] [--mc-samples 40] [--repeats 3]
 
-Runs BUILD/rpbc_bench (per-call costs of the dynamics terms and the control law, the
-closed-loop right-hand side, the paper's 5 s simulation; medians of repeated batches) and
+Runs BUILD/rpbc_bench (per-call costs of the dynamics terms and the control law, one digital
+control step per controller type, the closed-loop right-hand side, the paper's 5 s simulation;
+medians of repeated batches) and
 scripts/bench_montecarlo.py (campaign samples per second at 1 and 2 threads, peak memory for
 1,000 and 10,000 samples) and scripts/bench_optimize.py (optimization evaluations per second,
 nominal and over a 16-member ensemble), and adds the machine. Build in Release first
@@ -18,6 +19,9 @@ import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# control::kControllerKindNames (lib/control/controller.hpp), in enum order.
+CONTROLLER_KINDS = ["robust_passivity", "passivity", "computed_torque", "pd_gravity",
+                    "finite_state_impedance"]
 
 
 def machine():
@@ -59,6 +63,16 @@ def markdown(r):
         ("forward dynamics", f"{ns['forward_dynamics']:,.0f} ns"),
         ("belt contact forces", f"{ns['contact_forces']:,.0f} ns"),
         ("control law (Eqs. 3–10, Yᵀr, δΘ, Eq. 4)", f"{ns['control_law']:,.0f} ns"),
+    ]
+    # One digital control step per controller type (kinematics of the measured q, scheduled
+    # gains, law), as rpbc_bench's control_step_<type>.
+    rows += [(f"control step, {kind} (kinematics + law)", f"{ns['control_step_' + kind]:,.0f} ns")
+             for kind in CONTROLLER_KINDS]
+    rows += [
+        ("control step, finite_state_impedance, 4-phase schedule (kinematics + gains + law)",
+         f"{ns['control_step_finite_state_impedance_scheduled']:,.0f} ns"),
+        ("control step, robust_passivity, paper's schedule (kinematics + gains + law)",
+         f"{ns['control_step_robust_passivity_scheduled']:,.0f} ns"),
         ("closed-loop right-hand side", f"{ns['closed_loop_rhs']:,.0f} ns"),
         ("paper case, 5 s", f"{sim['wall_time_ms']:.1f} ms, {sim['real_time_factor']:.0f}× real time, "
                             f"{sim['steps']:,} steps, {sim['rhs_evals']:,} + {sim['rhs_evals_jacobian']:,} RHS"),

@@ -5,7 +5,8 @@
 # the paper's 10 % uncertainty (experiments/campaign_*.json, 1,000 plants each;
 # RPBC_STUDY_SAMPLES overrides) into results/campaign_<case>/ with its figures; then the
 # scheduling study of the paper's Section V proposal (scripts/run_optimize_study.sh:
-# rpbc optimize, nominal, robust and Pareto) into results/optimize_*/.
+# rpbc optimize, nominal, robust and Pareto) into results/optimize_*/; then the studies of the
+# paper's open questions and the controller comparison (scripts/run_open_questions.sh).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bash "$root/scripts/build.sh"
@@ -28,3 +29,4 @@ for setting in low high; do
   /usr/bin/python3 "$root/scripts/plot_campaign.py" "$out/$campaign"
 done
 RPBC_BUILD_DIR="$build" RPBC_RESULTS_DIR="$out" bash "$root/scripts/run_optimize_study.sh"
+RPBC_BUILD_DIR="$build" RPBC_RESULTS_DIR="$out" bash "$root/scripts/run_open_questions.sh"

@@ -105,3 +105,25 @@ TEST_CASE("rpbc model prints the dynamics terms of a state", "[cli]") {
       run_rpbc("model " + shell_quote(model_path("planar_2link").string()) + " --q 0.3");
   CHECK(bad.exit_code == 2);
 }
+
+TEST_CASE("a digital controller reports its control steps and the law's cost per step", "[cli]") {
+  const fs::path out = cli_temp_dir() / "sim_digital";
+  fs::remove_all(out);
+  const std::string spec =
+      shell_quote((fs::path(RPBC_SOURCE_DIR) / "experiments/planar_2link_sinusoid.json").string());
+  const Run run = run_rpbc(
+      "simulate " + spec + " --out " + shell_quote(out.string()) +
+      " --set /duration_s=0.5 --set '/checks=[]' --set '/controller/type=\"computed_torque\"'" +
+      " --set '/controller/digital={\"enabled\": true, \"sample_rate_hz\": 2000}'");
+  INFO(run.err);
+  REQUIRE(run.exit_code == 0);
+  const auto summary = nlohmann::json::parse(read_all(out / "summary.json"));
+  CHECK(summary["controller"]["type"] == "computed_torque");
+  CHECK(summary["controller"]["digital"] == true);
+  CHECK(summary["controller"]["control_steps"] == 1000);
+  // The cost per step is a wall time: only in the manifest, so summary.json stays deterministic.
+  CHECK(!summary.contains("control_law_ns_per_step"));
+  const auto manifest = nlohmann::json::parse(read_all(out / "manifest.json"));
+  CHECK(manifest["control_law_ns_per_step"].get<double>() > 0);
+  CHECK(manifest["resolved_spec"]["controller"]["digital"]["sample_rate_hz"] == 2000);
+}

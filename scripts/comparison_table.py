@@ -1,0 +1,100 @@
+#!/usr/bin/env python3
+"""The controller comparison as Markdown (scripts/run_controller_comparison.sh).
+
+Usage: comparison_table.py RESULTS_DIR
+
+Reads RESULTS_DIR/<scenario>/sweep.csv and <scenario>_fsi/sweep.csv (rpbc sweep of Monte Carlo
+campaigns, one row per controller type) and rates/, rates_fsi/ (single runs over the sample
+rate), and prints one table of peak forces, tracking errors, energy and failure rate over the
+ensemble, and the lowest sample rate at which each controller survives.
+"""
+import csv
+import math
+import sys
+from pathlib import Path
+
+SCENARIOS = [("continuous", "continuous (the paper's setting)"),
+             ("digital_1kHz", "digital, 1 kHz + noise + limits"),
+             ("digital_20kHz", "digital, 20 kHz + noise + limits")]
+NAMES = {"robust_passivity": "robust passivity (paper)", "passivity": "passivity, ρ = 0",
+         "computed_torque": "computed torque", "pd_gravity": "PD + gravity",
+         "finite_state_impedance": "finite-state impedance (tuned)"}
+
+
+def rows(path):
+    if not path.exists():
+        return []
+    with path.open() as f:
+        return list(csv.DictReader(f))
+
+
+def number(row, key):
+    value = row.get(key, "")
+    try:
+        return float(value)
+    except ValueError:
+        return math.nan
+
+
+def fmt(x, digits=3):
+    if math.isnan(x):
+        return "–"
+    if x != 0 and (abs(x) < 1e-3 or abs(x) >= 1e5):
+        return f"{x:.2e}"
+    return f"{x:.{digits}g}"
+
+
+def main():
+    root = Path(sys.argv[1])
+    print("## Controller comparison over the Monte Carlo ensemble\n")
+    print("Means over the samples that finished (p95 in brackets); peak square errors in rad²; "
+          "energy is the knee + ankle actuators' consumed energy over 5 s.\n")
+    header = ["scenario", "controller", "failed", "toe peak F_n [N]", "heel peak F_n [N]",
+              "knee peak q̃² ", "ankle peak q̃²", "thigh peak q̃²", "knee+ankle energy [J]",
+              "knee max |u| [N·m]"]
+    print("| " + " | ".join(header) + " |")
+    print("|" + "---|" * len(header))
+    for scenario, label in SCENARIOS:
+        for row in rows(root / scenario / "sweep.csv") + rows(root / f"{scenario}_fsi" / "sweep.csv"):
+            ok, failed = number(row, "samples_ok"), number(row, "samples_failed")
+            total = ok + failed
+
+            def stat(metric, with_p95=True):
+                mean = number(row, metric + ".mean")
+                if not with_p95:
+                    return fmt(mean)
+                return f"{fmt(mean)} ({fmt(number(row, metric + '.p95'))})"
+
+            energy = number(row, "joints/knee/energy_consumed_J.mean") + number(
+                row, "joints/ankle/energy_consumed_J.mean")
+            cells = [label, NAMES.get(row["/controller/type"], row["/controller/type"]),
+                     f"{int(failed)}/{int(total)}" if total == total else "–",
+                     stat("contacts/toe/peak_normal_force_N"),
+                     stat("contacts/heel/peak_normal_force_N"),
+                     stat("joints/knee/peak_square_error"), stat("joints/ankle/peak_square_error"),
+                     stat("joints/thigh/peak_square_error"), fmt(energy),
+                     stat("joints/knee/max_abs_torque", False)]
+            print("| " + " | ".join(cells) + " |")
+    print()
+    rate_rows = rows(root / "rates" / "sweep.csv") + rows(root / "rates_fsi" / "sweep.csv")
+    if rate_rows:
+        print("## Lowest sample rate that survives (the spec's plant, no noise, the paper's gains)\n")
+        by_type = {}
+        for row in rate_rows:
+            by_type.setdefault(row["/controller/type"], []).append(
+                (float(row["/controller/digital/sample_rate_hz"]), row["status"], row["reason"]))
+        print("| controller | rates that finish 5 s | lowest | first failure |")
+        print("|---|---|---|---|")
+        for kind, runs in by_type.items():
+            runs.sort()
+            good = [r for r, s, _ in runs if s == "ok"]
+            # The lowest rate from which every higher rate also finishes.
+            lowest = next((r for r, _, _ in runs if all(s == "ok" for q, s, _ in runs if q >= r)),
+                          math.nan)
+            failure = next((f"{r:g} Hz: {why[:70]}" for r, s, why in runs if s != "ok"), "–")
+            print(f"| {NAMES.get(kind, kind)} | {', '.join(f'{r / 1000:g}k' for r in good) or 'none'} "
+                  f"| {fmt(lowest) + ' Hz' if lowest == lowest else '> 50 kHz'} | {failure} |")
+
+
+if __name__ == "__main__":
+    main()
