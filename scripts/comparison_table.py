@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 SCENARIOS = [("continuous", "continuous (the paper's setting)"),
+             ("limits", "continuous + torque limits"),
              ("digital_1kHz", "digital, 1 kHz + noise + limits"),
              ("digital_20kHz", "digital, 20 kHz + noise + limits")]
 NAMES = {"robust_passivity": "robust passivity (paper)", "passivity": "passivity, ρ = 0",
@@ -47,8 +48,11 @@ def fmt(x, digits=3):
 def main():
     root = Path(sys.argv[1])
     print("## Controller comparison over the Monte Carlo ensemble\n")
-    print("Means over the samples that finished (p95 in brackets); peak square errors in rad²; "
-          "energy is the knee + ankle actuators' consumed energy over 5 s.\n")
+    print("Medians over the samples that finished, with the 95th percentile and the maximum in "
+          "brackets (a few lost samples make means meaningless); peak square errors in rad²; energy "
+          "is the mean consumed by the knee and ankle actuators over 5 s; 'failed' counts samples "
+          "that ended with a failed status (a saturated actuator keeps a lost run bounded, so it "
+          "shows in the maxima instead).\n")
     header = ["scenario", "controller", "failed", "toe peak F_n [N]", "heel peak F_n [N]",
               "knee peak q̃² ", "ankle peak q̃²", "thigh peak q̃²", "knee+ankle energy [J]",
               "knee max |u| [N·m]"]
@@ -59,11 +63,12 @@ def main():
             ok, failed = number(row, "samples_ok"), number(row, "samples_failed")
             total = ok + failed
 
-            def stat(metric, with_p95=True):
-                mean = number(row, metric + ".mean")
-                if not with_p95:
-                    return fmt(mean)
-                return f"{fmt(mean)} ({fmt(number(row, metric + '.p95'))})"
+            def stat(metric, spread=True):
+                median = number(row, metric + ".p50")
+                if not spread:
+                    return fmt(median)
+                return (f"{fmt(median)} ({fmt(number(row, metric + '.p95'))}, "
+                        f"{fmt(number(row, metric + '.max'))})")
 
             energy = number(row, "joints/knee/energy_consumed_J.mean") + number(
                 row, "joints/ankle/energy_consumed_J.mean")

@@ -3,7 +3,7 @@
 # low-impedance case) under the same Monte Carlo ensemble (experiments/campaign_low_impedance.json:
 # the paper's 10 % perturbation, seed 2024), continuous (the paper's setting) and with the
 # digital-controller realities (sampled law with zero-order hold, sensor noise, torque limits) at
-# an embedded rate (1 kHz) and at 20 kHz; plus the lowest sample rate at which each survives the
+# an embedded rate (1 kHz) and at 20 kHz, and the torque limits alone; plus the lowest sample rate at which each survives the
 # spec's plant. The finite-state impedance controller runs with its phases tuned by rpbc optimize
 # (experiments/optimize_finite_state.json). Writes results/controller_comparison/ and the table
 # results/controller_comparison/comparison.md. Needs a Release build (scripts/build.sh).
@@ -30,19 +30,23 @@ fsi=(--set '/controller/type="finite_state_impedance"' --set "/controller/schedu
 # tachometer, a load cell) and actuator limits of a powered knee/ankle. The robust law's
 # deadzone is widened to 3000: with the paper's ε = 100 its inner gain (ρ/ε)·YYᵀ makes the
 # sampled loop diverge at any rate up to 50 kHz (see the rate table).
-realities() {
-  echo "--set"
-  echo "/controller/digital={\"enabled\": true, \"sample_rate_hz\": $1, \"noise\": {\"seed\": 5, \"position_std\": 5e-5, \"velocity_std\": 0.005, \"force_std\": 2}}"
+limits() {
   echo "--set"
   echo '/controller/torque_limits={"hip": 2000, "thigh": 400, "knee": 150, "ankle": 200}'
+}
+realities() {
+  limits
+  echo "--set"
+  echo "/controller/digital={\"enabled\": true, \"sample_rate_hz\": $1, \"noise\": {\"seed\": 5, \"position_std\": 5e-5, \"velocity_std\": 0.005, \"force_std\": 2}}"
   echo "--set"
   echo "/controller/robust/epsilon=3000"
 }
 types=robust_passivity,passivity,computed_torque,pd_gravity
 campaign="$root/experiments/campaign_low_impedance.json"
-for scenario in continuous digital_1kHz digital_20kHz; do
+for scenario in continuous limits digital_1kHz digital_20kHz; do
   extra=()
   case "$scenario" in
+    limits) mapfile -t extra < <(limits) ;;
     digital_1kHz) mapfile -t extra < <(realities 1000) ;;
     digital_20kHz) mapfile -t extra < <(realities 20000) ;;
   esac

@@ -206,7 +206,7 @@ TEST_CASE("torque limits are never exceeded, continuous or sampled", "[control][
     RecordingSink sink;
     const sim::RunResult r = sim::simulate(spec.experiment, &sink);
     INFO("digital " << digital);
-    REQUIRE(r.status != "cancelled");
+    REQUIRE(r.ok);
     const auto& limit = spec.experiment.controller.config.torque_limit;
     bool binds = false;
     for (int j = 0; j < spec.experiment.dof(); ++j) {
@@ -218,6 +218,35 @@ TEST_CASE("torque limits are never exceeded, continuous or sampled", "[control][
     // The limits bind, so the test can fail.
     CHECK(binds);
   }
+  // The plant is driven by the clamped torque: q̈ = M⁻¹(u_clamped − T_e − C q̇ − g − R).
+  const auto spec = paper_low({"/controller/torque_limits={\"knee\": 5, \"ankle\": 5}"});
+  const sim::Experiment& e = spec.experiment;
+  sim::ClosedLoopWorkspace ws(e);
+  std::vector<double> x(e.n_states()), xdot(e.n_states());
+  sim::initial_state(e, x.data());
+  for (int i = 0; i < e.dof(); ++i) x[i] += 0.05;  // off the reference: a large command
+  sim::evaluate_closed_loop(e, ws, 0.3, x.data(), xdot.data());
+  REQUIRE(std::abs(ws.signals.u_command[2]) > 5);
+  CHECK(std::abs(ws.signals.u[2]) == 5);
+  VectorN bias(e.dof());
+  model::bias_torque(e.model, e.params.layout, e.plant.pi, ws.model_ws, ws.qd, bias);
+  const VectorN qdd = ws.model_ws.M.llt().solve(ws.signals.u - ws.T_e - bias);
+  for (int j = 0; j < e.dof(); ++j) CHECK(xdot[e.dof() + j] == Approx(qdd[j]).epsilon(1e-10));
+}
+
+TEST_CASE("a sampled law with a gait-fraction schedule takes every control step",
+          "[control][sim][digital]") {
+  // A stride and rate whose schedule breakpoints fall within rounding of output samples.
+  const auto spec =
+      planar_ic({"/duration_s=5", "/reference/stride_period_s=1.2",
+                 "/controller/digital={\"enabled\": true, \"sample_rate_hz\": 3000}",
+                 "/controller/schedule={\"phases\": {\"names\": [\"a\", \"b\", \"c\", \"d\"], "
+                 "\"boundaries\": [0, 0.1, 0.5, 0.61]}, \"impedance\": {\"elbow\": "
+                 "{\"b\": {\"k\": 90}, \"d\": {\"b\": 5}}}}"});
+  const sim::RunResult r = sim::simulate(spec.experiment);
+  INFO(r.reason);
+  REQUIRE(r.ok);
+  CHECK(r.control_steps == 15000);
 }
 
 TEST_CASE("measurement noise is reproducible by seed", "[control][sim][digital]") {
@@ -281,6 +310,14 @@ TEST_CASE("controller user errors name the field", "[control][spec]") {
   CHECK(error_of({"/controller/digital={\"enabled\": true, \"velocity\": \"backward_difference\", "
                   "\"velocity_filter_hz\": 600}"})
             .pointer() == "/controller/digital/velocity_filter_hz");
+  // A passivity law needs I: a schedule that leaves it out for a phase is an error there.
+  CHECK(error_of({"/controller/impedance/knee={\"b\": 1, \"k\": 2}",
+                  "/controller/schedule={\"impedance\": {\"knee\": {\"stance\": {\"I\": 0.2}}}}"})
+            .pointer() == "/controller/schedule/impedance/knee/loading_response");
+  CHECK_NOTHROW(paper_low(
+      {"/controller/impedance/knee={\"b\": 1, \"k\": 2}",
+       "/controller/schedule={\"impedance\": {\"knee\": {\"loading_response\": {\"I\": 0.2}, "
+       "\"stance\": {\"I\": 0.2}, \"pre_swing\": {\"I\": 0.3}, \"swing\": {\"I\": 0.1}}}}"}));
   // The finite-state law needs no inertia.
   CHECK_NOTHROW(paper_low({"/controller/type=\"finite_state_impedance\"",
                            "/controller/impedance/knee={\"b\": 1, \"k\": 2}"}));

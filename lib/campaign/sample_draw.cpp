@@ -242,7 +242,10 @@ sim::Experiment sample_experiment(const sim::Experiment& base, const SampleDraw&
   e.plant = draw.plant;
   e.environment.belt = draw.belt;
   // Each sample's sensor noise is its own stream, a function of (noise seed, index) alone.
-  e.digital.noise_seed = RandomStream::sample_seed(base.digital.noise_seed, draw.index);
+  // (Domain-separated from the plant's stream, which a noise seed equal to the campaign's
+  // would otherwise repeat.)
+  e.digital.noise_seed =
+      RandomStream::sample_seed(base.digital.noise_seed ^ 0x6E6F6973655F7264ULL, draw.index);
   return e;
 }
 

@@ -47,14 +47,18 @@ void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t
   if (!sampled_law || !xdot) {
     // The continuous law; for a sampled one, its signals at the true state (for outputs).
     control::update_scheduled_gains(e.controller, ws.schedule_state, t, ws.signals);
+    const ParamVector* held = sampled_law           ? &ws.digital.held_delta_theta
+                              : ws.hold_robust_term ? &ws.held_delta_theta
+                                                    : nullptr;
     control::evaluate_control_law(e.model, e.params, e.controller, mws, ws.q, ws.qd, ws.z, ws.T_e,
-                                  ws.q_d, ws.qd_d, ws.qdd_d, ws.signals,
-                                  ws.hold_robust_term ? &ws.held_delta_theta : nullptr,
+                                  ws.q_d, ws.qd_d, ws.qdd_d, ws.signals, held,
                                   /*diagnostics=*/xdot == nullptr);
   }
-  if (sampled_law) {  // zero-order hold: the plant sees u_k between samples
+  if (sampled_law) {  // zero-order hold: the plant (and the outputs) see the step's u_k, δΘ_k
     ws.signals.u = ws.digital.held_u;
     ws.signals.u_command = ws.digital.held_u_command;
+    ws.signals.Ytr_norm = ws.digital.held_Ytr_norm;
+    ws.signals.in_deadzone = ws.digital.held_in_deadzone;
   }
   // Plant: M q̈ = u − T_e − (C q̇ + g + R) (Eq. 1) with the true parameters, as
   // model::forward_dynamics with the factor of M kept.

@@ -17,8 +17,8 @@ void digital_control_step(const Experiment& e, ClosedLoopWorkspace& ws, double t
   const VectorN& A = e.controller.gains.A;
   if (d.samples > 0) {
     for (int c = 0; c < m; ++c) {
-      const double phi = std::exp(A[c] * T);
-      x[2 * n + c] = phi * x[2 * n + c] + (phi - 1.0) / A[c] * d.compensator_input[c];
+      const double phi_minus_1 = std::expm1(A[c] * T);
+      x[2 * n + c] += phi_minus_1 * x[2 * n + c] + phi_minus_1 / A[c] * d.compensator_input[c];
     }
   }
   ws.q = Eigen::Map<const Eigen::VectorXd>(x, n);
@@ -63,6 +63,9 @@ void digital_control_step(const Experiment& e, ClosedLoopWorkspace& ws, double t
       std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start).count();
   d.held_u = ws.signals.u;
   d.held_u_command = ws.signals.u_command;
+  d.held_delta_theta = ws.signals.delta_theta;
+  d.held_Ytr_norm = ws.signals.Ytr_norm;
+  d.held_in_deadzone = ws.signals.in_deadzone;
   d.compensator_input.resize(m);
   for (int c = 0; c < m; ++c)
     d.compensator_input[c] = ws.signals.compensator_rate[c] - A[c] * ws.z[c];

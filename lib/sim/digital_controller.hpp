@@ -36,6 +36,10 @@ struct DigitalControllerState {
   long samples = 0;                 // control steps taken
   VectorN held_u, held_u_command;   // u_k (after saturation) and before it
   VectorN compensator_input;        // w_k = ż_k − A z_k, held with u_k
+  // The robust term as the sampled law computed it (for the outputs and metrics).
+  ParamVector held_delta_theta;
+  double held_Ytr_norm = 0;
+  bool held_in_deadzone = false;
   VectorN q_measured, qd_estimate;  // the last sample's measurements
   VectorN q_meas, qd_meas, T_meas;  // scratch
   double law_time_ns = 0;           // wall time inside the control law, summed over samples

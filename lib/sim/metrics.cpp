@@ -65,6 +65,7 @@ void MetricsAccumulator::add_sample(const Experiment& e, const ClosedLoopWorkspa
     sum_square_error_[j] += err * err;
     if (!first_) jm.torque_total_variation += std::abs(s.u[j] - previous_u_[j]);
     if (t >= e.impedance_fit_start_s) {  // past the start transient: the ultimate bounds
+      if (j == 0) ++ultimate_samples_;
       jm.ultimate_abs_error = std::max(jm.ultimate_abs_error, std::abs(err));
       jm.ultimate_abs_r = std::max(jm.ultimate_abs_r, std::abs(s.r[j]));
     }
@@ -167,6 +168,8 @@ void MetricsAccumulator::finish(const Experiment& e, RunResult& result) const {
   for (int j = 0; j < e.dof(); ++j) {
     result.joints[j].rms_error =
         partial_.samples > 0 ? std::sqrt(sum_square_error_[j] / partial_.samples) : 0.0;
+    if (ultimate_samples_ == 0)  // nothing after the start transient: no bound to report
+      result.joints[j].ultimate_abs_error = result.joints[j].ultimate_abs_r = NAN;
     result.joints[j].saturation_fraction =
         partial_.samples > 0 ? static_cast<double>(saturated_samples_[j]) / partial_.samples : 0.0;
   }
@@ -189,7 +192,11 @@ void MetricsAccumulator::finish(const Experiment& e, RunResult& result) const {
     const Eigen::Matrix3d As =
         scale.asDiagonal().inverse() * fit_AtA_[c] * scale.asDiagonal().inverse();
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(As);
-    fit.identifiable = fit.samples >= 10 && fit_yty_[c] > 0 &&
+    // The fit is of the passivity-based target in q̃; the other laws have none.
+    const auto kind = e.controller.config.kind;
+    const bool has_target = kind == control::ControllerKind::RobustPassivity ||
+                            kind == control::ControllerKind::Passivity;
+    fit.identifiable = has_target && fit.samples >= 10 && fit_yty_[c] > 0 &&
                        eig.eigenvalues().minCoeff() > 1e-10 * eig.eigenvalues().maxCoeff();
     if (fit.identifiable) {
       const Eigen::Vector3d xs = As.ldlt().solve(scale.asDiagonal().inverse() * fit_Aty_[c]);

@@ -26,6 +26,7 @@ class MetricsAccumulator {
   double previous_t_ = 0, previous_power_pos_ = 0, previous_power_neg_ = 0, previous_V_ = 0;
   long deadzone_samples_ = 0;
   std::vector<long> saturated_samples_;  // per joint
+  long ultimate_samples_ = 0;            // samples after the start transient
   int previous_phase_ = -1;
   bool first_ = true;
   // Normal equations of the impedance fit, per (phase, IC joint) at phase·m + joint:

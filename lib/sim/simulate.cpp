@@ -128,7 +128,7 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
   system.rhs = closed_loop_rhs;
   system.roots = system.n_roots > 0 ? closed_loop_roots : nullptr;
   OdeIntegrator integrator(system, e.ode);
-  std::vector<double> x(e.n_states()), row;
+  std::vector<double> x(e.n_states()), row, x_hold(e.n_states());
   initial_state(e, x.data());
   std::vector<bool> in_contact;
   initial_contact_phase(e, ws, x.data(), in_contact);
@@ -174,8 +174,8 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
   // The sampled switching law: evaluate δΘ at the hold instants and keep it in between.
   const auto& cfg = e.controller.config;
   // (A digital controller samples it with everything else.)
-  const bool sampled =
-      !digital && cfg.law == control::RobustLaw::Switching && cfg.switching_hold_s > 0;
+  const bool sampled = !digital && cfg.kind == control::ControllerKind::RobustPassivity &&
+                       cfg.law == control::RobustLaw::Switching && cfg.switching_hold_s > 0;
   auto latch_robust_term = [&](double t, const double* state) {
     ws.hold_robust_term = false;
     evaluate_closed_loop(e, ws, t, state, nullptr);
@@ -208,10 +208,11 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
     }
     const double t_sample = k == n_out ? e.duration_s : k * dt;
     const double t_hold = sampled ? hold_index * cfg.switching_hold_s : INFINITY;
-    // The solver also stops where a schedule's targets have a kink (phase switch, blend end).
-    const double t_break =
-        schedule ? control::next_schedule_breakpoint(*schedule, ws.schedule_state, t_reached)
-                 : INFINITY;
+    // The solver also stops where a schedule's targets have a kink (phase switch, blend end);
+    // under zero-order hold they do not reach the plant between samples.
+    const double t_break = schedule && !digital ? control::next_schedule_breakpoint(
+                                                      *schedule, ws.schedule_state, t_reached)
+                                                : INFINITY;
     // (No step at the end of the run: its u would act on nothing.)
     double t_control = digital ? control_index * e.digital.period_s() : INFINITY;
     if (t_control >= e.duration_s * (1 - 1e-12)) t_control = INFINITY;
@@ -266,14 +267,16 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
       continue;
     }
     if (coincide || t_out == t_stop) {
-      std::vector<double> x_hold(state, state + e.n_states());
-      if (t_control == t_stop) {  // u_k is in force from t_k on: sample before recording
+      x_hold.assign(state, state + e.n_states());
+      // Every stop due by now is taken here, also one that the snap to a sample passed over.
+      const double due = t_out + 1e-12 * std::max(1.0, t_out);
+      if (t_control <= due) {  // u_k is in force from t_k on: sample before recording
         digital_control_step(e, ws, t_out, x_hold.data());
         ++control_index;
       }
       if (coincide) record(t_out, x_hold.data(), false), ++k;
       if (energy_bound_crossed()) break;
-      if (t_hold == t_stop) {
+      if (t_hold <= due) {
         latch_robust_term(t_out, x_hold.data());
         ++hold_index;
       }

@@ -240,14 +240,15 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
     const std::string& name = m.joints[j].name;
     if (imp.contains(name)) {
       const auto& t = imp[name];
-      // The finite-state law has no inertia term: I is optional there (and ignored).
-      if (!t.contains("I") && passivity_based)
+      // The finite-state law has no inertia term: I is optional there (and ignored). A
+      // passivity law may take it from the schedule: NaN marks it missing for build_schedule.
+      if (!t.contains("I") && passivity_based && !c.contains("schedule"))
         throw UserError(
             file, "/controller/impedance/" + name,
             "the " + c["type"].get<std::string>() + " controller needs the target inertia I",
             "give {\"I\": …, \"b\": …, \"k\": …}");
-      constant.push_back(
-          control::TargetImpedance{t.value("I", 1.0), t["b"], t["k"], t["q0"], t["f"]});
+      constant.push_back(control::TargetImpedance{t.value("I", passivity_based ? NAN : 1.0), t["b"],
+                                                  t["k"], t["q0"], t["f"]});
     } else if (c.contains("schedule")) {
       constant.push_back(std::nullopt);  // the schedule must then give every phase and field
     } else {
@@ -268,7 +269,8 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
                                    : robust["rho_relative"].get<double>() * theta0.norm();
   cfg.epsilon = robust["epsilon"];
   cfg.switching_hold_s = robust["switching_hold_s"];
-  if (cfg.law == control::RobustLaw::Switching && cfg.switching_hold_s > 0 &&
+  if (cfg.kind == control::ControllerKind::RobustPassivity &&
+      cfg.law == control::RobustLaw::Switching && cfg.switching_hold_s > 0 &&
       doc["duration_s"].get<double>() / cfg.switching_hold_s > 1e8)
     throw UserError(file, "/controller/robust/switching_hold_s",
                     "more than 1e8 hold instants over the run: it would not finish",

@@ -1,6 +1,7 @@
 #include "spec/schedule_loader.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 #include <sstream>
 
@@ -112,7 +113,7 @@ std::optional<control::ImpedanceSchedule> build_schedule(
       for (int f = 0; f < 5; ++f) {
         if (entry.contains(keys[f])) {
           value[f] = entry[keys[f]].get<double>();
-        } else if (constant[s]) {
+        } else if (constant[s] && !std::isnan(f == 0 ? constant[s]->inertia : 0.0)) {
           const auto& c = *constant[s];
           const double fields[5] = {c.inertia, c.damping, c.stiffness, c.equilibrium, c.force};
           value[f] = fields[f];
