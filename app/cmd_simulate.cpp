@@ -10,6 +10,7 @@
 #include "io/atomic_file.hpp"
 #include "io/csv_writer.hpp"
 #include "io/json_output.hpp"
+#include "io/optimize_report.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
 #include "io/run_report.hpp"
@@ -104,22 +105,9 @@ int run_simulate(const SimulateOptions& o) {
   }
   // A spec with an /optimize block (e.g. rpbc optimize's best.json): the run's objective J,
   // computed as rpbc optimize computes it for one plant.
-  if (spec.resolved.contains("optimize")) {
-    const auto terms = spec::parse_objective_terms(spec);
-    nlohmann::json report = nlohmann::json::object();
-    std::vector<double> raw;
-    bool scaled = true;
-    for (const auto& t : terms) {
-      raw.push_back(result.ok ? optimize::term_value(t, *experiment, result, &summary) : NAN);
-      scaled = scaled && std::isfinite(t.scale);
-      report[t.name] = {{"value", io::finite_or_null(raw.back())},
-                        {"scale", io::finite_or_null(t.scale)},
-                        {"weight", t.weight}};
-    }
-    const double J = optimize::member_objective(terms, raw.data());
-    summary["objective"] = {{"value", scaled ? io::finite_or_null(J) : nlohmann::json(nullptr)},
-                            {"terms", report}};
-  }
+  if (spec.resolved.contains("optimize"))
+    summary["objective"] =
+        io::run_objective_json(spec::parse_objective_terms(spec), *experiment, result, summary);
   const auto outcomes = io::evaluate_checks(summary, spec.checks);
   const std::string summary_text = io::dump_json(summary);
   io::write_file_atomically(out / "summary.json", summary_text);

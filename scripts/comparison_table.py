@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The controller comparison as Markdown (scripts/run_controller_comparison.sh).
 
-Usage: comparison_table.py RESULTS_DIR
+Usage: comparison_table.py RESULTS_DIR [--compact]
 
 Reads RESULTS_DIR/<scenario>/sweep.csv and <scenario>_fsi/sweep.csv (rpbc sweep of Monte Carlo
 campaigns, one row per controller type) and rates/, rates_fsi/ (single runs over the sample
@@ -45,15 +45,48 @@ def fmt(x, digits=3):
     return f"{x:.{digits}g}"
 
 
+def lost(sweep_dir, row, bound=1.0):
+    """Samples that failed, or whose knee peak square error exceeds `bound` rad² (a lost run
+    that saturated actuators kept bounded), from the point's samples.csv."""
+    samples = rows(sweep_dir / "points" / row["point"] / "samples.csv")
+    count = sum(1 for r in samples
+                if r["status"] != "ok" or not number(r, "joints/knee/peak_square_error") <= bound)
+    return count, len(samples)
+
+
+def compact(root):
+    """The README's table: one row per controller, one column group per scenario."""
+    print("| controller | scenario | lost | toe peak F_n [N] | knee peak q̃² | ankle peak q̃² | "
+          "knee+ankle energy [J] |")
+    print("|---|---|---|---|---|---|---|")
+    by_kind = {}
+    for scenario, label in SCENARIOS:
+        for sub in (scenario, f"{scenario}_fsi"):
+            for row in rows(root / sub / "sweep.csv"):
+                by_kind.setdefault(row["/controller/type"], []).append((label, root / sub, row))
+    for kind, entries in by_kind.items():
+        for label, sweep_dir, row in entries:
+            n_lost, n = lost(sweep_dir, row)
+            energy = number(row, "joints/knee/energy_consumed_J.p50") + number(
+                row, "joints/ankle/energy_consumed_J.p50")
+            print(f"| {NAMES.get(kind, kind)} | {label} | {n_lost}/{n} | "
+                  f"{fmt(number(row, 'contacts/toe/peak_normal_force_N.p50'))} | "
+                  f"{fmt(number(row, 'joints/knee/peak_square_error.p50'))} | "
+                  f"{fmt(number(row, 'joints/ankle/peak_square_error.p50'))} | {fmt(energy)} |")
+
+
 def main():
     root = Path(sys.argv[1])
+    if "--compact" in sys.argv[2:]:
+        compact(root)
+        return
     print("## Controller comparison over the Monte Carlo ensemble\n")
     print("Medians over the samples that finished, with the 95th percentile and the maximum in "
           "brackets (a few lost samples make means meaningless); peak square errors in rad²; energy "
           "is the mean consumed by the knee and ankle actuators over 5 s; 'failed' counts samples "
-          "that ended with a failed status (a saturated actuator keeps a lost run bounded, so it "
-          "shows in the maxima instead).\n")
-    header = ["scenario", "controller", "failed", "toe peak F_n [N]", "heel peak F_n [N]",
+          "that ended with a failed status; 'lost' adds those whose knee peak square error exceeds "
+          "1 rad² (a saturated actuator keeps a lost run bounded).\n")
+    header = ["scenario", "controller", "failed", "lost", "toe peak F_n [N]", "heel peak F_n [N]",
               "knee peak q̃² ", "ankle peak q̃²", "thigh peak q̃²", "knee+ankle energy [J]",
               "knee max |u| [N·m]"]
     print("| " + " | ".join(header) + " |")
@@ -74,6 +107,8 @@ def main():
                 row, "joints/ankle/energy_consumed_J.mean")
             cells = [label, NAMES.get(row["/controller/type"], row["/controller/type"]),
                      f"{int(failed)}/{int(total)}" if total == total else "–",
+                     "{}/{}".format(*lost(root / (scenario if row["/controller/type"] !=
+                                                  "finite_state_impedance" else f"{scenario}_fsi"), row)),
                      stat("contacts/toe/peak_normal_force_N"),
                      stat("contacts/heel/peak_normal_force_N"),
                      stat("joints/knee/peak_square_error"), stat("joints/ankle/peak_square_error"),
@@ -96,7 +131,8 @@ def main():
             # The lowest rate from which every higher rate also finishes.
             lowest = next((r for r, _, _ in runs if all(s == "ok" for q, s, _ in runs if q >= r)),
                           math.nan)
-            failure = next((f"{r:g} Hz: {why[:70]}" for r, s, why in runs if s != "ok"), "–")
+            failure = next((f"{r:g} Hz: {why[:70]}".replace("|", "\\|") for r, s, why in runs
+                            if s != "ok"), "–")
             print(f"| {NAMES.get(kind, kind)} | {', '.join(f'{r / 1000:g}k' for r in good) or 'none'} "
                   f"| {fmt(lowest) + ' Hz' if lowest == lowest else '> 50 kHz'} | {failure} |")
 

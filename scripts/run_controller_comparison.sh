@@ -67,3 +67,4 @@ ok "$rpbc" sweep "$root/experiments/paper_low_impedance.json" --quiet --force \
   --vary "/controller/digital/sample_rate_hz=$rates" --out "$out/rates_fsi"
 
 /usr/bin/python3 "$root/scripts/comparison_table.py" "$out" | tee "$out/comparison.md"
+/usr/bin/python3 "$root/scripts/comparison_table.py" "$out" --compact >"$out/comparison_compact.md"

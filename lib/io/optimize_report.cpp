@@ -213,4 +213,21 @@ nlohmann::json best_spec(const nlohmann::json& resolved, const optimize::Optimiz
   return doc;
 }
 
+nlohmann::json run_objective_json(const std::vector<optimize::Term>& terms,
+                                  const sim::Experiment& experiment, const sim::RunResult& run,
+                                  const nlohmann::json& summary) {
+  nlohmann::json report = nlohmann::json::object();
+  std::vector<double> raw;
+  bool scaled = true;
+  for (const auto& t : terms) {
+    raw.push_back(run.ok ? optimize::term_value(t, experiment, run, &summary) : NAN);
+    scaled = scaled && std::isfinite(t.scale);
+    report[t.name] = {{"value", finite_or_null(raw.back())},
+                      {"scale", finite_or_null(t.scale)},
+                      {"weight", t.weight}};
+  }
+  const double J = optimize::member_objective(terms, raw.data());
+  return {{"value", scaled ? finite_or_null(J) : nlohmann::json(nullptr)}, {"terms", report}};
+}
+
 }  // namespace rpbc::io

@@ -28,6 +28,12 @@ nlohmann::json pareto_summary(const optimize::OptimizationPlan& plan,
                               const optimize::ParetoResult& r);
 
 // The scored terms and constraints of a row, keyed by name.
+// The objective J of one run and its terms, as summary.json's "objective" (rpbc simulate and
+// rpbc sweep of a spec with an /optimize block; J as rpbc optimize computes it for one plant).
+nlohmann::json run_objective_json(const std::vector<optimize::Term>& terms,
+                                  const sim::Experiment& experiment, const sim::RunResult& run,
+                                  const nlohmann::json& summary);
+
 nlohmann::json scored_json(const optimize::OptimizationPlan& plan, const optimize::HistoryRow& row);
 
 // The spec with the schedule values `values` and every term's resolved scale written in, its

@@ -4,6 +4,7 @@
 
 #include "campaign/run_metrics.hpp"
 #include "io/json_output.hpp"
+#include "io/optimize_report.hpp"
 #include "io/run_report.hpp"
 #include "sim/simulate.hpp"
 #include "sweep/check_reason.hpp"
@@ -22,21 +23,8 @@ PointResult run_single_point(const SweepPoint& point, const std::atomic<bool>* c
   result.warnings.insert(result.warnings.begin(), spec.warnings.begin(), spec.warnings.end());
   nlohmann::json summary = io::summary_json(experiment, spec.plant, result);
   // A spec with an /optimize block: J as `rpbc simulate` reports it (cmd_simulate.cpp).
-  if (spec.resolved.contains("optimize")) {
-    nlohmann::json report = nlohmann::json::object();
-    std::vector<double> raw;
-    bool scaled = true;
-    for (const auto& t : point.objective) {
-      raw.push_back(result.ok ? optimize::term_value(t, experiment, result, &summary) : NAN);
-      scaled = scaled && std::isfinite(t.scale);
-      report[t.name] = {{"value", io::finite_or_null(raw.back())},
-                        {"scale", io::finite_or_null(t.scale)},
-                        {"weight", t.weight}};
-    }
-    const double J = optimize::member_objective(point.objective, raw.data());
-    summary["objective"] = {{"value", scaled ? io::finite_or_null(J) : nlohmann::json(nullptr)},
-                            {"terms", report}};
-  }
+  if (spec.resolved.contains("optimize"))
+    summary["objective"] = io::run_objective_json(point.objective, experiment, result, summary);
   const auto outcomes = io::evaluate_checks(summary, spec.checks);
 
   const auto pointers = campaign::metric_pointers(experiment);
