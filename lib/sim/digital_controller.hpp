@@ -33,9 +33,9 @@ struct DigitalControllerConfig {
 struct DigitalControllerState {
   explicit DigitalControllerState(std::uint64_t seed) : noise(seed) {}
   campaign::RandomStream noise;
-  long samples = 0;                 // control steps taken
-  VectorN held_u, held_u_command;   // u_k (after saturation) and before it
-  VectorN compensator_input;        // w_k = ż_k − A z_k, held with u_k
+  long samples = 0;                // control steps taken
+  VectorN held_u, held_u_command;  // u_k (after saturation) and before it
+  VectorN compensator_input;       // w_k = ż_k − A z_k, held with u_k
   // The robust term as the sampled law computed it (for the outputs and metrics).
   ParamVector held_delta_theta;
   double held_Ytr_norm = 0;
