@@ -1,9 +1,11 @@
 // Identities of the dynamics engine at many random states of every shipped model.
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <catch2/catch.hpp>
 
 #include "model/dynamics.hpp"
 #include "model/kinematics.hpp"
+#include "model/mass_factor.hpp"
 #include "model/model_loader.hpp"
 #include "model/regressor.hpp"
 #include "test_support.hpp"
@@ -153,6 +155,38 @@ TEST_CASE("the Newton-Euler bias equals the Slotine-Li pass with v = qd and a = 
     bias_torque(f.m, f.params.layout, f.pi, ws, x.qd, bias);
     slotine_li_torque(f.m, f.params.layout, f.pi, ws, x.qd, x.qd, VectorN::Zero(f.m.dof()), tau);
     CHECK((bias - tau).norm() <= 1e-11 * (1.0 + tau.norm()));
+  });
+}
+
+TEST_CASE("the Newton-Euler bias after a reference pass equals the full pass", "[model]") {
+  VectorN bias, bias_reused;
+  at_random_states(15, [&](const Fixture& f, Workspace& ws, const test::RandomState& x) {
+    bias_torque(f.m, f.params.layout, f.pi, ws, x.qd, bias);
+    reference_pass(f.m, ws, x.qd, x.v, x.a);  // leaves the body velocities of x.qd in ws.V
+    bias_torque_after_pass(f.m, f.params.layout, f.pi, ws, x.qd, bias_reused);
+    CHECK((bias - bias_reused).norm() <= 1e-12 * (1.0 + bias.norm()));
+  });
+}
+
+TEST_CASE("the mass-matrix Cholesky solves M x = b like Eigen's LLT and refuses indefinite M",
+          "[model]") {
+  VectorN x_ours;
+  at_random_states(16, [&](const Fixture& f, Workspace& ws, const test::RandomState& x) {
+    MatrixN M;
+    mass_matrix(f.m, f.pi, ws, M);
+    MassMatrixFactor factor(f.m.dof());
+    REQUIRE(factor.compute(M));
+    factor.solve(x.a, x_ours);
+    const VectorN x_eigen = M.llt().solve(x.a);
+    CHECK((x_ours - x_eigen).norm() <= 1e-11 * (1.0 + x_eigen.norm()));
+    CHECK((M * x_ours - x.a).norm() <= 1e-10 * (1.0 + x.a.norm()));
+    const MatrixN L = factor.lower().triangularView<Eigen::Lower>();
+    CHECK((L * L.transpose() - M).norm() <= 1e-12 * M.norm());
+    // Shift M by more than its smallest eigenvalue: no longer positive definite.
+    const double lambda_min = Eigen::SelfAdjointEigenSolver<MatrixN>(M).eigenvalues()[0];
+    const MatrixN indefinite = M - (lambda_min * 1.5) * MatrixN::Identity(f.m.dof(), f.m.dof());
+    CHECK_FALSE(factor.compute(indefinite));
+    CHECK_FALSE(factor.ok());
   });
 }
 

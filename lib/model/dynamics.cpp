@@ -106,22 +106,32 @@ void gravity_torque(const Model& model, const ParameterLayout& layout, const Par
   slotine_li_torque(model, layout, pi, ws, ws.zero, ws.zero, ws.zero, g, {true, false});
 }
 
-void bias_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
-                 Workspace& ws, const VectorN& qd, VectorN& tau) {
+namespace {
+
+// Newton–Euler with v = q̇, a = 0 (gravity as a base acceleration); with velocities_ready the
+// body velocities ws.V are taken as given, else computed on the way.
+template <bool velocities_ready>
+void newton_euler_bias(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                       Workspace& ws, const VectorN& qd, VectorN& tau) {
   // With v = q̇ the Slotine–Li force reduces to the plain Newton–Euler I A + V ×* (I V).
   const int n = model.dof();
   Vec6 V_parent = Vec6::Zero(), A_parent = Vec6::Zero();
   A_parent.tail<3>() = -model.gravity;
   for (int i = 0; i < n; ++i) {
-    const Vec6 V_carried = ws.X[i].apply_motion(V_parent);
     const Vec6 vJ = ws.S[i] * qd[i];
-    ws.V[i] = V_carried + vJ;
-    ws.Ar[i] = ws.X[i].apply_motion(A_parent) + spatial::cross_motion(V_carried, vJ);
+    Vec6 V_carried;
+    if constexpr (velocities_ready) {
+      V_carried = ws.V[i] - vJ;
+    } else {
+      V_carried = ws.X[i].apply_motion(V_parent);
+      ws.V[i] = V_carried + vJ;
+      V_parent = ws.V[i];
+    }
+    const Vec6 A = ws.X[i].apply_motion(A_parent) + spatial::cross_motion(V_carried, vJ);
     const spatial::BodyParams p = body_params(pi, i);
-    ws.f[i] = spatial::inertia_times(p, ws.Ar[i]) +
+    ws.f[i] = spatial::inertia_times(p, A) +
               spatial::cross_force(ws.V[i], spatial::inertia_times(p, ws.V[i]));
-    V_parent = ws.V[i];
-    A_parent = ws.Ar[i];
+    A_parent = A;
   }
   tau.resize(n);
   for (int i = n - 1; i >= 0; --i) {
@@ -136,12 +146,25 @@ void bias_torque(const Model& model, const ParameterLayout& layout, const ParamV
   }
 }
 
+}  // namespace
+
+void bias_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                 Workspace& ws, const VectorN& qd, VectorN& tau) {
+  newton_euler_bias<false>(model, layout, pi, ws, qd, tau);
+}
+
+void bias_torque_after_pass(const Model& model, const ParameterLayout& layout,
+                            const ParamVector& pi, Workspace& ws, const VectorN& qd, VectorN& tau) {
+  newton_euler_bias<true>(model, layout, pi, ws, qd, tau);
+}
+
 void forward_dynamics(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                       Workspace& ws, const VectorN& qd, const VectorN& u_minus_Te, VectorN& qdd) {
   bias_torque(model, layout, pi, ws, qd, ws.tau);  // C q̇ + g + τ_s + R
   mass_matrix(model, pi, ws, ws.M);
-  ws.mass_llt.compute(ws.M);
-  qdd = ws.mass_llt.solve(u_minus_Te - ws.tau);
+  ws.mass_factor.compute(ws.M);
+  ws.tau = u_minus_Te - ws.tau;
+  ws.mass_factor.solve(ws.tau, qdd);
 }
 
 double kinetic_energy(const Model& model, const ParamVector& pi, Workspace& ws, const VectorN& qd) {

@@ -57,6 +57,11 @@ void friction_torque(const Model& model, const ParameterLayout& layout, const Pa
 void bias_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                  Workspace& ws, const VectorN& qd, VectorN& tau);
 
+// The same, reusing the body velocities ws.V that a reference_pass for the same q and q̇ left
+// (a closed loop's plant after its passivity-based law): saves one velocity recursion.
+void bias_torque_after_pass(const Model& model, const ParameterLayout& layout,
+                            const ParamVector& pi, Workspace& ws, const VectorN& qd, VectorN& tau);
+
 // q̈ = M⁻¹(u − T_e − C q̇ − g − τ_s − R).
 void forward_dynamics(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                       Workspace& ws, const VectorN& qd, const VectorN& u_minus_Te, VectorN& qdd);

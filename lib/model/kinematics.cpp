@@ -1,5 +1,7 @@
 #include "model/kinematics.hpp"
 
+#include <cmath>
+
 namespace rpbc::model {
 
 Workspace::Workspace(const Model& model)
@@ -20,7 +22,7 @@ Workspace::Workspace(const Model& model)
       zero(VectorN::Zero(dof)),
       unit(VectorN::Zero(dof)),
       J(3, dof),
-      mass_llt(dof) {}
+      mass_factor(dof) {}
 
 void update_kinematics(const Model& model, Workspace& ws, const VectorN& q) {
   ws.q = q;
@@ -30,7 +32,15 @@ void update_kinematics(const Model& model, Workspace& ws, const VectorN& q) {
     const Joint& joint = model.joints[i];
     Mat3 R_local = joint.placement_rotation;
     Vec3 r_local = joint.placement_translation;
-    if (joint.type == JointType::Revolute) {
+    const bool axis_is_z = joint.axis.x() == 0 && joint.axis.y() == 0 && joint.axis.z() == 1;
+    if (joint.type == JointType::Revolute && axis_is_z) {
+      // The (modified) DH case: P·Rot_z(q) mixes two columns of P, with one sincos.
+      const double c = std::cos(q[i]), s = std::sin(q[i]);
+      const Mat3& P = joint.placement_rotation;
+      R_local.col(0) = P.col(0) * c + P.col(1) * s;
+      R_local.col(1) = P.col(1) * c - P.col(0) * s;
+      ws.S[i] << 0, 0, 1, 0, 0, 0;
+    } else if (joint.type == JointType::Revolute) {
       R_local = R_local * spatial::axis_rotation(joint.axis, q[i]);
       ws.S[i] << joint.axis, Vec3::Zero();
     } else {

@@ -1,10 +1,10 @@
 #pragma once
 // Every mutable buffer the model algorithms need, sized once for one model. One workspace per
 // thread: the model stays const and shared, so campaigns run without locks.
-#include <Eigen/Cholesky>
 #include <vector>
 
 #include "model/chain.hpp"
+#include "model/mass_factor.hpp"
 
 namespace rpbc::model {
 
@@ -29,7 +29,7 @@ struct Workspace {
   MatrixN M;
   VectorN tau, zero, unit;
   Jacobian3 J;
-  Eigen::LLT<MatrixN> mass_llt;  // M is symmetric positive definite: Cholesky, no pivoting
+  MassMatrixFactor mass_factor;  // M is symmetric positive definite: Cholesky, no pivoting
 };
 
 }  // namespace rpbc::model

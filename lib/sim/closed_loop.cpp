@@ -34,7 +34,7 @@ void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t
   if (!(ws.kinematics_valid && std::equal(ws.q.begin(), ws.q.end(), ws.kinematics_q.begin()))) {
     model::update_kinematics(e.model, mws, ws.q);
     model::mass_matrix(e.model, e.plant.pi, mws, mws.M);
-    mws.mass_llt.compute(mws.M);
+    mws.mass_factor.compute(mws.M);
     ws.kinematics_q = ws.q;
     ws.kinematics_valid = true;
   }
@@ -62,10 +62,26 @@ void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t
   }
   // Plant: M q̈ = u − T_e − (C q̇ + g + R) (Eq. 1) with the true parameters, as
   // model::forward_dynamics with the factor of M kept.
-  model::bias_torque(e.model, e.params.layout, e.plant.pi, mws, ws.qd, mws.tau);
-  ws.qdd = mws.mass_llt.solve(ws.signals.u - ws.T_e - mws.tau);
+  if (!xdot && ws.plant_acceleration_given) {
+    ws.mass_matrix_ok = mws.mass_factor.ok();
+    return;
+  }
+  // The passivity-based and computed-torque laws left the body velocities of this q̇ in the
+  // model workspace (one reference_pass); the plant's Newton–Euler pass reuses them.
+  const control::ControllerKind kind = e.controller.config.kind;
+  const bool velocities_ready =
+      (!sampled_law || !xdot) && (kind == control::ControllerKind::RobustPassivity ||
+                                  kind == control::ControllerKind::Passivity ||
+                                  kind == control::ControllerKind::ComputedTorque);
+  if (velocities_ready) {
+    model::bias_torque_after_pass(e.model, e.params.layout, e.plant.pi, mws, ws.qd, mws.tau);
+  } else {
+    model::bias_torque(e.model, e.params.layout, e.plant.pi, mws, ws.qd, mws.tau);
+  }
+  mws.tau = ws.signals.u - ws.T_e - mws.tau;
+  mws.mass_factor.solve(mws.tau, ws.qdd);
   // Cholesky fails exactly when the plant's M is not positive definite.
-  ws.mass_matrix_ok = mws.mass_llt.info() == Eigen::Success;
+  ws.mass_matrix_ok = mws.mass_factor.ok();
   if (!xdot) return;
   for (int i = 0; i < n; ++i) {
     xdot[i] = x[n + i];

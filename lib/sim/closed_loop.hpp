@@ -29,6 +29,9 @@ struct ClosedLoopWorkspace {
   VectorN kinematics_q;
   bool kinematics_valid = false;
   double reference_t = NAN;
+  // Set by an output that takes q̈ from the integrator's interpolant: a diagnostics call
+  // (xdot null) then skips the plant's Newton–Euler pass and solve, and leaves qdd alone.
+  bool plant_acceleration_given = false;
   // The sampled switching law's δΘ, set by the driver at each hold instant.
   bool hold_robust_term = false;
   ParamVector held_delta_theta;

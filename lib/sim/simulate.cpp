@@ -147,16 +147,20 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
   std::vector<double> xdot_interp(e.n_states());
   std::string energy_failure;  // set by record() when the energy bound is crossed
   auto record = [&](double t, const double* state, bool interpolated) {
-    evaluate_closed_loop(e, ws, t, state, nullptr);
+    // Between steps the state is interpolated; take q̈ from the same polynomial (and skip the
+    // plant's own evaluation of it). Right after a restart no step exists to interpolate:
+    // keep f(t, x)'s q̈ then.
+    bool finite = false;
     if (interpolated) {
-      // Between steps the state is interpolated; take q̈ from the same polynomial.
-      // Right after a restart no step exists to interpolate: keep f(t, x)'s q̈ then.
       integrator.interpolated_derivative(xdot_interp.data());
-      bool finite = true;
+      finite = true;
       for (int j = 0; j < e.dof(); ++j) finite = finite && std::isfinite(xdot_interp[e.dof() + j]);
-      if (finite)
-        for (int j = 0; j < e.dof(); ++j) ws.qdd[j] = xdot_interp[e.dof() + j];
     }
+    ws.plant_acceleration_given = finite;
+    evaluate_closed_loop(e, ws, t, state, nullptr);
+    ws.plant_acceleration_given = false;
+    if (finite)
+      for (int j = 0; j < e.dof(); ++j) ws.qdd[j] = xdot_interp[e.dof() + j];
     const double V = control::lyapunov_function(e.controller, ws.model_ws.M, ws.signals);
     const double kinetic = 0.5 * ws.qd.dot(ws.model_ws.M * ws.qd);
     if (!(kinetic <= e.bounds.max_kinetic_energy_J) && energy_failure.empty()) {

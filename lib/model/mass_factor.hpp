@@ -1,0 +1,65 @@
+#pragma once
+// Cholesky factor M = L Lᵀ of the mass matrix, for the small dense M of a chain (n ≤ kMaxDof):
+// plain loops, no blocking, no allocation. Eigen's LLT costs about three times as much at
+// n = 4 (the right-hand side factors M once per new q and solves once per call).
+#include <cmath>
+
+#include "model/types.hpp"
+
+namespace rpbc::model {
+
+class MassMatrixFactor {
+ public:
+  MassMatrixFactor() = default;
+  explicit MassMatrixFactor(int n) : L_(n, n) {}
+
+  // Factors M (its lower triangle is read). Returns false when a pivot is ≤ 0, i.e. M is not
+  // positive definite; a NaN in M propagates into the factor instead, as with Eigen's LLT.
+  bool compute(const MatrixN& M) {
+    const int n = static_cast<int>(M.rows());
+    L_.resize(n, n);
+    ok_ = true;
+    for (int j = 0; j < n; ++j) {
+      double d = M(j, j);
+      for (int k = 0; k < j; ++k) d -= L_(j, k) * L_(j, k);
+      if (d <= 0) {
+        ok_ = false;
+        return false;
+      }
+      const double l_jj = std::sqrt(d);
+      L_(j, j) = l_jj;
+      for (int i = j + 1; i < n; ++i) {
+        double s = M(i, j);
+        for (int k = 0; k < j; ++k) s -= L_(i, k) * L_(j, k);
+        L_(i, j) = s / l_jj;
+      }
+    }
+    return true;
+  }
+
+  bool ok() const { return ok_; }
+
+  // x = M⁻¹ b by forward and back substitution (x may alias b).
+  void solve(const VectorN& b, VectorN& x) const {
+    const int n = static_cast<int>(L_.rows());
+    x = b;
+    for (int i = 0; i < n; ++i) {
+      double s = x[i];
+      for (int k = 0; k < i; ++k) s -= L_(i, k) * x[k];
+      x[i] = s / L_(i, i);
+    }
+    for (int i = n - 1; i >= 0; --i) {
+      double s = x[i];
+      for (int k = i + 1; k < n; ++k) s -= L_(k, i) * x[k];
+      x[i] = s / L_(i, i);
+    }
+  }
+
+  const MatrixN& lower() const { return L_; }
+
+ private:
+  MatrixN L_;
+  bool ok_ = false;
+};
+
+}  // namespace rpbc::model
