@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "model/planar.hpp"
 #include "model/spatial.hpp"
 
 namespace rpbc::model {
@@ -63,6 +64,8 @@ struct Model {
   std::vector<Spring> springs;     // springs[i] acts at joints[i] (may be empty: no springs)
   std::vector<ContactPoint> contact_points;
   Vec3 gravity = Vec3(0, 0, -9.81);  // m/s², in the world (base) frame
+  // Set by the loader when the chain is planar: the dynamics passes then run in the plane.
+  planar::Structure planar;
 
   int dof() const { return static_cast<int>(joints.size()); }
   int joint_index(const std::string& joint_name) const;    // -1 when absent

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "model/planar_dynamics.hpp"
 #include "model/recursion.hpp"
 
 namespace rpbc::model {
@@ -17,6 +18,16 @@ void add_spring_torque(const ParameterLayout& layout, const ParamVector& pi, con
   if (layout.n_springs == 0) return;
   for (int i = 0; i < ws.dof; ++i)
     if (const int k = layout.spring_index[i]; k >= 0) tau[i] += pi[k] * ws.q[i] - pi[k + 1];
+}
+// tau += τ_s + R(q̇): the joint terms of the bias.
+void add_joint_terms(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                     const Workspace& ws, const VectorN& qd, VectorN& tau) {
+  add_spring_torque(layout, pi, ws, tau);
+  for (int i = 0; i < model.dof(); ++i) {
+    if (layout.viscous_index[i] >= 0) tau[i] += pi[layout.viscous_index[i]] * qd[i];
+    if (layout.coulomb_index[i] >= 0)
+      tau[i] += pi[layout.coulomb_index[i]] * std::tanh(qd[i] / model.friction[i].coulomb_velocity);
+  }
 }
 }  // namespace
 
@@ -38,25 +49,33 @@ void friction_torque(const Model& model, const ParameterLayout& layout, const Pa
 
 void reference_pass(const Model& model, Workspace& ws, const VectorN& qd, const VectorN& v,
                     const VectorN& a, bool gravity) {
-  detail::reference_pass(model, ws, qd, v, a, gravity);
+  if (model.planar.enabled) {
+    planar_pass::reference_pass(model, ws, qd, v, a, gravity);
+  } else {
+    detail::reference_pass(model, ws, qd, v, a, gravity);
+  }
 }
 
 void slotine_li_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                        Workspace& ws, const VectorN& qd, const VectorN& v, const VectorN& a,
                        VectorN& tau, TorqueTerms terms) {
-  detail::reference_pass(model, ws, qd, v, a, terms.gravity);
+  reference_pass(model, ws, qd, v, a, terms.gravity);
   torque_from_pass(model, layout, pi, ws, qd, tau, terms);
 }
 
 void torque_from_pass(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                       Workspace& ws, const VectorN& qd, VectorN& tau, TorqueTerms terms) {
   const int n = model.dof();
-  for (int i = 0; i < n; ++i)
-    ws.f[i] = detail::slotine_li_body_force(body_params(pi, i), ws.V[i], ws.Vr[i], ws.Ar[i]);
-  tau.resize(n);
-  for (int i = n - 1; i >= 0; --i) {
-    tau[i] = ws.S[i].dot(ws.f[i]);
-    if (i > 0) ws.f[i - 1] += ws.X[i].apply_transpose_force(ws.f[i]);
+  if (model.planar.enabled) {
+    planar_pass::body_torque(model, pi, ws, tau);
+  } else {
+    for (int i = 0; i < n; ++i)
+      ws.f[i] = detail::slotine_li_body_force(body_params(pi, i), ws.V[i], ws.Vr[i], ws.Ar[i]);
+    tau.resize(n);
+    for (int i = n - 1; i >= 0; --i) {
+      tau[i] = ws.S[i].dot(ws.f[i]);
+      if (i > 0) ws.f[i - 1] += ws.X[i].apply_transpose_force(ws.f[i]);
+    }
   }
   if (terms.gravity) add_spring_torque(layout, pi, ws, tau);
   if (terms.friction) {
@@ -70,6 +89,7 @@ void torque_from_pass(const Model& model, const ParameterLayout& layout, const P
 }
 
 void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, MatrixN& M) {
+  if (model.planar.enabled) return planar_pass::mass_matrix(model, pi, ws, M);
   const int n = model.dof();
   // Composite inertias as 10-parameter vectors: Xᵀ I X of a child is its parameters expressed
   // in the parent frame (spatial::to_parent), far cheaper than 6×6 products.
@@ -115,6 +135,11 @@ void newton_euler_bias(const Model& model, const ParameterLayout& layout, const 
                        Workspace& ws, const VectorN& qd, VectorN& tau) {
   // With v = q̇ the Slotine–Li force reduces to the plain Newton–Euler I A + V ×* (I V).
   const int n = model.dof();
+  if (model.planar.enabled) {
+    planar_pass::body_bias(model, pi, ws, qd, velocities_ready, tau);
+    add_joint_terms(model, layout, pi, ws, qd, tau);
+    return;
+  }
   Vec6 V_parent = Vec6::Zero(), A_parent = Vec6::Zero();
   A_parent.tail<3>() = -model.gravity;
   for (int i = 0; i < n; ++i) {
@@ -138,12 +163,7 @@ void newton_euler_bias(const Model& model, const ParameterLayout& layout, const 
     tau[i] = ws.S[i].dot(ws.f[i]);
     if (i > 0) ws.f[i - 1] += ws.X[i].apply_transpose_force(ws.f[i]);
   }
-  add_spring_torque(layout, pi, ws, tau);
-  for (int i = 0; i < n; ++i) {
-    if (layout.viscous_index[i] >= 0) tau[i] += pi[layout.viscous_index[i]] * qd[i];
-    if (layout.coulomb_index[i] >= 0)
-      tau[i] += pi[layout.coulomb_index[i]] * std::tanh(qd[i] / model.friction[i].coulomb_velocity);
-  }
+  add_joint_terms(model, layout, pi, ws, qd, tau);
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "model/planar_dynamics.hpp"
+
 namespace rpbc::model {
 
 Workspace::Workspace(const Model& model)
@@ -17,6 +19,12 @@ Workspace::Workspace(const Model& model)
       f(dof),
       Phi(dof),
       Ic_params(dof),
+      pX(dof),
+      pV(dof),
+      pVr(dof),
+      pAr(dof),
+      pf(dof),
+      pIc(dof),
       M(dof, dof),
       tau(dof),
       zero(VectorN::Zero(dof)),
@@ -54,6 +62,7 @@ void update_kinematics(const Model& model, Workspace& ws, const VectorN& q) {
     R_parent = ws.R_world[i];
     p_parent = ws.p_world[i];
   }
+  if (model.planar.enabled) update_planar_transforms(model, ws);
 }
 
 Vec3 point_position(const Workspace& ws, int body, const Vec3& local_point) {

@@ -6,6 +6,7 @@
 
 #include "model/dynamics.hpp"
 #include "model/kinematics.hpp"
+#include "model/planar_dynamics.hpp"
 #include "spec/error.hpp"
 #include "spec/json_file.hpp"
 #include "spec/name_hint.hpp"
@@ -175,6 +176,7 @@ Model build_model(const nlohmann::json& raw, const std::string& file) {
                       "give the links it carries a mass and an inertia about its axis");
     }
   }
+  detect_planar_structure(m);
   return m;
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "model/planar_dynamics.hpp"
 #include "model/recursion.hpp"
 
 namespace rpbc::model {
@@ -41,12 +42,14 @@ void standard_regressor(const Model& model, const ParameterLayout& layout, Works
   }
 }
 
-void regressor_transpose_times(const Model& model, const ParameterLayout& layout, Workspace& ws,
-                               const VectorN& qd, const VectorN& r, ParamVector& w) {
-  const int n = model.dof();
+namespace {
+
+// The body blocks of Yᵀr: body i's is Φ_iᵀ ν_i (w zeroed first).
+void spatial_regressor_transpose_bodies(const Model& model, const ParameterLayout& layout,
+                                        Workspace& ws, const VectorN& r, ParamVector& w) {
   w.setZero(layout.size);
   Vec6 nu = Vec6::Zero();
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < model.dof(); ++i) {
     nu = ws.X[i].apply_motion(nu) + ws.S[i] * r[i];
     const Vec6 &V = ws.V[i], &Vr = ws.Vr[i];
     // ν·f_i = ν·I(Ar + ½V×Vr) + ½ν·(V×*(I Vr)) + ½ν·(Vr×*(I V)), and ν·(a×*f) = −(a×ν)·f.
@@ -54,6 +57,18 @@ void regressor_transpose_times(const Model& model, const ParameterLayout& layout
         spatial::inertia_bilinear_gradient(nu, ws.Ar[i] + 0.5 * spatial::cross_motion(V, Vr)) -
         0.5 * spatial::inertia_bilinear_gradient(spatial::cross_motion(V, nu), Vr) -
         0.5 * spatial::inertia_bilinear_gradient(spatial::cross_motion(Vr, nu), V);
+  }
+}
+
+}  // namespace
+
+void regressor_transpose_times(const Model& model, const ParameterLayout& layout, Workspace& ws,
+                               const VectorN& qd, const VectorN& r, ParamVector& w) {
+  const int n = model.dof();
+  if (model.planar.enabled) {
+    planar_pass::regressor_transpose_bodies(model, layout, ws, r, w);
+  } else {
+    spatial_regressor_transpose_bodies(model, layout, ws, r, w);
   }
   for (int i = 0; i < n; ++i) {
     if (layout.viscous_index[i] >= 0) w[layout.viscous_index[i]] = qd[i] * r[i];

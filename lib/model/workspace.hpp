@@ -25,6 +25,11 @@ struct Workspace {
   std::vector<Vec6> V, Vr, Ar, f;
   std::vector<spatial::BodyRegressor> Phi;
   std::vector<spatial::BodyParams> Ic_params;  // composite inertias (CRBA), as parameters
+  // The same for a planar chain (planar.hpp), in each body's plane frame: transforms (from
+  // update_kinematics), V, Vr, Ar, body forces, composite inertias.
+  std::vector<planar::Transform> pX;
+  std::vector<planar::Vec3p> pV, pVr, pAr, pf;
+  std::vector<planar::Params> pIc;
   // Joint-space buffers.
   MatrixN M;
   VectorN tau, zero, unit;

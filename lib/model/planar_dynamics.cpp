@@ -1,0 +1,181 @@
+#include "model/planar_dynamics.hpp"
+
+#include <cmath>
+
+#include "model/kinematics.hpp"
+
+namespace rpbc::model {
+
+namespace {
+
+// Axes within this angle (rad) of parallel (revolute) or perpendicular (prismatic) to the plane
+// normal count as exact: MDH angles of 90° and 180° leave rounding of order 1e-16.
+constexpr double kPlanarTolerance = 1e-9;
+
+spatial::BodyParams body_params(const ParamVector& pi, int i) {
+  return pi.segment<kParamsPerBody>(kParamsPerBody * i);
+}
+
+// The plane-frame basis of the parent of body i.
+const Eigen::Matrix<double, 3, 2>& parent_basis(const planar::Structure& ps, int i) {
+  return i == 0 ? ps.basis_world : ps.basis[static_cast<std::size_t>(i - 1)];
+}
+
+}  // namespace
+
+void detect_planar_structure(Model& model) {
+  planar::Structure ps;
+  model.planar = ps;  // disabled while the 3D kinematics below run
+  const int n = model.dof();
+  int first_revolute = -1;
+  for (int i = 0; i < n && first_revolute < 0; ++i)
+    if (model.joints[i].type == JointType::Revolute) first_revolute = i;
+  if (first_revolute < 0) return;
+  Workspace ws(model);
+  update_kinematics(model, ws, VectorN::Zero(n));
+  ps.normal_world = (ws.R_world[first_revolute] * model.joints[first_revolute].axis).normalized();
+  // In-plane axes: the base axis least aligned with n, made orthogonal to it; b = n × a.
+  Eigen::Index k = 0;
+  ps.normal_world.cwiseAbs().minCoeff(&k);
+  Vec3 a = Vec3::Unit(k) - ps.normal_world[k] * ps.normal_world;
+  a.normalize();
+  ps.basis_world.col(0) = a;
+  ps.basis_world.col(1) = ps.normal_world.cross(a);
+  ps.gravity = ps.basis_world.transpose() * model.gravity;
+  ps.basis.resize(n);
+  ps.normal.resize(n);
+  ps.S.resize(n);
+  Vec3 n_parent = ps.normal_world;
+  for (int i = 0; i < n; ++i) {
+    // Carried into body i at q = 0; a joint about / along its own axis keeps n_i for any q.
+    const Mat3& E = ws.X[i].E;
+    ps.basis[i] = E * parent_basis(ps, i);
+    ps.normal[i] = E * n_parent;
+    n_parent = ps.normal[i];
+    const Joint& joint = model.joints[i];
+    const double along = joint.axis.dot(ps.normal[i]);
+    if (joint.type == JointType::Revolute) {
+      if (joint.axis.cross(ps.normal[i]).norm() > kPlanarTolerance) return;
+      ps.S[i] = planar::Vec3p(along > 0 ? 1.0 : -1.0, 0, 0);
+    } else {
+      if (std::abs(along) > kPlanarTolerance) return;
+      ps.S[i] =
+          planar::Vec3p(0, ps.basis[i].col(0).dot(joint.axis), ps.basis[i].col(1).dot(joint.axis));
+    }
+  }
+  ps.enabled = true;
+  model.planar = std::move(ps);
+}
+
+void update_planar_transforms(const Model& model, Workspace& ws) {
+  const planar::Structure& ps = model.planar;
+  for (int i = 0; i < model.dof(); ++i) {
+    const auto& B_parent = parent_basis(ps, i);
+    ws.pX[i].R = ps.basis[i].transpose() * (ws.X[i].E * B_parent);
+    ws.pX[i].r = B_parent.transpose() * ws.X[i].r;
+  }
+}
+
+namespace planar_pass {
+
+void reference_pass(const Model& model, Workspace& ws, const VectorN& qd, const VectorN& v,
+                    const VectorN& a, bool gravity) {
+  const planar::Structure& ps = model.planar;
+  planar::Vec3p V_parent = planar::Vec3p::Zero(), Vr_parent = V_parent, Ar_parent = V_parent;
+  if (gravity) Ar_parent.tail<2>() = -ps.gravity;
+  for (int i = 0; i < model.dof(); ++i) {
+    const planar::Transform& X = ws.pX[i];
+    const planar::Vec3p& S = ps.S[i];
+    const planar::Vec3p Vr_carried = X.apply_motion(Vr_parent);
+    ws.pV[i] = X.apply_motion(V_parent) + S * qd[i];
+    ws.pVr[i] = Vr_carried + S * v[i];
+    ws.pAr[i] = X.apply_motion(Ar_parent) + S * a[i] + planar::cross_motion(Vr_carried, S * qd[i]);
+    V_parent = ws.pV[i];
+    Vr_parent = ws.pVr[i];
+    Ar_parent = ws.pAr[i];
+  }
+}
+
+void body_torque(const Model& model, const ParamVector& pi, Workspace& ws, VectorN& tau) {
+  const planar::Structure& ps = model.planar;
+  const int n = model.dof();
+  for (int i = 0; i < n; ++i) {
+    // The Slotine–Li body force of recursion.hpp: I(Ar + ½V×Vr) + ½(V×*(I Vr) + Vr×*(I V)).
+    const planar::Params p = ps.reduce(i, body_params(pi, i));
+    const planar::Vec3p &V = ws.pV[i], &Vr = ws.pVr[i];
+    ws.pf[i] = planar::inertia_times(p, ws.pAr[i] + 0.5 * planar::cross_motion(V, Vr)) +
+               0.5 * (planar::cross_force(V, planar::inertia_times(p, Vr)) +
+                      planar::cross_force(Vr, planar::inertia_times(p, V)));
+  }
+  tau.resize(n);
+  for (int i = n - 1; i >= 0; --i) {
+    tau[i] = ps.S[i].dot(ws.pf[i]);
+    if (i > 0) ws.pf[i - 1] += ws.pX[i].apply_transpose_force(ws.pf[i]);
+  }
+}
+
+void body_bias(const Model& model, const ParamVector& pi, Workspace& ws, const VectorN& qd,
+               bool velocities_ready, VectorN& tau) {
+  const planar::Structure& ps = model.planar;
+  const int n = model.dof();
+  planar::Vec3p V_parent = planar::Vec3p::Zero(), A_parent = planar::Vec3p::Zero();
+  A_parent.tail<2>() = -ps.gravity;
+  for (int i = 0; i < n; ++i) {
+    const planar::Transform& X = ws.pX[i];
+    const planar::Vec3p vJ = ps.S[i] * qd[i];
+    planar::Vec3p V_carried;
+    if (velocities_ready) {
+      V_carried = ws.pV[i] - vJ;
+    } else {
+      V_carried = X.apply_motion(V_parent);
+      ws.pV[i] = V_carried + vJ;
+      V_parent = ws.pV[i];
+    }
+    const planar::Vec3p A = X.apply_motion(A_parent) + planar::cross_motion(V_carried, vJ);
+    const planar::Params p = ps.reduce(i, body_params(pi, i));
+    ws.pf[i] = planar::inertia_times(p, A) +
+               planar::cross_force(ws.pV[i], planar::inertia_times(p, ws.pV[i]));
+    A_parent = A;
+  }
+  tau.resize(n);
+  for (int i = n - 1; i >= 0; --i) {
+    tau[i] = ps.S[i].dot(ws.pf[i]);
+    if (i > 0) ws.pf[i - 1] += ws.pX[i].apply_transpose_force(ws.pf[i]);
+  }
+}
+
+void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, MatrixN& M) {
+  const planar::Structure& ps = model.planar;
+  const int n = model.dof();
+  for (int i = 0; i < n; ++i) ws.pIc[i] = ps.reduce(i, body_params(pi, i));
+  for (int i = n - 1; i > 0; --i) ws.pIc[i - 1] += planar::to_parent(ws.pX[i], ws.pIc[i]);
+  M.resize(n, n);
+  for (int i = 0; i < n; ++i) {
+    planar::Vec3p F = planar::inertia_times(ws.pIc[i], ps.S[i]);
+    M(i, i) = ps.S[i].dot(F);
+    for (int j = i; j > 0; --j) {
+      F = ws.pX[j].apply_transpose_force(F);
+      M(i, j - 1) = M(j - 1, i) = ps.S[j - 1].dot(F);
+    }
+  }
+}
+
+void regressor_transpose_bodies(const Model& model, const ParameterLayout& layout, Workspace& ws,
+                                const VectorN& r, ParamVector& w) {
+  const planar::Structure& ps = model.planar;
+  w.setZero(layout.size);
+  planar::Vec3p nu = planar::Vec3p::Zero();
+  for (int i = 0; i < model.dof(); ++i) {
+    nu = ws.pX[i].apply_motion(nu) + ps.S[i] * r[i];
+    const planar::Vec3p &V = ws.pV[i], &Vr = ws.pVr[i];
+    // As regressor_transpose_times: ν·f_i with ν·(a×*f) = −(a×ν)·f.
+    const planar::Params g =
+        planar::inertia_bilinear_gradient(nu, ws.pAr[i] + 0.5 * planar::cross_motion(V, Vr)) -
+        0.5 * planar::inertia_bilinear_gradient(planar::cross_motion(V, nu), Vr) -
+        0.5 * planar::inertia_bilinear_gradient(planar::cross_motion(Vr, nu), V);
+    w.segment<kParamsPerBody>(kParamsPerBody * i) = ps.expand_gradient(i, g);
+  }
+}
+
+}  // namespace planar_pass
+}  // namespace rpbc::model

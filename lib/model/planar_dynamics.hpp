@@ -1,0 +1,34 @@
+#pragma once
+// The dynamics passes of dynamics.hpp and regressor.hpp on a planar chain (planar.hpp). The
+// public functions there dispatch here when model.planar.enabled; each computes the body
+// (rigid-body) part, the joint terms (friction, springs) stay with the caller.
+#include "model/parameters.hpp"
+#include "model/workspace.hpp"
+
+namespace rpbc::model {
+
+// Finds the plane of a chain whose revolute axes are all parallel and whose prismatic axes lie
+// in the plane they define, and fills model.planar (left disabled otherwise). Called once by the
+// model loader; the geometry must be final.
+void detect_planar_structure(Model& model);
+
+// The plane-frame transforms of the current kinematics (update_kinematics calls it).
+void update_planar_transforms(const Model& model, Workspace& ws);
+
+namespace planar_pass {
+
+void reference_pass(const Model& model, Workspace& ws, const VectorN& qd, const VectorN& v,
+                    const VectorN& a, bool gravity);
+// τ_body = the rigid-body part of Y(q, q̇, v, a)·π after reference_pass.
+void body_torque(const Model& model, const ParamVector& pi, Workspace& ws, VectorN& tau);
+// The rigid-body part of C q̇ + g; with velocities_ready the body velocities of a
+// reference_pass for the same q̇ are reused.
+void body_bias(const Model& model, const ParamVector& pi, Workspace& ws, const VectorN& qd,
+               bool velocities_ready, VectorN& tau);
+void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, MatrixN& M);
+// The body blocks of Yᵀr (standard parameters) after reference_pass; w is zeroed first.
+void regressor_transpose_bodies(const Model& model, const ParameterLayout& layout, Workspace& ws,
+                                const VectorN& r, ParamVector& w);
+
+}  // namespace planar_pass
+}  // namespace rpbc::model
