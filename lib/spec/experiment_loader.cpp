@@ -7,6 +7,7 @@
 #include "campaign/perturbation.hpp"
 #include "model/model_loader.hpp"
 #include "reference/gait_table.hpp"
+#include "spec/contact_consistent_hip.hpp"
 #include "spec/error.hpp"
 #include "spec/hip_offset.hpp"
 #include "spec/json_file.hpp"
@@ -69,6 +70,7 @@ reference::Reference build_reference(const nlohmann::json& ref, const model::Mod
   const double period = ref["stride_period_s"].get<double>();
   int offset_joint = -1;
   double preload = 0;
+  const nlohmann::json* contact_consistent = nullptr;  // the preload joint's, if on
   for (int j = 0; j < m.dof(); ++j) {
     const std::string& name = m.joints[j].name;
     const std::string ptr = "/reference/joints/" + name;
@@ -108,6 +110,15 @@ reference::Reference build_reference(const nlohmann::json& ref, const model::Mod
       ch.offset *= user_scale;
       if (jr.contains("offset")) {
         const auto& off = jr["offset"];
+        if (off.contains("contact_consistent")) {
+          if (!off.contains("preload_m"))
+            throw UserError(file, ptr + "/offset/contact_consistent",
+                            "the contact-consistent hip needs \"preload_m\", the depth it holds "
+                            "the lowest contact point at in stance",
+                            off.contains("offset") ? "replace \"offset\" with \"preload_m\""
+                                                   : "add \"preload_m\" (model card: 0.032)");
+          contact_consistent = &off["contact_consistent"];
+        }
         if (off.contains("offset") == off.contains("preload_m"))
           throw UserError(file, ptr + "/offset",
                           "give exactly one of \"offset\" and \"preload_m\"");
@@ -127,13 +138,43 @@ reference::Reference build_reference(const nlohmann::json& ref, const model::Mod
       out.channels.push_back(ch);
     }
   }
-  if (offset_joint >= 0) {
+  double stance_fraction = ref["stance_fraction"].get<double>();
+  if (offset_joint >= 0 && contact_consistent != nullptr) {
+    // Model card "Reference gait", the option: q1_d from the stance-leg kinematics, C²-joined to
+    // the hip-height shape in swing, Fourier-fitted (spec/contact_consistent_hip.hpp).
+    const std::string cc_ptr =
+        "/reference/joints/" + m.joints[offset_joint].name + "/offset/contact_consistent";
+    ContactConsistentOptions options;
+    options.preload_m = preload;
+    options.stance_end = contact_consistent->value("stance_end", stance_fraction);
+    options.blend = (*contact_consistent)["blend"].get<double>();
+    options.swing_clearance_m = (*contact_consistent)["swing_clearance_m"].get<double>();
+    options.harmonics = harmonics;
+    options.period_s = period;
+    const ContactConsistentHip hip =
+        contact_consistent_hip(m, env, out, offset_joint, options, file, cc_ptr);
+    out.channels[static_cast<std::size_t>(offset_joint)] =
+        reference::Channel::fourier_absolute(hip.series, 1.0);
+    stance_fraction = options.stance_end;
+    if (std::max(std::abs(hip.fitted_depth_min - preload),
+                 std::abs(hip.fitted_depth_max - preload)) > 0.25 * std::abs(preload)) {
+      std::ostringstream os;
+      os.precision(3);
+      os << "contact-consistent hip: with " << harmonics
+         << " harmonics the lowest contact point is " << hip.fitted_depth_min * 1000 << "–"
+         << hip.fitted_depth_max * 1000 << " mm deep in mid-stance instead of " << preload * 1000
+         << " mm (fit error up to " << hip.fit_max_error * 1000
+         << " mm); more harmonics or a wider blend follow the stance closer";
+      warnings.push_back(os.str());
+    }
+  } else if (offset_joint >= 0) {
     const double offset = solve_preload_offset(
         m, env, out, offset_joint, preload, period, file,
         "/reference/joints/" + m.joints[offset_joint].name + "/offset/preload_m");
     out.set_offset(offset_joint, offset);
-    const auto more =
-        reference_contact_warnings(m, env, out, period, ref["stance_fraction"].get<double>());
+  }
+  if (offset_joint >= 0) {
+    const auto more = reference_contact_warnings(m, env, out, period, stance_fraction);
     warnings.insert(warnings.end(), more.begin(), more.end());
   }
   return out;
