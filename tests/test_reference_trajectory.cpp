@@ -7,6 +7,8 @@
 #include <numbers>
 #include <random>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "reference/trajectory.hpp"
 #include "spec/error.hpp"
@@ -138,4 +140,31 @@ TEST_CASE("reference: gait columns in degrees become radians", "[reference]") {
                     Catch::Contains(p.filename().string()) && Catch::Contains("harmonics") &&
                         Catch::Contains("angle_deg"));
   CHECK_THROWS_AS(gait_reference(table, {"angle"}, 3, 2.0), rpbc::UserError);
+}
+
+TEST_CASE("reference: the shared harmonic table gives each series' own sum, bit for bit",
+          "[reference]") {
+  const auto table = load_gait_csv(winter_csv());
+  // Channels of one period with different harmonic counts: the table grows as needed.
+  Reference r;
+  std::vector<FourierSeries> series;
+  for (const auto& [column, harmonics] : std::vector<std::pair<std::string, int>>{
+           {"knee_deg", 8}, {"ankle_deg", 3}, {"thigh_deg", 12}, {"hip_height_m", 0}}) {
+    series.push_back(fit_fourier_series(table.phase(), table.column(column), harmonics, 1.1));
+    r.channels.push_back(Channel::fourier_absolute(series.back(), 1.0));
+  }
+  rpbc::VectorN q, qd, qdd;
+  for (int i = 0; i < 200; ++i) {
+    const double t = 0.0137 * i;
+    r.evaluate(t, q, qd, qdd);
+    for (std::size_t j = 0; j < series.size(); ++j) {
+      double x, xd, xdd;
+      series[j].evaluate(t, x, xd, xdd);
+      INFO("t = " << t << ", channel " << j);
+      // An absolute channel of scale 1: q = 1·(x − mean) + 1·mean, as Reference::evaluate forms it.
+      CHECK(q(static_cast<int>(j)) == 1.0 * (x - series[j].mean) + 1.0 * series[j].mean);
+      CHECK(qd(static_cast<int>(j)) == xd);
+      CHECK(qdd(static_cast<int>(j)) == xdd);
+    }
+  }
 }

@@ -9,6 +9,8 @@ namespace rpbc::model {
 Workspace::Workspace(const Model& model)
     : dof(model.dof()),
       q(VectorN::Zero(dof)),
+      joint_cos(VectorN::Ones(dof)),
+      joint_sin(VectorN::Zero(dof)),
       X(dof),
       S(dof),
       R_world(dof),
@@ -41,15 +43,19 @@ void update_kinematics(const Model& model, Workspace& ws, const VectorN& q) {
     Mat3 R_local = joint.placement_rotation;
     Vec3 r_local = joint.placement_translation;
     const bool axis_is_z = joint.axis.x() == 0 && joint.axis.y() == 0 && joint.axis.z() == 1;
+    if (joint.type == JointType::Revolute) {
+      ws.joint_cos[i] = std::cos(q[i]);
+      ws.joint_sin[i] = std::sin(q[i]);
+    }
     if (joint.type == JointType::Revolute && axis_is_z) {
       // The (modified) DH case: P·Rot_z(q) mixes two columns of P, with one sincos.
-      const double c = std::cos(q[i]), s = std::sin(q[i]);
+      const double c = ws.joint_cos[i], s = ws.joint_sin[i];
       const Mat3& P = joint.placement_rotation;
       R_local.col(0) = P.col(0) * c + P.col(1) * s;
       R_local.col(1) = P.col(1) * c - P.col(0) * s;
       ws.S[i] << 0, 0, 1, 0, 0, 0;
     } else if (joint.type == JointType::Revolute) {
-      R_local = R_local * spatial::axis_rotation(joint.axis, q[i]);
+      R_local = R_local * spatial::axis_rotation(joint.axis, ws.joint_cos[i], ws.joint_sin[i]);
       ws.S[i] << joint.axis, Vec3::Zero();
     } else {
       r_local += joint.placement_rotation * (joint.axis * q[i]);

@@ -11,13 +11,14 @@ namespace rpbc::model {
 class MassMatrixFactor {
  public:
   MassMatrixFactor() = default;
-  explicit MassMatrixFactor(int n) : L_(n, n) {}
+  explicit MassMatrixFactor(int n) : L_(n, n), inv_diag_(n) {}
 
   // Factors M (its lower triangle is read). Returns false when a pivot is ≤ 0, i.e. M is not
   // positive definite; a NaN in M propagates into the factor instead, as with Eigen's LLT.
   bool compute(const MatrixN& M) {
     const int n = static_cast<int>(M.rows());
     L_.resize(n, n);
+    inv_diag_.resize(n);
     ok_ = true;
     for (int j = 0; j < n; ++j) {
       double d = M(j, j);
@@ -26,12 +27,15 @@ class MassMatrixFactor {
         ok_ = false;
         return false;
       }
-      const double l_jj = std::sqrt(d);
+      // One division per column: the substitutions multiply by the reciprocal (a chain of
+      // divisions would set their latency).
+      const double l_jj = std::sqrt(d), inv = 1.0 / l_jj;
       L_(j, j) = l_jj;
+      inv_diag_[j] = inv;
       for (int i = j + 1; i < n; ++i) {
         double s = M(i, j);
         for (int k = 0; k < j; ++k) s -= L_(i, k) * L_(j, k);
-        L_(i, j) = s / l_jj;
+        L_(i, j) = s * inv;
       }
     }
     return true;
@@ -46,12 +50,12 @@ class MassMatrixFactor {
     for (int i = 0; i < n; ++i) {
       double s = x[i];
       for (int k = 0; k < i; ++k) s -= L_(i, k) * x[k];
-      x[i] = s / L_(i, i);
+      x[i] = s * inv_diag_[i];
     }
     for (int i = n - 1; i >= 0; --i) {
       double s = x[i];
       for (int k = i + 1; k < n; ++k) s -= L_(k, i) * x[k];
-      x[i] = s / L_(i, i);
+      x[i] = s * inv_diag_[i];
     }
   }
 
@@ -59,6 +63,7 @@ class MassMatrixFactor {
 
  private:
   MatrixN L_;
+  VectorN inv_diag_;
   bool ok_ = false;
 };
 

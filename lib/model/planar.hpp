@@ -12,77 +12,83 @@
 
 namespace rpbc::planar {
 
-using Vec2 = Eigen::Vector2d;
-using Mat2 = Eigen::Matrix2d;
-using Vec3p = Eigen::Vector3d;  // (ω, v_a, v_b) or (μ, F_a, F_b)
-// A body's inertial parameters in its plane frame: (m, h_a, h_b, I_n), h = m·c, I_n the
-// moment of inertia about the axis n through the body origin.
-using Params = Eigen::Vector4d;
-
-inline Vec2 perp(const Vec2& v) {
-  return Vec2(-v.y(), v.x());  // n × v
+// Plain scalars rather than Eigen's 2- and 3-vectors: GCC packs those into SSE registers
+// through the stack, and the store-to-load forwarding stalls cost more than the arithmetic.
+struct Vec2 {
+  double x = 0, y = 0;
+};
+inline double cross2(double ax, double ay, double bx, double by) {
+  return ax * by - ay * bx;  // n·(a × b)
 }
-inline double cross2(const Vec2& a, const Vec2& b) {
-  return a.x() * b.y() - a.y() * b.x();  // n·(a × b)
+
+// (ω, v_a, v_b) for motion, (μ, F_a, F_b) for force.
+struct Vec3p {
+  double w = 0, x = 0, y = 0;
+  static Vec3p Zero() { return {}; }
+  Vec3p operator+(const Vec3p& o) const { return {w + o.w, x + o.x, y + o.y}; }
+  Vec3p operator-(const Vec3p& o) const { return {w - o.w, x - o.x, y - o.y}; }
+  Vec3p& operator+=(const Vec3p& o) {
+    w += o.w, x += o.x, y += o.y;
+    return *this;
+  }
+  double dot(const Vec3p& o) const { return w * o.w + x * o.x + y * o.y; }
+};
+inline Vec3p operator*(double s, const Vec3p& v) {
+  return {s * v.w, s * v.x, s * v.y};
+}
+inline Vec3p operator*(const Vec3p& v, double s) {
+  return s * v;
+}
+
+// A body's inertial parameters in its plane frame: m, h = m·c (in-plane), and I_n, the moment
+// of inertia about the axis n through the body origin.
+struct Params {
+  double m = 0, hx = 0, hy = 0, I = 0;
+  Params& operator+=(const Params& o) {
+    m += o.m, hx += o.hx, hy += o.hy, I += o.I;
+    return *this;
+  }
+  Params operator-(const Params& o) const { return {m - o.m, hx - o.hx, hy - o.hy, I - o.I}; }
+};
+inline Params operator*(double s, const Params& p) {
+  return {s * p.m, s * p.hx, s * p.hy, s * p.I};
 }
 
 // Parent → child: v_child = R (v + ω n×r) with r the child origin in the parent's plane frame.
 struct Transform {
-  Mat2 R = Mat2::Identity();
-  Vec2 r = Vec2::Zero();
+  double R00 = 1, R01 = 0, R10 = 0, R11 = 1;
+  double rx = 0, ry = 0;
 
   Vec3p apply_motion(const Vec3p& m) const {
-    Vec3p out;
-    out[0] = m[0];
-    out.tail<2>() = R * (m.tail<2>() + m[0] * perp(r));
-    return out;
+    const double vx = m.x - m.w * ry, vy = m.y + m.w * rx;  // v + ω n×r
+    return {m.w, R00 * vx + R01 * vy, R10 * vx + R11 * vy};
   }
   Vec3p apply_transpose_force(const Vec3p& f) const {
-    Vec3p out;
-    const Vec2 F = R.transpose() * f.tail<2>();
-    out[0] = f[0] + cross2(r, F);
-    out.tail<2>() = F;
-    return out;
+    const double Fx = R00 * f.x + R10 * f.y, Fy = R01 * f.x + R11 * f.y;
+    return {f.w + cross2(rx, ry, Fx, Fy), Fx, Fy};
   }
 };
 
 inline Vec3p cross_motion(const Vec3p& a, const Vec3p& b) {
-  Vec3p out;
-  out[0] = 0;
-  out.tail<2>() = a[0] * perp(b.tail<2>()) - b[0] * perp(a.tail<2>());
-  return out;
+  // (0, ω_a n×v_b − ω_b n×v_a), n×v = (−v_y, v_x)
+  return {0.0, -a.w * b.y + b.w * a.y, a.w * b.x - b.w * a.x};
 }
 inline Vec3p cross_force(const Vec3p& m, const Vec3p& f) {
-  Vec3p out;
-  out[0] = cross2(m.tail<2>(), f.tail<2>());
-  out.tail<2>() = m[0] * perp(f.tail<2>());
-  return out;
+  return {cross2(m.x, m.y, f.x, f.y), -m.w * f.y, m.w * f.x};
 }
 // I·V: (I_n ω + h × v, m v − h × ω).
-inline Vec3p inertia_times(const Params& p, const Vec3p& m) {
-  const Vec2 h = p.segment<2>(1);
-  Vec3p out;
-  out[0] = p[3] * m[0] + cross2(h, m.tail<2>());
-  out.tail<2>() = p[0] * m.tail<2>() + m[0] * perp(h);
-  return out;
+inline Vec3p inertia_times(const Params& p, const Vec3p& v) {
+  return {p.I * v.w + cross2(p.hx, p.hy, v.x, v.y), p.m * v.x - v.w * p.hy, p.m * v.y + v.w * p.hx};
 }
 // A child's parameters in the parent's plane frame (the planar Xᵀ I X).
 inline Params to_parent(const Transform& X, const Params& p) {
-  const Vec2 hr = X.R.transpose() * p.segment<2>(1);
-  Params out;
-  out[0] = p[0];
-  out.segment<2>(1) = p[0] * X.r + hr;
-  out[3] = p[3] + p[0] * X.r.squaredNorm() + 2 * X.r.dot(hr);
-  return out;
+  const double hx = X.R00 * p.hx + X.R10 * p.hy, hy = X.R01 * p.hx + X.R11 * p.hy;  // Rᵀh
+  return {p.m, p.m * X.rx + hx, p.m * X.ry + hy,
+          p.I + p.m * (X.rx * X.rx + X.ry * X.ry) + 2 * (X.rx * hx + X.ry * hy)};
 }
 // g(β, γ) with β·(I γ) = g(β, γ)·p.
 inline Params inertia_bilinear_gradient(const Vec3p& b, const Vec3p& g) {
-  Params out;
-  out[0] = b[1] * g[1] + b[2] * g[2];
-  out[1] = b[0] * g[2] + g[0] * b[2];
-  out[2] = -(b[0] * g[1] + g[0] * b[1]);
-  out[3] = b[0] * g[0];
-  return out;
+  return {b.x * g.x + b.y * g.y, b.w * g.y + g.w * b.y, -(b.w * g.x + g.w * b.x), b.w * g.w};
 }
 
 // The plane of a planar chain, fixed at model load (model::detect_planar_structure).
@@ -90,40 +96,40 @@ struct Structure {
   bool enabled = false;
   Vec3 normal_world = Vec3::Zero();  // n in the base frame
   Eigen::Matrix<double, 3, 2> basis_world = Eigen::Matrix<double, 3, 2>::Zero();  // (a, b)
-  Vec2 gravity = Vec2::Zero();  // the in-plane gravity (its n component reaches no joint)
+  Vec2 gravity;  // the in-plane gravity (its n component reaches no joint)
   // Per body, in body coordinates: the plane frame (a_i, b_i) and n_i, and the joint's motion
   // subspace in that frame ((±1, 0, 0) for a revolute joint, (0, a·u, b·u) for a prismatic one).
   std::vector<Eigen::Matrix<double, 3, 2>> basis;
   std::vector<Vec3> normal;
   std::vector<Vec3p> S;
+  // Per joint, the plane-frame transform's constants: a revolute joint turns the plane frame
+  // by −σq (σ = ±1, its axis along ±n), R = [[c, σs], [−σs, c]], about a fixed offset r0; a
+  // prismatic one keeps R = 1 and moves r = r0 + dr·q.
+  std::vector<double> sigma;
+  std::vector<Vec2> r0, dr;
 
   // The body's planar parameters from its 10 standard ones (spatial::BodyParams).
   Params reduce(int i, const spatial::BodyParams& p) const {
     const Vec3 h = p.segment<3>(1);
     const Vec3& n = normal[static_cast<std::size_t>(i)];
     const auto& B = basis[static_cast<std::size_t>(i)];
-    Params out;
-    out[0] = p[0];
-    out[1] = B.col(0).dot(h);
-    out[2] = B.col(1).dot(h);
-    out[3] = n.x() * n.x() * p[4] + 2 * n.x() * n.y() * p[5] + 2 * n.x() * n.z() * p[6] +
-             n.y() * n.y() * p[7] + 2 * n.y() * n.z() * p[8] + n.z() * n.z() * p[9];
-    return out;
+    return {p[0], B.col(0).dot(h), B.col(1).dot(h),
+            n.x() * n.x() * p[4] + 2 * n.x() * n.y() * p[5] + 2 * n.x() * n.z() * p[6] +
+                n.y() * n.y() * p[7] + 2 * n.y() * n.z() * p[8] + n.z() * n.z() * p[9]};
   }
-  // The gradient in the 10 standard parameters of a function whose planar gradient is g.
-  spatial::BodyParams expand_gradient(int i, const Params& g) const {
+  // Writes the gradient in the 10 standard parameters of a function whose planar gradient is
+  // g to out[0..9].
+  void expand_gradient(int i, const Params& g, double* out) const {
     const Vec3& n = normal[static_cast<std::size_t>(i)];
     const auto& B = basis[static_cast<std::size_t>(i)];
-    spatial::BodyParams out;
-    out[0] = g[0];
-    out.segment<3>(1) = B.col(0) * g[1] + B.col(1) * g[2];
-    out[4] = n.x() * n.x() * g[3];
-    out[5] = 2 * n.x() * n.y() * g[3];
-    out[6] = 2 * n.x() * n.z() * g[3];
-    out[7] = n.y() * n.y() * g[3];
-    out[8] = 2 * n.y() * n.z() * g[3];
-    out[9] = n.z() * n.z() * g[3];
-    return out;
+    out[0] = g.m;
+    for (int k = 0; k < 3; ++k) out[1 + k] = B(k, 0) * g.hx + B(k, 1) * g.hy;
+    out[4] = n.x() * n.x() * g.I;
+    out[5] = 2 * n.x() * n.y() * g.I;
+    out[6] = 2 * n.x() * n.z() * g.I;
+    out[7] = n.y() * n.y() * g.I;
+    out[8] = 2 * n.y() * n.z() * g.I;
+    out[9] = n.z() * n.z() * g.I;
   }
 };
 

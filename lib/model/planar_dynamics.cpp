@@ -41,10 +41,13 @@ void detect_planar_structure(Model& model) {
   a.normalize();
   ps.basis_world.col(0) = a;
   ps.basis_world.col(1) = ps.normal_world.cross(a);
-  ps.gravity = ps.basis_world.transpose() * model.gravity;
+  ps.gravity = {ps.basis_world.col(0).dot(model.gravity), ps.basis_world.col(1).dot(model.gravity)};
   ps.basis.resize(n);
   ps.normal.resize(n);
   ps.S.resize(n);
+  ps.sigma.assign(n, 0.0);
+  ps.r0.resize(n);
+  ps.dr.resize(n);
   Vec3 n_parent = ps.normal_world;
   for (int i = 0; i < n; ++i) {
     // Carried into body i at q = 0; a joint about / along its own axis keeps n_i for any q.
@@ -54,13 +57,19 @@ void detect_planar_structure(Model& model) {
     n_parent = ps.normal[i];
     const Joint& joint = model.joints[i];
     const double along = joint.axis.dot(ps.normal[i]);
+    const auto& B_parent = parent_basis(ps, i);
+    const Vec3 moved = joint.placement_rotation * joint.axis;  // r's direction, prismatic
+    ps.r0[i] = {B_parent.col(0).dot(joint.placement_translation),
+                B_parent.col(1).dot(joint.placement_translation)};
+    if (joint.type == JointType::Prismatic)
+      ps.dr[i] = {B_parent.col(0).dot(moved), B_parent.col(1).dot(moved)};
     if (joint.type == JointType::Revolute) {
       if (joint.axis.cross(ps.normal[i]).norm() > kPlanarTolerance) return;
-      ps.S[i] = planar::Vec3p(along > 0 ? 1.0 : -1.0, 0, 0);
+      ps.sigma[i] = along > 0 ? 1.0 : -1.0;
+      ps.S[i] = {ps.sigma[i], 0, 0};
     } else {
       if (std::abs(along) > kPlanarTolerance) return;
-      ps.S[i] =
-          planar::Vec3p(0, ps.basis[i].col(0).dot(joint.axis), ps.basis[i].col(1).dot(joint.axis));
+      ps.S[i] = {0, ps.basis[i].col(0).dot(joint.axis), ps.basis[i].col(1).dot(joint.axis)};
     }
   }
   ps.enabled = true;
@@ -68,11 +77,19 @@ void detect_planar_structure(Model& model) {
 }
 
 void update_planar_transforms(const Model& model, Workspace& ws) {
+  // From the joint angles alone (planar.hpp, Structure::sigma): no 3D products.
   const planar::Structure& ps = model.planar;
   for (int i = 0; i < model.dof(); ++i) {
-    const auto& B_parent = parent_basis(ps, i);
-    ws.pX[i].R = ps.basis[i].transpose() * (ws.X[i].E * B_parent);
-    ws.pX[i].r = B_parent.transpose() * ws.X[i].r;
+    planar::Transform& X = ws.pX[i];
+    if (model.joints[i].type == JointType::Revolute) {
+      const double c = ws.joint_cos[i], s = ps.sigma[i] * ws.joint_sin[i];
+      X.R00 = c, X.R01 = s, X.R10 = -s, X.R11 = c;
+      X.rx = ps.r0[i].x, X.ry = ps.r0[i].y;
+    } else {
+      X.R00 = 1, X.R01 = 0, X.R10 = 0, X.R11 = 1;
+      X.rx = ps.r0[i].x + ps.dr[i].x * ws.q[i];
+      X.ry = ps.r0[i].y + ps.dr[i].y * ws.q[i];
+    }
   }
 }
 
@@ -82,7 +99,7 @@ void reference_pass(const Model& model, Workspace& ws, const VectorN& qd, const 
                     const VectorN& a, bool gravity) {
   const planar::Structure& ps = model.planar;
   planar::Vec3p V_parent = planar::Vec3p::Zero(), Vr_parent = V_parent, Ar_parent = V_parent;
-  if (gravity) Ar_parent.tail<2>() = -ps.gravity;
+  if (gravity) Ar_parent = {0, -ps.gravity.x, -ps.gravity.y};
   for (int i = 0; i < model.dof(); ++i) {
     const planar::Transform& X = ws.pX[i];
     const planar::Vec3p& S = ps.S[i];
@@ -119,7 +136,7 @@ void body_bias(const Model& model, const ParamVector& pi, Workspace& ws, const V
   const planar::Structure& ps = model.planar;
   const int n = model.dof();
   planar::Vec3p V_parent = planar::Vec3p::Zero(), A_parent = planar::Vec3p::Zero();
-  A_parent.tail<2>() = -ps.gravity;
+  A_parent = {0, -ps.gravity.x, -ps.gravity.y};
   for (int i = 0; i < n; ++i) {
     const planar::Transform& X = ws.pX[i];
     const planar::Vec3p vJ = ps.S[i] * qd[i];
@@ -173,7 +190,7 @@ void regressor_transpose_bodies(const Model& model, const ParameterLayout& layou
         planar::inertia_bilinear_gradient(nu, ws.pAr[i] + 0.5 * planar::cross_motion(V, Vr)) -
         0.5 * planar::inertia_bilinear_gradient(planar::cross_motion(V, nu), Vr) -
         0.5 * planar::inertia_bilinear_gradient(planar::cross_motion(Vr, nu), V);
-    w.segment<kParamsPerBody>(kParamsPerBody * i) = ps.expand_gradient(i, g);
+    ps.expand_gradient(i, g, w.data() + kParamsPerBody * i);
   }
 }
 

@@ -147,15 +147,18 @@ inline BodyRegressor inertia_regressor(const Vec6& V) {
   return Phi;
 }
 
-// Rotation about a unit axis (Rodrigues), with one sincos.
-inline Mat3 axis_rotation(const Vec3& axis, double angle) {
-  const double c = std::cos(angle), s = std::sin(angle), t = 1 - c;
+// Rotation about a unit axis (Rodrigues) given the angle's cosine and sine.
+inline Mat3 axis_rotation(const Vec3& axis, double c, double s) {
+  const double t = 1 - c;
   const double x = axis.x(), y = axis.y(), z = axis.z();
   Mat3 R;
   R << t * x * x + c, t * x * y - s * z, t * x * z + s * y,  //
       t * x * y + s * z, t * y * y + c, t * y * z - s * x,   //
       t * x * z - s * y, t * y * z + s * x, t * z * z + c;
   return R;
+}
+inline Mat3 axis_rotation(const Vec3& axis, double angle) {
+  return axis_rotation(axis, std::cos(angle), std::sin(angle));
 }
 
 }  // namespace rpbc::spatial

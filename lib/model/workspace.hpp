@@ -16,6 +16,7 @@ struct Workspace {
   // springs), the parent→body transform of each joint, its motion subspace S (body
   // coordinates), and the body pose in the world frame.
   VectorN q;
+  VectorN joint_cos, joint_sin;  // cos q_i, sin q_i of the revolute joints
   std::vector<spatial::Transform> X;
   std::vector<Vec6> S;
   std::vector<Mat3> R_world;

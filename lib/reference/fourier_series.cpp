@@ -48,6 +48,34 @@ void FourierSeries::evaluate(double c1, double s1, double& x, double& xdot, doub
   }
 }
 
+void FourierSeries::extend_table(double c1, double s1, int from, int to, double* cos_k,
+                                 double* sin_k) {
+  for (int k = from; k < to; ++k) {  // entries k-1 → k, as in evaluate(c1, s1, ...)
+    cos_k[k] = cos_k[k - 1] * c1 - sin_k[k - 1] * s1;
+    sin_k[k] = sin_k[k - 1] * c1 + cos_k[k - 1] * s1;
+  }
+}
+
+void FourierSeries::evaluate_table(const double* cos_k, const double* sin_k, double& x,
+                                   double& xdot, double& xddot) const {
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  const double w = kTwoPi / period_s;
+  x = mean;
+  xdot = 0.0;
+  xddot = 0.0;
+  const std::size_t h = cos_coeff.size();
+  for (std::size_t k = 1; k <= h; ++k) {
+    const double a = cos_coeff[k - 1];
+    const double b = sin_coeff[k - 1];
+    const double kw = static_cast<double>(k) * w;
+    const double ck = cos_k[k - 1], sk = sin_k[k - 1];
+    const double harmonic = a * ck + b * sk;
+    x += harmonic;
+    xdot += kw * (b * ck - a * sk);
+    xddot -= kw * kw * harmonic;
+  }
+}
+
 double FourierSeries::value(double t) const {
   double x, xd, xdd;
   evaluate(t, x, xd, xdd);

@@ -22,6 +22,13 @@ struct FourierSeries {
   // period shares, and the sum given them.
   void fundamental(double t, double& c1, double& s1) const;
   void evaluate(double c1, double s1, double& x, double& xdot, double& xddot) const;
+  // The sum given cos(kθ), sin(kθ) for k = 1..harmonics() (cos_k[k-1], sin_k[k-1]), from the
+  // same recurrence: one table serves every series of the period, with the same result.
+  void evaluate_table(const double* cos_k, const double* sin_k, double& x, double& xdot,
+                      double& xddot) const;
+  // Fills cos_k, sin_k for k = from+1..to by the angle-addition recurrence (entries before from
+  // already filled; from ≥ 1).
+  static void extend_table(double c1, double s1, int from, int to, double* cos_k, double* sin_k);
   double value(double t) const;
 };
 

@@ -95,7 +95,11 @@ void Reference::evaluate(double t, VectorN& q_d, VectorN& qd_d, VectorN& qdd_d) 
   if (q_d.size() != n) q_d.resize(n);
   if (qd_d.size() != n) qd_d.resize(n);
   if (qdd_d.size() != n) qdd_d.resize(n);
-  // Fourier channels of one gait share their period: one sin/cos pair serves them all.
+  // Fourier channels of one gait share their period: one sin/cos pair and one table of the
+  // harmonics' cos(kθ), sin(kθ) serve them all.
+  constexpr int kTable = 100;  // the schema's largest harmonics
+  double cos_k[kTable], sin_k[kTable];
+  int filled = 0;
   double period = NAN, c1 = 0, s1 = 0;
   for (int j = 0; j < n; ++j) {
     const Channel& ch = channels[static_cast<std::size_t>(j)];
@@ -106,9 +110,17 @@ void Reference::evaluate(double t, VectorN& q_d, VectorN& qd_d, VectorN& qdd_d) 
     if (ch.series.period_s != period) {
       period = ch.series.period_s;
       ch.series.fundamental(t, c1, s1);
+      cos_k[0] = c1, sin_k[0] = s1;
+      filled = 1;
     }
     double x, xd, xdd;
-    ch.series.evaluate(c1, s1, x, xd, xdd);
+    const int h = ch.series.harmonics();
+    if (h <= kTable) {
+      if (h > filled) FourierSeries::extend_table(c1, s1, filled, h, cos_k, sin_k), filled = h;
+      ch.series.evaluate_table(cos_k, sin_k, x, xd, xdd);
+    } else {
+      ch.series.evaluate(c1, s1, x, xd, xdd);
+    }
     q_d(j) = ch.scale * (x - ch.series.mean) + ch.offset;  // as Channel::evaluate
     qd_d(j) = ch.scale * xd;
     qdd_d(j) = ch.scale * xdd;
