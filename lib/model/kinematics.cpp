@@ -43,10 +43,7 @@ void update_kinematics(const Model& model, Workspace& ws, const VectorN& q) {
     Mat3 R_local = joint.placement_rotation;
     Vec3 r_local = joint.placement_translation;
     const bool axis_is_z = joint.axis.x() == 0 && joint.axis.y() == 0 && joint.axis.z() == 1;
-    if (joint.type == JointType::Revolute) {
-      ws.joint_cos[i] = std::cos(q[i]);
-      ws.joint_sin[i] = std::sin(q[i]);
-    }
+    if (joint.type == JointType::Revolute) ::sincos(q[i], &ws.joint_sin[i], &ws.joint_cos[i]);
     if (joint.type == JointType::Revolute && axis_is_z) {
       // The (modified) DH case: P·Rot_z(q) mixes two columns of P, with one sincos.
       const double c = ws.joint_cos[i], s = ws.joint_sin[i];
