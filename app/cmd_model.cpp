@@ -106,6 +106,12 @@ int run_model(ModelOptions& o) {
 
   nlohmann::json out;
   out["model"] = {{"name", m.name}, {"dof", n}, {"description", m.description}};
+  // A planar chain runs its dynamics passes in the plane (model/planar.hpp).
+  out["model"]["planar"] = m.planar.enabled;
+  if (m.planar.enabled) {
+    const Vec3& normal = m.planar.normal_world;
+    out["model"]["plane_normal"] = {normal.x(), normal.y(), normal.z()};
+  }
   nlohmann::json joints = nlohmann::json::array();
   for (const auto& j : m.joints)
     joints.push_back({{"name", j.name},

@@ -98,6 +98,7 @@ TEST_CASE("rpbc model prints the dynamics terms of a state", "[cli]") {
   REQUIRE(r.exit_code == 0);
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["model"]["dof"] == 2);
+  CHECK(j["model"]["planar"] == true);
   CHECK(j["M"].size() == 2);
   CHECK(j["base_parameters"].size() > 0);
   CHECK(j["contact_points"][0]["name"] == "tip");

@@ -21,7 +21,10 @@ void contact_forces(const model::Model& model, model::Workspace& ws, const Envir
     c.velocity.setZero();
     if (c.penetration_m <= 0) continue;  // no force: the Jacobian is not needed
     model::point_jacobian(model, ws, cp.body, cp.position, ws.J);
-    c.velocity = ws.J * qd;
+    // J q̇ and Jᵀ F column by column: Eigen's general matrix-vector kernel, which a 3 × n
+    // matrix of runtime width gets, costs more than the arithmetic at this size.
+    const int n = model.dof();
+    for (int j = 0; j <= cp.body && j < n; ++j) c.velocity += ws.J.col(j) * qd[j];
     c.normal_force_N = belt.stiffness_N_per_m * c.penetration_m +
                        belt.damping_Ns_per_m * std::max(0.0, -c.velocity.z());
     // Slip of the point relative to the belt surface, in the belt plane; friction opposes it
@@ -35,7 +38,7 @@ void contact_forces(const model::Model& model, model::Workspace& ws, const Envir
     c.tangential_force_N = F_t.x();
     c.lateral_force_N = F_t.y();
     const Vec3 F(F_t.x(), F_t.y(), c.normal_force_N);
-    T_e.noalias() -= ws.J.transpose() * F;
+    for (int j = 0; j <= cp.body && j < n; ++j) T_e[j] -= ws.J.col(j).dot(F);
   }
 }
 

@@ -108,14 +108,16 @@ struct Structure {
   std::vector<double> sigma;
   std::vector<Vec2> r0, dr;
 
-  // The body's planar parameters from its 10 standard ones (spatial::BodyParams).
-  Params reduce(int i, const spatial::BodyParams& p) const {
-    const Vec3 h = p.segment<3>(1);
+  // The body's planar parameters from its 10 standard ones (spatial::BodyParams order), read
+  // as scalars: a copy into an Eigen 10-vector re-read as 3-vectors stalls store forwarding.
+  Params reduce(int i, const double* p) const {
     const Vec3& n = normal[static_cast<std::size_t>(i)];
     const auto& B = basis[static_cast<std::size_t>(i)];
-    return {p[0], B.col(0).dot(h), B.col(1).dot(h),
-            n.x() * n.x() * p[4] + 2 * n.x() * n.y() * p[5] + 2 * n.x() * n.z() * p[6] +
-                n.y() * n.y() * p[7] + 2 * n.y() * n.z() * p[8] + n.z() * n.z() * p[9]};
+    const double nx = n.x(), ny = n.y(), nz = n.z();
+    return {p[0], B(0, 0) * p[1] + B(1, 0) * p[2] + B(2, 0) * p[3],
+            B(0, 1) * p[1] + B(1, 1) * p[2] + B(2, 1) * p[3],
+            nx * nx * p[4] + 2 * nx * ny * p[5] + 2 * nx * nz * p[6] + ny * ny * p[7] +
+                2 * ny * nz * p[8] + nz * nz * p[9]};
   }
   // Writes the gradient in the 10 standard parameters of a function whose planar gradient is
   // g to out[0..9].

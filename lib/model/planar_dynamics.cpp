@@ -12,10 +12,6 @@ namespace {
 // normal count as exact: MDH angles of 90° and 180° leave rounding of order 1e-16.
 constexpr double kPlanarTolerance = 1e-9;
 
-spatial::BodyParams body_params(const ParamVector& pi, int i) {
-  return pi.segment<kParamsPerBody>(kParamsPerBody * i);
-}
-
 // The plane-frame basis of the parent of body i.
 const Eigen::Matrix<double, 3, 2>& parent_basis(const planar::Structure& ps, int i) {
   return i == 0 ? ps.basis_world : ps.basis[static_cast<std::size_t>(i - 1)];
@@ -118,7 +114,7 @@ void body_torque(const Model& model, const ParamVector& pi, Workspace& ws, Vecto
   const int n = model.dof();
   for (int i = 0; i < n; ++i) {
     // The Slotine–Li body force of recursion.hpp: I(Ar + ½V×Vr) + ½(V×*(I Vr) + Vr×*(I V)).
-    const planar::Params p = ps.reduce(i, body_params(pi, i));
+    const planar::Params p = ps.reduce(i, pi.data() + kParamsPerBody * i);
     const planar::Vec3p &V = ws.pV[i], &Vr = ws.pVr[i];
     ws.pf[i] = planar::inertia_times(p, ws.pAr[i] + 0.5 * planar::cross_motion(V, Vr)) +
                0.5 * (planar::cross_force(V, planar::inertia_times(p, Vr)) +
@@ -149,7 +145,7 @@ void body_bias(const Model& model, const ParamVector& pi, Workspace& ws, const V
       V_parent = ws.pV[i];
     }
     const planar::Vec3p A = X.apply_motion(A_parent) + planar::cross_motion(V_carried, vJ);
-    const planar::Params p = ps.reduce(i, body_params(pi, i));
+    const planar::Params p = ps.reduce(i, pi.data() + kParamsPerBody * i);
     ws.pf[i] = planar::inertia_times(p, A) +
                planar::cross_force(ws.pV[i], planar::inertia_times(p, ws.pV[i]));
     A_parent = A;
@@ -164,7 +160,7 @@ void body_bias(const Model& model, const ParamVector& pi, Workspace& ws, const V
 void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, MatrixN& M) {
   const planar::Structure& ps = model.planar;
   const int n = model.dof();
-  for (int i = 0; i < n; ++i) ws.pIc[i] = ps.reduce(i, body_params(pi, i));
+  for (int i = 0; i < n; ++i) ws.pIc[i] = ps.reduce(i, pi.data() + kParamsPerBody * i);
   for (int i = n - 1; i > 0; --i) ws.pIc[i - 1] += planar::to_parent(ws.pX[i], ws.pIc[i]);
   M.resize(n, n);
   for (int i = 0; i < n; ++i) {
