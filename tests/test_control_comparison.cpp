@@ -1,4 +1,5 @@
 // The comparison controllers, the digital controller and the target offsets (issue 6).
+#include <Eigen/Cholesky>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <random>

@@ -2,6 +2,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <catch2/catch.hpp>
+#include <cmath>
 
 #include "model/dynamics.hpp"
 #include "model/kinematics.hpp"
@@ -162,7 +163,10 @@ TEST_CASE("the Newton-Euler bias after a reference pass equals the full pass", "
   VectorN bias, bias_reused;
   at_random_states(15, [&](const Fixture& f, Workspace& ws, const test::RandomState& x) {
     bias_torque(f.m, f.params.layout, f.pi, ws, x.qd, bias);
-    reference_pass(f.m, ws, x.qd, x.v, x.a);  // leaves the body velocities of x.qd in ws.V
+    // Poison the velocities the bias just left, so that only the reference pass can set them.
+    for (auto& V : ws.V) V.setConstant(NAN);
+    for (auto& V : ws.pV) V = {NAN, NAN, NAN};
+    reference_pass(f.m, ws, x.qd, x.v, x.a);  // leaves the body velocities of x.qd (ws.V or pV)
     bias_torque_after_pass(f.m, f.params.layout, f.pi, ws, x.qd, bias_reused);
     CHECK((bias - bias_reused).norm() <= 1e-12 * (1.0 + bias.norm()));
   });

@@ -1,10 +1,12 @@
 // The planar dynamics passes (planar.hpp) against the spatial ones they replace, term by term,
 // at random states of every shipped planar model.
+#include <Eigen/Geometry>
 #include <catch2/catch.hpp>
 
 #include "model/dynamics.hpp"
 #include "model/kinematics.hpp"
 #include "model/model_loader.hpp"
+#include "model/planar_dynamics.hpp"
 #include "model/regressor.hpp"
 #include "test_support.hpp"
 
@@ -17,6 +19,57 @@ constexpr double kTol = 1e-12;  // relative; both paths round differently, nothi
 
 bool close(const VectorN& a, const VectorN& b) {
   return (a - b).norm() <= kTol * (1.0 + b.norm());
+}
+
+Mat3 random_rotation(std::mt19937_64& rng) {
+  std::normal_distribution<double> g;
+  const Vec3 axis = Vec3(g(rng), g(rng), g(rng)).normalized();
+  return Eigen::AngleAxisd(std::uniform_real_distribution<double>(-3.0, 3.0)(rng), axis)
+      .toRotationMatrix();
+}
+
+// A planar chain R P R R P R in a tilted plane with every frame scrambled: a chain in the
+// z = 0 plane (revolute joints about z, prismatic ones along in-plane directions) whose body
+// frames are then turned by random rotations G_i (placements G_{i-1}ᵀ P G_i, axes G_iᵀ u, COM
+// and inertia and contact points re-expressed) and whose base is turned by Q, with gravity
+// out of the plane. Nothing is aligned with a frame axis, so every term of the planar maps is
+// exercised.
+Model tilted_planar_chain(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Model m;
+  m.name = "tilted";
+  m.gravity = Vec3(u(rng), u(rng), -9.81);
+  const Mat3 Q = random_rotation(rng);
+  Mat3 G_parent = Q.transpose();  // the base: world = Q·(canonical)
+  const JointType types[] = {JointType::Revolute, JointType::Prismatic, JointType::Revolute,
+                             JointType::Revolute, JointType::Prismatic, JointType::Revolute};
+  for (int i = 0; i < 6; ++i) {
+    const Mat3 G = random_rotation(rng);
+    Joint j;
+    j.name = std::string("j").append(std::to_string(i));  // (GCC 12 -Wrestrict misfires on "j" + s)
+    j.type = types[i];
+    const Mat3 P = Eigen::AngleAxisd(u(rng) * 3, Vec3::UnitZ()).toRotationMatrix();  // in-plane
+    const Vec3 t(u(rng), u(rng), u(rng));  // an offset along the normal too: allowed
+    const Vec3 axis = j.type == JointType::Revolute ? Vec3(0, 0, u(rng) > 0 ? 1 : -1)
+                                                    : Vec3(u(rng), u(rng), 0).normalized();
+    j.placement_rotation = G_parent.transpose() * P * G;
+    j.placement_translation = G_parent.transpose() * t;
+    j.axis = G.transpose() * axis;
+    m.joints.push_back(j);
+    Body b;
+    b.mass = 1.0 + u(rng) * 0.5;
+    b.com = G.transpose() * Vec3(u(rng), u(rng), u(rng)) * 0.3;
+    const Mat3 A = Eigen::Vector3d(0.1 + 0.05 * u(rng), 0.2 + 0.05 * u(rng), 0.3).asDiagonal();
+    const Mat3 R = random_rotation(rng);
+    b.inertia_about_com = G.transpose() * (R * A * R.transpose()) * G;  // off-diagonal terms
+    m.bodies.push_back(b);
+    Friction f;
+    f.has_viscous = true;
+    f.viscous = 0.5;
+    m.friction.push_back(f);
+    G_parent = G;
+  }
+  return m;
 }
 }  // namespace
 
@@ -94,4 +147,57 @@ TEST_CASE("the planar Y transpose r equals the full regressor's transpose times 
       CHECK((w - expected).norm() <= 1e-10 * (1.0 + expected.norm()));
     }
   }
+}
+
+TEST_CASE("a tilted plane with scrambled frames: the planar passes equal the spatial ones",
+          "[model][planar]") {
+  std::mt19937_64 rng(23);
+  for (int chain = 0; chain < 5; ++chain) {
+    Model planar_model = tilted_planar_chain(rng);
+    detect_planar_structure(planar_model);
+    REQUIRE(planar_model.planar.enabled);
+    Model spatial_model = planar_model;
+    spatial_model.planar = planar::Structure{};
+    const Parameterization params = make_parameterization(planar_model);
+    const ParamVector pi = standard_parameters(planar_model, params.layout);
+    Workspace wp(planar_model), wsp(spatial_model);
+    for (int s = 0; s < 20; ++s) {
+      INFO("chain " << chain << " state " << s);
+      const auto x = test::random_state(planar_model, rng);
+      update_kinematics(planar_model, wp, x.q);
+      update_kinematics(spatial_model, wsp, x.q);
+      MatrixN Mp, Ms;
+      mass_matrix(planar_model, pi, wp, Mp);
+      mass_matrix(spatial_model, pi, wsp, Ms);
+      CHECK((Mp - Ms).norm() <= kTol * Ms.norm());
+      VectorN tp, ts;
+      bias_torque(planar_model, params.layout, pi, wp, x.qd, tp);
+      bias_torque(spatial_model, params.layout, pi, wsp, x.qd, ts);
+      CHECK(close(tp, ts));
+      reference_pass(planar_model, wp, x.qd, x.v, x.a);
+      reference_pass(spatial_model, wsp, x.qd, x.v, x.a);
+      torque_from_pass(planar_model, params.layout, pi, wp, x.qd, tp);
+      torque_from_pass(spatial_model, params.layout, pi, wsp, x.qd, ts);
+      CHECK(close(tp, ts));
+      ParamVector wpl, wsl;
+      regressor_transpose_times(planar_model, params.layout, wp, x.qd, x.a, wpl);
+      regressor_transpose_times(spatial_model, params.layout, wsp, x.qd, x.a, wsl);
+      CHECK((wpl - wsl).norm() <= kTol * (1.0 + wsl.norm()));
+    }
+  }
+}
+
+TEST_CASE("a tilted revolute axis or a prismatic axis along the normal is not planar",
+          "[model][planar]") {
+  std::mt19937_64 rng(24);
+  Model tilted = tilted_planar_chain(rng);
+  tilted.joints[3].axis = (tilted.joints[3].axis + Vec3(1e-6, 0, 0)).normalized();
+  detect_planar_structure(tilted);
+  CHECK_FALSE(tilted.planar.enabled);
+  Model along = tilted_planar_chain(rng);
+  detect_planar_structure(along);
+  REQUIRE(along.planar.enabled);
+  along.joints[4].axis = along.planar.normal[4];  // the prismatic joint now leaves the plane
+  detect_planar_structure(along);
+  CHECK_FALSE(along.planar.enabled);
 }

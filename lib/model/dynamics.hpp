@@ -24,8 +24,9 @@ void slotine_li_torque(const Model& model, const ParameterLayout& layout, const 
                        VectorN& tau, TorqueTerms terms = {});
 
 // The two halves of slotine_li_torque, for callers that reuse one forward pass (the control
-// law computes Yᵀr and Y·Θ̂ from the same pass): reference_pass fills ws.V, ws.Vr, ws.Ar;
-// torque_from_pass runs the backward pass with parameters π.
+// law computes Yᵀr and Y·Θ̂ from the same pass): reference_pass fills ws.V, ws.Vr, ws.Ar (on a
+// planar chain ws.pV, ws.pVr, ws.pAr); torque_from_pass runs the backward pass with parameters
+// π. standard_regressor runs its own spatial pass and does not count as one.
 void reference_pass(const Model& model, Workspace& ws, const VectorN& qd, const VectorN& v,
                     const VectorN& a, bool gravity = true);
 void torque_from_pass(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
@@ -57,7 +58,8 @@ void friction_torque(const Model& model, const ParameterLayout& layout, const Pa
 void bias_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                  Workspace& ws, const VectorN& qd, VectorN& tau);
 
-// The same, reusing the body velocities ws.V that a reference_pass for the same q and q̇ left
+// The same, reusing the body velocities (ws.V or ws.pV) that a reference_pass for the same q and
+// q̇ left
 // (a closed loop's plant after its passivity-based law): saves one velocity recursion.
 void bias_torque_after_pass(const Model& model, const ParameterLayout& layout,
                             const ParamVector& pi, Workspace& ws, const VectorN& qd, VectorN& tau);

@@ -5,7 +5,8 @@
 
 namespace rpbc::model {
 
-// Fills ws.q, ws.X, ws.S, ws.R_world, ws.p_world for configuration q. Call first.
+// Fills ws.q, ws.joint_cos/sin, ws.X, ws.S, ws.R_world, ws.p_world for configuration q, and on
+// a planar chain the plane-frame transforms ws.pX. Call first.
 void update_kinematics(const Model& model, Workspace& ws, const VectorN& q);
 
 // Position of a point given in the frame of `body`, after update_kinematics.

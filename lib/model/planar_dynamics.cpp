@@ -131,8 +131,7 @@ void body_bias(const Model& model, const ParamVector& pi, Workspace& ws, const V
                bool velocities_ready, VectorN& tau) {
   const planar::Structure& ps = model.planar;
   const int n = model.dof();
-  planar::Vec3p V_parent = planar::Vec3p::Zero(), A_parent = planar::Vec3p::Zero();
-  A_parent = {0, -ps.gravity.x, -ps.gravity.y};
+  planar::Vec3p V_parent = planar::Vec3p::Zero(), A_parent = {0, -ps.gravity.x, -ps.gravity.y};
   for (int i = 0; i < n; ++i) {
     const planar::Transform& X = ws.pX[i];
     const planar::Vec3p vJ = ps.S[i] * qd[i];
