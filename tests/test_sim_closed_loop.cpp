@@ -19,6 +19,15 @@ spec::LoadedSpec paper(const std::string& which, std::vector<std::string> sets =
   return spec::load_experiment(test::source_path("experiments/paper_" + which + "_impedance.json"),
                                sets);
 }
+
+// Keeps every row of a run's time series.
+struct RowCollector : sim::TimeseriesSink {
+  std::vector<std::vector<double>> rows;
+  void header(const std::vector<std::string>&) override {}
+  void row(std::span<const double> values) override {
+    rows.emplace_back(values.begin(), values.end());
+  }
+};
 }  // namespace
 
 TEST_CASE("with exact parameters and no contact every tracking error decays", "[sim]") {
@@ -136,6 +145,67 @@ TEST_CASE("the same spec and seed give byte-identical summaries", "[sim]") {
   const auto spec2 = paper("low", {"/duration_s=1"});
   const std::string s2 = io::dump_json(io::summary_json(spec2, sim::simulate(spec2.experiment)));
   CHECK(s1 == s2);
+}
+
+TEST_CASE("the output rate chooses where the trajectory is read, never the trajectory", "[sim]") {
+  // Outputs are read from the solver's interpolating polynomial between its steps, with no
+  // solver call of their own: at 1 kHz and at 250 Hz the solver takes the same steps, and the
+  // samples both rates share are the same bits.
+  const auto fine = paper("low", {"/duration_s=1", "/output/rate_hz=1000"});
+  const auto coarse = paper("low", {"/duration_s=1", "/output/rate_hz=250"});
+  RowCollector a, b;
+  const sim::RunResult ra = sim::simulate(fine.experiment, &a);
+  const sim::RunResult rb = sim::simulate(coarse.experiment, &b);
+  REQUIRE(ra.ok);
+  REQUIRE(rb.ok);
+  CHECK(ra.solver.steps == rb.solver.steps);
+  CHECK(ra.solver.rhs_evals == rb.solver.rhs_evals);
+  CHECK(ra.solver.root_evals == rb.solver.root_evals);
+  REQUIRE(a.rows.size() == 1001);
+  REQUIRE(b.rows.size() == 251);
+  int differing = 0;
+  for (std::size_t i = 0; i < b.rows.size(); ++i) differing += a.rows[4 * i] != b.rows[i];
+  CHECK(differing == 0);
+}
+
+TEST_CASE("samples a step passes on its way to a stop are all recorded", "[sim]") {
+  // A gait-phase schedule stops the solver at every phase switch and blend end. A step can pass
+  // samples and end at such a stop (at 1 kHz nearly every one does): those samples must come
+  // from that step, not be lost.
+  const std::vector<std::string> schedule{
+      "/duration_s=1.2",
+      "/controller/schedule={\"blend_s\": 0.02, \"impedance\": {\"ankle\": {\"stance\": {\"k\": "
+      "600}, \"pre_swing\": {\"k\": 300}}}}",
+      "/controller/schedule/phases/source=\"gait_fraction\""};
+  auto with_rate = [&](const char* rate) {
+    auto sets = schedule;
+    sets.push_back(std::string("/output/rate_hz=") + rate);
+    return paper("low", sets);
+  };
+  const auto coarse = with_rate("10"), fine = with_rate("1000");
+  RowCollector a, b;
+  const sim::RunResult ra = sim::simulate(fine.experiment, &a);
+  const sim::RunResult rb = sim::simulate(coarse.experiment, &b);
+  INFO(rb.reason);
+  REQUIRE(ra.ok);
+  REQUIRE(rb.ok);
+  REQUIRE(b.rows.size() == 13);
+  CHECK(rb.phase_changes > 0);
+  const int n = coarse.experiment.dof();
+  for (std::size_t i = 0; i < b.rows.size(); ++i) {
+    const auto &x_coarse = b.rows[i], &x_fine = a.rows[100 * i];
+    REQUIRE(x_fine.size() == x_coarse.size());
+    CHECK(x_coarse[0] == Approx(x_fine[0]).epsilon(1e-12));  // k·(1/10) vs 100k·(1/1000)
+    for (double value : x_coarse) CHECK(std::isfinite(value));
+    // The same trajectory, up to the integration tolerance: a stop that meets a sample at one
+    // rate only is snapped to it, and the steps after it differ. A sample read at the wrong
+    // time would be off by q̇·(1 ms) ~ 1e-3.
+    for (int j = 0; j < n; ++j)
+      for (int c : {1 + 6 * j, 2 + 6 * j}) {  // q_j, q̇_j
+        INFO("sample " << i << " column " << c);
+        CHECK(std::abs(x_coarse[c] - x_fine[c]) <= 1e-5 * (1 + std::abs(x_fine[c])));
+      }
+  }
 }
 
 TEST_CASE("an unstable target impedance ends with a failed status and a reason", "[sim]") {

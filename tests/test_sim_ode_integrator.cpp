@@ -282,3 +282,80 @@ TEST_CASE("ode: reset then advance is bit-identical to a fresh integrator", "[od
   OdeIntegrator moved(std::move(fresh));  // user_data lives on the heap: moves are safe
   CHECK(run(moved, 2.0) == reference);
 }
+
+TEST_CASE("ode: one step at a time, read anywhere inside the step, stopped exactly at t_stop",
+          "[ode]") {
+  double lambda = 2.0;
+  OdeOptions opt;
+  opt.rtol = 1e-8;
+  opt.atol = 1e-14;
+  OdeIntegrator ode(make_system(1, decay_rhs, &lambda), opt);
+  const double x0 = 1.0;
+  ode.reset(0.0, &x0);
+  double t_prev = 0;
+  int steps = 0;
+  for (;;) {
+    const AdvanceResult r = ode.step(0.1, 2.0);
+    REQUIRE(r.status != AdvanceStatus::Failed);
+    REQUIRE(r.t > t_prev);
+    REQUIRE(r.t <= 2.0);
+    ++steps;
+    // Inside the step, x and ẋ come from one polynomial: x ≈ e^{-λt} and ẋ ≈ −λx.
+    for (double f : {0.25, 0.5, 1.0}) {
+      const double t = t_prev + f * (r.t - t_prev);
+      double x = 0, xdot = 0;
+      REQUIRE(ode.interpolate(t, &x, &xdot));
+      const double exact = std::exp(-lambda * t);
+      CHECK(std::abs(x - exact) <= 10 * opt.rtol * std::max(1.0, lambda * t) * exact);
+      CHECK(std::abs(xdot + lambda * exact) <= 1e-4 * lambda * exact);
+    }
+    t_prev = r.t;
+    if (r.status == AdvanceStatus::Stopped) break;
+    REQUIRE(r.status == AdvanceStatus::Reached);
+  }
+  CHECK(t_prev == 2.0);  // the stop time itself, not one rounded near it
+  CHECK(ode.state()[0] == Approx(std::exp(-lambda * 2.0)).epsilon(1e-6));
+  CHECK(ode.statistics().steps == steps);
+  CHECK(ode.statistics().current_time == 2.0);  // never past t_stop
+  // Outside the last step the polynomial is not defined: refused, not extrapolated.
+  double x = 0;
+  CHECK_FALSE(ode.interpolate(0.5 * t_prev, &x, nullptr));
+  CHECK(std::isnan(x));
+}
+
+TEST_CASE("ode: step reports the first root inside a step, as advance does", "[ode]") {
+  OdeSystem sys = make_system(2, ball_rhs);
+  sys.n_roots = 1;
+  sys.roots = ball_roots;
+  OdeOptions opt;
+  opt.rtol = 1e-10;
+  opt.atol = 1e-12;
+  OdeIntegrator ode(sys, opt);
+  const double x0[2] = {10.0, 0.0};
+  ode.reset(0.0, x0);
+  AdvanceResult r;
+  do {
+    r = ode.step(10.0, 10.0);
+  } while (r.status == AdvanceStatus::Reached);
+  REQUIRE(r.status == AdvanceStatus::Root);
+  CHECK(std::abs(r.t - std::sqrt(2 * 10.0 / kGravity)) <= 1e-9);
+  CHECK(ode.root_directions()[0] == -1);
+  CHECK(std::abs(ode.state()[0]) <= 1e-9);
+}
+
+TEST_CASE("ode: step fails as too much work after max_steps_per_output towards one output",
+          "[ode]") {
+  double lambda = 1.0;
+  OdeOptions opt;
+  opt.max_steps_per_output = 5;
+  OdeIntegrator ode(make_system(1, decay_rhs, &lambda), opt);
+  const double x0 = 1.0;
+  ode.reset(0.0, &x0);
+  for (int i = 0; i < 5; ++i) REQUIRE(ode.step(100.0, 1000.0).status == AdvanceStatus::Reached);
+  const AdvanceResult r = ode.step(100.0, 1000.0);
+  REQUIRE(r.status == AdvanceStatus::Failed);
+  CHECK(r.kind == "too_much_work");
+  CHECK_THAT(r.reason, Catch::Contains("more than 5 steps before t = 100"));
+  // A new pending output starts a new count.
+  CHECK(ode.step(200.0, 1000.0).status == AdvanceStatus::Reached);
+}

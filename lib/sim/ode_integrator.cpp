@@ -36,6 +36,9 @@ struct OdeIntegrator::Impl {
   int nonfinite_retries = 0;  // non-finite evaluations not yet followed by progress past them
   double nonfinite_t = 0, rhs_failed_t = 0;
   int hnil_warnings = 0;
+  // step(): the pending output and the steps taken towards it.
+  double pending_output = NAN;
+  long steps_towards_output = 0;
 
   ~Impl() {
     if (mem) CVodeFree(&mem);
@@ -174,6 +177,28 @@ std::string describe(const Impl& impl, int flag, double t_reached, double t_out)
   }
 }
 
+// Clears the per-call diagnostics. The count of non-finite retries is kept: it is reset by
+// progress past the non-finite time (rhs_trampoline), a (re)init, or a new advance().
+void begin_call(Impl& m) {
+  m.nonfinite_seen = m.rhs_failed_seen = false;
+  m.hnil_warnings = 0;
+  if (!m.last_message.empty()) m.last_message.clear();
+}
+
+AdvanceResult failure(const Impl& m, int flag, double t_reached, double t_out) {
+  std::string reason = describe(m, flag, t_reached, t_out);
+  if (m.nonfinite_seen)
+    reason = "non-finite right-hand side at t = " + fmt_time(m.nonfinite_t) + " (" + reason + ")";
+  else if (m.rhs_failed_seen && flag != CV_RHSFUNC_FAIL)
+    reason += "; the right-hand side failed unrecoverably at t = " + fmt_time(m.rhs_failed_t);
+  if (m.hnil_warnings > 0) reason += "; step size underflow (t + h == t)";
+  if (!m.last_message.empty()) reason += " [CVODE: " + m.last_message + "]";
+  const char* kind = m.nonfinite_seen           ? "non_finite"
+                     : flag == CV_TOO_MUCH_WORK ? "too_much_work"
+                                                : "solver_error";
+  return {AdvanceStatus::Failed, t_reached, std::move(reason), kind};
+}
+
 }  // namespace
 
 OdeIntegrator::OdeIntegrator(const OdeSystem& system, const OdeOptions& options)
@@ -250,6 +275,8 @@ void OdeIntegrator::reset(double t0, const double* x0) {
   m.check(CVodeReInit(m.mem, t0, m.y), "CVodeReInit");
   m.t = t0;
   m.base = OdeStatistics{};
+  m.nonfinite_retries = 0;
+  m.pending_output = NAN;
   std::fill(m.root_dirs.begin(), m.root_dirs.end(), 0);
 }
 
@@ -260,6 +287,7 @@ void OdeIntegrator::reinit(double t, const double* x) {
   m.load(x);
   m.check(CVodeReInit(m.mem, t, m.y), "CVodeReInit");
   m.t = t;
+  m.nonfinite_retries = 0;
   std::fill(m.root_dirs.begin(), m.root_dirs.end(), 0);
 }
 
@@ -271,10 +299,8 @@ AdvanceResult OdeIntegrator::advance(double t_out, double t_stop) {
     return {AdvanceStatus::Failed, m.t,
             "t_out = " + fmt_time(t_out) + " is before the current time t = " + fmt_time(m.t),
             "solver_error"};
-  m.nonfinite_seen = m.rhs_failed_seen = false;
+  begin_call(m);
   m.nonfinite_retries = 0;
-  m.hnil_warnings = 0;
-  if (!m.last_message.empty()) m.last_message.clear();
   // Fails only if CVODE's internal time is already past t_out (after a root return); CVODE then
   // interpolates back to t_out, which is what we want.
   // t_stop < t_out means "stop at t_out"; a later t_stop lets CVODE step past t_out and
@@ -299,26 +325,55 @@ AdvanceResult OdeIntegrator::advance(double t_out, double t_stop) {
     return {AdvanceStatus::Reached, m.t, {}, {}};
   }
   m.t = t_reached;
-  std::string reason = describe(m, flag, t_reached, t_out);
-  if (m.nonfinite_seen)
-    reason = "non-finite right-hand side at t = " + fmt_time(m.nonfinite_t) + " (" + reason + ")";
-  else if (m.rhs_failed_seen && flag != CV_RHSFUNC_FAIL)
-    reason += "; the right-hand side failed unrecoverably at t = " + fmt_time(m.rhs_failed_t);
-  if (m.hnil_warnings > 0) reason += "; step size underflow (t + h == t)";
-  if (!m.last_message.empty()) reason += " [CVODE: " + m.last_message + "]";
-  const char* kind = m.nonfinite_seen           ? "non_finite"
-                     : flag == CV_TOO_MUCH_WORK ? "too_much_work"
-                                                : "solver_error";
-  return {AdvanceStatus::Failed, m.t, std::move(reason), kind};
+  return failure(m, flag, t_reached, t_out);
 }
 
-void OdeIntegrator::interpolated_derivative(double* xdot) const {
+AdvanceResult OdeIntegrator::step(double t_next_output, double t_stop) {
   Impl& m = *impl_;
-  if (CVodeGetDky(m.mem, m.t, 1, m.dky) == CV_SUCCESS) {
-    std::copy(NV_DATA_S(m.dky), NV_DATA_S(m.dky) + m.system.n_states, xdot);
-  } else {
-    std::fill(xdot, xdot + m.system.n_states, NAN);
+  std::fill(m.root_dirs.begin(), m.root_dirs.end(), 0);
+  if (!(t_stop > m.t))
+    return {AdvanceStatus::Failed, m.t,
+            "t_stop = " + fmt_time(t_stop) + " is not after the current time t = " + fmt_time(m.t),
+            "solver_error"};
+  if (t_next_output != m.pending_output) {
+    m.pending_output = t_next_output;
+    m.steps_towards_output = 0;
   }
+  begin_call(m);
+  if (m.steps_towards_output >= m.options.max_steps_per_output)
+    return failure(m, CV_TOO_MUCH_WORK, m.t, t_next_output);
+  if (CVodeSetStopTime(m.mem, t_stop) != CV_SUCCESS) m.last_message.clear();
+  // CVODE reads tout only on its first step after a (re)init, to bound the initial step: t_stop,
+  // not the next output, so that the output rate never changes the trajectory.
+  double t_reached = m.t;
+  const int flag = CVode(m.mem, t_stop, m.y, &t_reached, CV_ONE_STEP);
+  if (flag < 0) {
+    m.t = t_reached;
+    return failure(m, flag, t_reached, t_next_output);
+  }
+  ++m.steps_towards_output;
+  m.t = t_reached;
+  if (flag == CV_ROOT_RETURN) {
+    CVodeGetRootInfo(m.mem, m.root_dirs.data());
+    return {AdvanceStatus::Root, m.t, {}, {}};
+  }
+  return {flag == CV_TSTOP_RETURN ? AdvanceStatus::Stopped : AdvanceStatus::Reached, m.t, {}, {}};
+}
+
+bool OdeIntegrator::interpolate(double t, double* x, double* xdot) const {
+  Impl& m = *impl_;
+  const int n = m.system.n_states;
+  bool ok = CVodeGetDky(m.mem, t, 0, m.dky) == CV_SUCCESS;
+  if (ok) std::copy(NV_DATA_S(m.dky), NV_DATA_S(m.dky) + n, x);
+  if (ok && xdot) {
+    ok = CVodeGetDky(m.mem, t, 1, m.dky) == CV_SUCCESS;
+    if (ok) std::copy(NV_DATA_S(m.dky), NV_DATA_S(m.dky) + n, xdot);
+  }
+  if (!ok) {
+    std::fill(x, x + n, NAN);
+    if (xdot) std::fill(xdot, xdot + n, NAN);
+  }
+  return ok;
 }
 
 const double* OdeIntegrator::state() const {

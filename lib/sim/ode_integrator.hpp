@@ -55,7 +55,8 @@ struct OdeStatistics {
   double current_time = 0;  // CVODE's internal time (may lie past the last output time)
 };
 
-enum class AdvanceStatus { Reached, Root, Failed };
+// Stopped: step() ended exactly at its t_stop.
+enum class AdvanceStatus { Reached, Root, Stopped, Failed };
 
 struct AdvanceResult {
   AdvanceStatus status = AdvanceStatus::Reached;
@@ -81,11 +82,19 @@ class OdeIntegrator {
   AdvanceResult advance(double t_out, double t_stop = -1);
   // Restart after a discontinuity (e.g. a velocity jump at a root), keeping the statistics.
   void reinit(double t, const double* x);
+  // One internal step towards t_stop, never past it (CV_ONE_STEP): returns Reached at the step's
+  // end, Stopped when it ended at t_stop, Root at the first root within it, or Failed. The
+  // solution inside the step is then read with interpolate(), so outputs cost no solver call.
+  // t_next_output is the first output time not yet reached: at most max_steps_per_output steps
+  // may be taken while the same one is pending. It does not change the steps taken, so the
+  // output rate never changes the trajectory.
+  AdvanceResult step(double t_next_output, double t_stop);
+  // x(t) and, unless xdot is null, ẋ(t) from the last step's interpolating polynomial
+  // (CVodeGetDky); t must lie within that step. Unlike f(t, x) at an interpolated x, this ẋ's
+  // error is not amplified by the system's stiffness. Returns false (and NaN) if CVODE refuses t.
+  bool interpolate(double t, double* x, double* xdot) const;
 
   const double* state() const;
-  // ẋ at the last returned time from CVODE's interpolating polynomial (CVodeGetDky): unlike
-  // f(t, x) at an interpolated x, its error is not amplified by the system's stiffness.
-  void interpolated_derivative(double* xdot) const;
   double time() const;
   int n_states() const;
   const OdeStatistics& statistics() const;

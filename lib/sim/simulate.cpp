@@ -144,23 +144,19 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
   MetricsAccumulator metrics(e);
   RunResult result;
   if (sink) sink->header(timeseries_columns(e));
-  std::vector<double> xdot_interp(e.n_states());
+  std::vector<double> x_out(e.n_states()), xdot_out(e.n_states());
   std::string energy_failure;  // set by record() when the energy bound is crossed
-  auto record = [&](double t, const double* state, bool interpolated) {
-    // Between steps the state is interpolated; take q̈ from the same polynomial (and skip the
-    // plant's own evaluation of it). Right after a restart no step exists to interpolate:
-    // keep f(t, x)'s q̈ then.
-    bool finite = false;
-    if (interpolated) {
-      integrator.interpolated_derivative(xdot_interp.data());
-      finite = true;
-      for (int j = 0; j < e.dof(); ++j) finite = finite && std::isfinite(xdot_interp[e.dof() + j]);
-    }
+  // xdot: ẋ at t from the step's interpolating polynomial, for a state read from it; its q̈
+  // replaces the plant's own evaluation. Null (a restart's exact state, no step to read from):
+  // keep f(t, x)'s q̈.
+  auto record = [&](double t, const double* state, const double* xdot) {
+    bool finite = xdot != nullptr;
+    for (int j = 0; finite && j < e.dof(); ++j) finite = std::isfinite(xdot[e.dof() + j]);
     ws.plant_acceleration_given = finite;
     evaluate_closed_loop(e, ws, t, state, nullptr);
     ws.plant_acceleration_given = false;
     if (finite)
-      for (int j = 0; j < e.dof(); ++j) ws.qdd[j] = xdot_interp[e.dof() + j];
+      for (int j = 0; j < e.dof(); ++j) ws.qdd[j] = xdot[e.dof() + j];
     const double V = control::lyapunov_function(e.controller, ws.model_ws.M, ws.signals);
     const double kinetic = 0.5 * ws.qd.dot(ws.model_ws.M * ws.qd);
     if (!(kinetic <= e.bounds.max_kinetic_energy_J) && energy_failure.empty()) {
@@ -186,23 +182,46 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
     ws.held_delta_theta = ws.signals.delta_theta;
     ws.hold_robust_term = true;
   };
+  auto fail = [&](const std::string& reason, const std::string& failure) {
+    result.ok = false;
+    result.status = "failed";
+    result.reason = reason;
+    result.failure = failure;
+  };
   // Ends the run as diverged once record() has seen the energy bound crossed.
   auto energy_bound_crossed = [&] {
     if (energy_failure.empty()) return false;
-    result.ok = false;
-    result.status = "failed";
-    result.reason = energy_failure;
-    result.failure = "diverged";
+    fail(energy_failure, "diverged");
+    return true;
+  };
+  // Ends the run when a state, returned or interpolated, is non-finite or out of bounds.
+  auto unhealthy = [&](const double* state, double t) {
+    const std::string health = state_health(e, state, t);
+    if (health.empty()) return false;
+    fail(health, health.rfind("diverged", 0) == 0 ? "diverged" : "non_finite_state");
     return true;
   };
   long hold_index = 1;
   if (sampled) latch_robust_term(0.0, x.data());
-  record(0.0, x.data(), false);
+  record(0.0, x.data(), nullptr);
 
   const double dt = 1.0 / e.output_rate_hz;
   const long n_out = std::max(1L, std::lround(e.duration_s * e.output_rate_hz));
+  auto sample_time = [&](long k) { return k == n_out ? e.duration_s : k * dt; };
   long k = 1;
   double t_reached = 0;
+  // Records every output sample up to t from the last step's interpolating polynomial (one
+  // step per solver call: an output costs no solver call). False when the run must end.
+  auto record_outputs_until = [&](double t) {
+    for (; k <= n_out && sample_time(k) <= t; ++k) {
+      const double t_k = sample_time(k);
+      integrator.interpolate(t_k, x_out.data(), xdot_out.data());
+      if (unhealthy(x_out.data(), t_k)) return false;
+      record(t_k, x_out.data(), xdot_out.data());
+      if (energy_bound_crossed()) return false;
+    }
+    return true;
+  };
   while (k <= n_out) {
     if (cancel && cancel->load(std::memory_order_relaxed)) {
       result.ok = false;
@@ -210,7 +229,7 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
       result.reason = "cancelled";
       break;
     }
-    const double t_sample = k == n_out ? e.duration_s : k * dt;
+    const double t_sample = sample_time(k);
     const double t_hold = sampled ? hold_index * cfg.switching_hold_s : INFINITY;
     // The solver also stops where a schedule's targets have a kink (phase switch, blend end);
     // under zero-order hold they do not reach the plant between samples.
@@ -223,37 +242,28 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
     const double t_stop = std::min({t_hold, t_break, t_control});
     // A stop within rounding of a sample is that sample (both are k·Δ products).
     const bool coincide = std::abs(t_stop - t_sample) <= 1e-12 * std::max(1.0, t_sample);
-    const double t_out = coincide ? t_sample : std::min(t_sample, t_stop);
     // Outputs are interpolated; only the stops (and the end) stop the solver.
-    const AdvanceResult step = integrator.advance(t_out, std::min(t_stop, e.duration_s));
+    const AdvanceResult step =
+        integrator.step(t_sample, coincide ? t_sample : std::min(t_stop, e.duration_s));
     const double* state = integrator.state();
     t_reached = step.t;
     if (step.status == AdvanceStatus::Failed) {
-      result.ok = false;
-      result.status = "failed";
-      result.reason = "solver: " + step.reason;
-      result.failure = step.kind;
+      fail("solver: " + step.reason, step.kind);
       if (!std::isnan(ws.mass_matrix_failure_t)) {
         // The right-hand side refused a state where the plant's M(q) is not positive definite.
         std::ostringstream os;
         os << "the plant's mass matrix M(q) is not positive definite at t = "
            << ws.mass_matrix_failure_t << " s (" << step.reason << ")";
-        result.reason = os.str();
-        result.failure = "mass_matrix_indefinite";
+        fail(os.str(), "mass_matrix_indefinite");
       }
       break;
     }
-    const std::string health = state_health(e, state, step.t);
-    if (!health.empty()) {
-      result.ok = false;
-      result.status = "failed";
-      result.reason = health;
-      result.failure = health.rfind("diverged", 0) == 0 ? "diverged" : "non_finite_state";
-      break;
-    }
+    if (unhealthy(state, step.t)) break;
     if (step.status == AdvanceStatus::Root) {
-      // A touchdown or lift-off: the contact force's slope jumps, so restart the multistep
-      // history there instead of letting BDF interpolate across the kink.
+      // The samples up to the root lie in this step; then the touchdown or lift-off: the
+      // contact force's slope jumps, so restart the multistep history there instead of
+      // letting BDF interpolate across the kink.
+      if (!record_outputs_until(step.t)) break;
       const auto& dirs = integrator.root_directions();
       for (int p = 0; p < static_cast<int>(dirs.size()); ++p) {
         if (dirs[p] == 0) continue;
@@ -266,30 +276,33 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
             control::contact_event_phase(in_contact[ph.heel_slot], in_contact[ph.toe_slot]);
         control::switch_phase(*schedule, ws.schedule_state, phase, step.t);
       }
-      std::vector<double> x_event(state, state + e.n_states());
-      integrator.reinit(step.t, x_event.data());
+      x_hold.assign(state, state + e.n_states());
+      integrator.reinit(step.t, x_hold.data());
       continue;
     }
-    if (coincide || t_out == t_stop) {
+    // Every stop due by now is taken here, also one that the snap to a sample passed over.
+    const double due = step.t + 1e-12 * std::max(1.0, step.t);
+    if (step.status == AdvanceStatus::Stopped && t_stop <= due) {
+      // The samples this step passed before the stop come from its polynomial; one at the stop
+      // is taken there, with the exact state.
+      if (!record_outputs_until(step.t - 1e-12 * std::max(1.0, step.t))) break;
+      const bool at_sample =
+          k <= n_out && std::abs(sample_time(k) - step.t) <= 1e-12 * std::max(1.0, step.t);
       x_hold.assign(state, state + e.n_states());
-      // Every stop due by now is taken here, also one that the snap to a sample passed over.
-      const double due = t_out + 1e-12 * std::max(1.0, t_out);
       if (t_control <= due) {  // u_k is in force from t_k on: sample before recording
-        digital_control_step(e, ws, t_out, x_hold.data());
+        digital_control_step(e, ws, step.t, x_hold.data());
         ++control_index;
       }
-      if (coincide) record(t_out, x_hold.data(), false), ++k;
+      if (at_sample) record(sample_time(k), x_hold.data(), nullptr), ++k;
       if (energy_bound_crossed()) break;
       if (t_hold <= due) {
-        latch_robust_term(t_out, x_hold.data());
+        latch_robust_term(step.t, x_hold.data());
         ++hold_index;
       }
-      integrator.reinit(t_out, x_hold.data());
+      integrator.reinit(step.t, x_hold.data());
       continue;
     }
-    record(t_out, state, true);
-    ++k;
-    if (energy_bound_crossed()) break;
+    if (!record_outputs_until(step.t)) break;
   }
   result.end_time_s = t_reached;
   result.solver = integrator.statistics();

@@ -22,7 +22,7 @@ class TimeseriesSink {
 
 std::vector<std::string> timeseries_columns(const Experiment& experiment);
 
-// `cancel`, when given, is polled at every output sample; once it is true the run stops with
+// `cancel`, when given, is polled at every solver step; once it is true the run stops with
 // status "cancelled" (a campaign being interrupted).
 RunResult simulate(const Experiment& experiment, TimeseriesSink* sink = nullptr,
                    const std::atomic<bool>* cancel = nullptr);
