@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <stdexcept>
 
 #include "model/dynamics.hpp"
 #include "model/kinematics.hpp"
@@ -169,6 +170,26 @@ TEST_CASE("the Newton-Euler bias after a reference pass equals the full pass", "
     reference_pass(f.m, ws, x.qd, x.v, x.a);  // leaves the body velocities of x.qd (ws.V or pV)
     bias_torque_after_pass(f.m, f.params.layout, f.pi, ws, x.qd, bias_reused);
     CHECK((bias - bias_reused).norm() <= 1e-12 * (1.0 + bias.norm()));
+  });
+}
+
+TEST_CASE("the bias reuses body velocities only when they are of its own q and q-dot", "[model]") {
+  VectorN fresh, reused;
+  at_random_states(17, [&](const Fixture& f, Workspace& ws, const test::RandomState& x) {
+    Workspace clean(f.m);
+    update_kinematics(f.m, clean, x.q);
+    bias_torque(f.m, f.params.layout, f.pi, clean, x.v, fresh);
+    // A reference pass of q̇ = x.qd left its velocities: a bias of another q̇ must not use them.
+    reference_pass(f.m, ws, x.qd, x.v, x.a);
+    CHECK(ws.velocities_are(x.qd));
+    CHECK_FALSE(ws.velocities_are(x.v));
+    bias_torque(f.m, f.params.layout, f.pi, ws, x.v, reused);
+    CHECK((fresh - reused).norm() <= 1e-12 * (1.0 + fresh.norm()));
+    CHECK_THROWS_AS(bias_torque_after_pass(f.m, f.params.layout, f.pi, ws, x.qd, reused),
+                    std::logic_error);  // they are of x.v now
+    // New kinematics forget them.
+    update_kinematics(f.m, ws, x.q);
+    CHECK_FALSE(ws.velocities_are(x.v));
   });
 }
 

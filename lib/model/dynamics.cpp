@@ -1,6 +1,7 @@
 #include "model/dynamics.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 #include "model/planar_dynamics.hpp"
 #include "model/recursion.hpp"
@@ -54,6 +55,7 @@ void reference_pass(const Model& model, Workspace& ws, const VectorN& qd, const 
   } else {
     detail::reference_pass(model, ws, qd, v, a, gravity);
   }
+  ws.mark_velocities(qd);
 }
 
 void slotine_li_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
@@ -135,6 +137,12 @@ void newton_euler_bias(const Model& model, const ParameterLayout& layout, const 
                        Workspace& ws, const VectorN& qd, VectorN& tau) {
   // With v = q̇ the Slotine–Li force reduces to the plain Newton–Euler I A + V ×* (I V).
   const int n = model.dof();
+  if constexpr (velocities_ready) {
+    if (!ws.velocities_are(qd))
+      throw std::logic_error("bias_torque_after_pass: the body velocities are not of this q̇");
+  } else {
+    ws.mark_velocities(qd);  // (computed below)
+  }
   if (model.planar.enabled) {
     planar_pass::body_bias(model, pi, ws, qd, velocities_ready, tau);
     add_joint_terms(model, layout, pi, ws, qd, tau);
@@ -170,7 +178,11 @@ void newton_euler_bias(const Model& model, const ParameterLayout& layout, const 
 
 void bias_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                  Workspace& ws, const VectorN& qd, VectorN& tau) {
-  newton_euler_bias<false>(model, layout, pi, ws, qd, tau);
+  if (ws.velocities_are(qd)) {  // a reference pass of this q and q̇ left them
+    newton_euler_bias<true>(model, layout, pi, ws, qd, tau);
+  } else {
+    newton_euler_bias<false>(model, layout, pi, ws, qd, tau);
+  }
 }
 
 void bias_torque_after_pass(const Model& model, const ParameterLayout& layout,

@@ -54,13 +54,13 @@ void friction_torque(const Model& model, const ParameterLayout& layout, const Pa
                      const VectorN& qd, VectorN& R);
 
 // C(q,q̇)q̇ + g(q) + τ_s(q) + R(q̇) by the plain recursive Newton–Euler pass (the Slotine–Li pass with
-// v = q̇, a = 0, at less cost).
+// v = q̇, a = 0, at less cost). Body velocities that a reference_pass (or bias_torque) of the
+// same q and q̇ left in ws (Workspace::velocities_are) are reused: one velocity recursion less.
 void bias_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                  Workspace& ws, const VectorN& qd, VectorN& tau);
 
-// The same, reusing the body velocities (ws.V or ws.pV) that a reference_pass for the same q and
-// q̇ left
-// (a closed loop's plant after its passivity-based law): saves one velocity recursion.
+// The same, always reusing the body velocities (ws.V or ws.pV) that a reference_pass for the
+// same q and q̇ left (std::logic_error if ws holds none of this q̇).
 void bias_torque_after_pass(const Model& model, const ParameterLayout& layout,
                             const ParamVector& pi, Workspace& ws, const VectorN& qd, VectorN& tau);
 

@@ -36,6 +36,7 @@ Workspace::Workspace(const Model& model)
 
 void update_kinematics(const Model& model, Workspace& ws, const VectorN& q) {
   ws.q = q;
+  ws.velocities_valid = false;
   Mat3 R_parent = Mat3::Identity();
   Vec3 p_parent = Vec3::Zero();
   for (int i = 0; i < model.dof(); ++i) {
@@ -50,13 +51,16 @@ void update_kinematics(const Model& model, Workspace& ws, const VectorN& q) {
       const Mat3& P = joint.placement_rotation;
       R_local.col(0) = P.col(0) * c + P.col(1) * s;
       R_local.col(1) = P.col(1) * c - P.col(0) * s;
-      ws.S[i] << 0, 0, 1, 0, 0, 0;
+      ws.S[i].setZero();
+      ws.S[i][2] = 1;
     } else if (joint.type == JointType::Revolute) {
       R_local = R_local * spatial::axis_rotation(joint.axis, ws.joint_cos[i], ws.joint_sin[i]);
-      ws.S[i] << joint.axis, Vec3::Zero();
+      ws.S[i].head<3>() = joint.axis;
+      ws.S[i].tail<3>().setZero();
     } else {
       r_local += joint.placement_rotation * (joint.axis * q[i]);
-      ws.S[i] << Vec3::Zero(), joint.axis;
+      ws.S[i].head<3>().setZero();
+      ws.S[i].tail<3>() = joint.axis;
     }
     ws.X[i].E = R_local.transpose();
     ws.X[i].r = r_local;

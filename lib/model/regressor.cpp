@@ -11,6 +11,7 @@ void standard_regressor(const Model& model, const ParameterLayout& layout, Works
                         const VectorN& qd, const VectorN& v, const VectorN& a, RegressorMatrix& Y) {
   const int n = model.dof();
   detail::reference_pass(model, ws, qd, v, a, true);
+  if (!model.planar.enabled) ws.mark_velocities(qd);  // (a planar chain's bias reads pV)
   Y.setZero(n, layout.size);
   for (int i = 0; i < n; ++i) {
     // Φ_i with f_i = Φ_i π_i: the body force of detail::slotine_li_body_force, linear in π_i.

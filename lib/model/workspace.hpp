@@ -1,6 +1,7 @@
 #pragma once
 // Every mutable buffer the model algorithms need, sized once for one model. One workspace per
 // thread: the model stays const and shared, so campaigns run without locks.
+#include <algorithm>
 #include <vector>
 
 #include "model/chain.hpp"
@@ -31,6 +32,19 @@ struct Workspace {
   std::vector<planar::Transform> pX;
   std::vector<planar::Vec3p> pV, pVr, pAr, pf;
   std::vector<planar::Params> pIc;
+  // The q̇ from which the body velocities that the Newton–Euler bias reads (pV on a planar
+  // chain, else V) were last computed, at the current kinematics (update_kinematics forgets
+  // it). The plant's bias after a law's reference pass reuses them only if they are of its q̇.
+  VectorN velocities_qd;
+  bool velocities_valid = false;
+  void mark_velocities(const VectorN& qd) {
+    velocities_qd = qd;
+    velocities_valid = true;
+  }
+  bool velocities_are(const VectorN& qd) const {
+    return velocities_valid && velocities_qd.size() == qd.size() &&
+           std::equal(qd.begin(), qd.end(), velocities_qd.begin());
+  }
   // Joint-space buffers.
   MatrixN M;
   VectorN tau, zero, unit;

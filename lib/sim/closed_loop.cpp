@@ -66,18 +66,9 @@ void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t
     ws.mass_matrix_ok = mws.mass_factor.ok();
     return;
   }
-  // The passivity-based and computed-torque laws left the body velocities of this q̇ in the
-  // model workspace (one reference_pass); the plant's Newton–Euler pass reuses them.
-  const control::ControllerKind kind = e.controller.config.kind;
-  const bool velocities_ready =
-      (!sampled_law || !xdot) && (kind == control::ControllerKind::RobustPassivity ||
-                                  kind == control::ControllerKind::Passivity ||
-                                  kind == control::ControllerKind::ComputedTorque);
-  if (velocities_ready) {
-    model::bias_torque_after_pass(e.model, e.params.layout, e.plant.pi, mws, ws.qd, mws.tau);
-  } else {
-    model::bias_torque(e.model, e.params.layout, e.plant.pi, mws, ws.qd, mws.tau);
-  }
+  // The passivity-based and computed-torque laws leave the body velocities of this q and q̇ in
+  // the model workspace (one reference_pass); the plant's Newton–Euler pass reuses them.
+  model::bias_torque(e.model, e.params.layout, e.plant.pi, mws, ws.qd, mws.tau);
   mws.tau = ws.signals.u - ws.T_e - mws.tau;
   mws.mass_factor.solve(mws.tau, ws.qdd);
   // Cholesky fails exactly when the plant's M is not positive definite.
