@@ -3,11 +3,13 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "campaign/sample_draw.hpp"
 #include "io/json_output.hpp"
 #include "io/run_report.hpp"
 #include "model/kinematics.hpp"
 #include "model/regressor.hpp"
 #include "sim/simulate.hpp"
+#include "spec/campaign_loader.hpp"
 #include "spec/experiment_loader.hpp"
 #include "test_support.hpp"
 
@@ -206,6 +208,27 @@ TEST_CASE("samples a step passes on its way to a stop are all recorded", "[sim]"
         CHECK(std::abs(x_coarse[c] - x_fine[c]) <= 1e-5 * (1 + std::abs(x_fine[c])));
       }
   }
+}
+
+TEST_CASE("a plant whose solver fails on a smooth stretch restarts and completes", "[sim][slow]") {
+  // Sample 973 of the low-impedance campaign: on the step after t = 0.7121 s (swing, no contact)
+  // CVODE's error test failed 7 times with h shrinking from 3.2 ms to 3.3e-8 s, while the same
+  // plant passes on another step sequence (a 0.75 s run). A fresh start from the accepted state
+  // gets past it.
+  const auto spec = spec::load_experiment(
+      test::source_path("experiments/campaign_low_impedance.json"), {"/output/timeseries=false"});
+  const auto campaign = spec::build_campaign(spec);
+  const auto& plan = campaign.plan;
+  const auto draw = campaign::draw_sample(plan.base, plan.uncertainty, plan.seed, 973);
+  const sim::Experiment e =
+      draw.physical ? campaign::sample_experiment(plan.base, draw) : plan.base;
+  const sim::RunResult r = sim::simulate(e);
+  INFO(r.reason);
+  CHECK(r.ok);
+  CHECK(r.end_time_s == e.duration_s);
+  if (r.solver.restarts == 0)
+    WARN("sample 973 no longer needs a restart: the path was not exercised");
+  CHECK(r.solver.restarts <= 5);
 }
 
 TEST_CASE("an unstable target impedance ends with a failed status and a reason", "[sim]") {

@@ -359,3 +359,23 @@ TEST_CASE("ode: step fails as too much work after max_steps_per_output towards o
   // A new pending output starts a new count.
   CHECK(ode.step(200.0, 1000.0).status == AdvanceStatus::Reached);
 }
+
+TEST_CASE("ode: a restart continues from the given state with a fresh history, counted apart",
+          "[ode]") {
+  double lambda = 2.0;
+  OdeOptions opt;
+  opt.rtol = 1e-8;
+  opt.atol = 1e-14;
+  OdeIntegrator ode(make_system(1, decay_rhs, &lambda), opt);
+  const double x0 = 1.0;
+  ode.reset(0.0, &x0);
+  REQUIRE(ode.advance(0.5).status == AdvanceStatus::Reached);
+  const double x_half = ode.state()[0];
+  ode.restart(0.5, &x_half);
+  CHECK(ode.statistics().restarts == 1);
+  CHECK(ode.statistics().reinits == 0);
+  REQUIRE(ode.advance(1.0).status == AdvanceStatus::Reached);
+  CHECK(std::abs(ode.state()[0] - std::exp(-lambda)) <= 20 * opt.rtol * std::exp(-lambda));
+  ode.reset(0.0, &x0);
+  CHECK(ode.statistics().restarts == 0);
+}

@@ -18,7 +18,8 @@ nlohmann::json solver_json(const sim::OdeStatistics& s) {
           {"nonlinear_iterations", s.nonlinear_iterations},
           {"nonlinear_convergence_failures", s.nonlinear_convergence_failures},
           {"root_evals", s.root_evals},
-          {"reinits", s.reinits}};
+          {"reinits", s.reinits},
+          {"restarts", s.restarts}};
 }
 
 const char* law_name(control::RobustLaw law) {

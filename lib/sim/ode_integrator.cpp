@@ -196,7 +196,9 @@ AdvanceResult failure(const Impl& m, int flag, double t_reached, double t_out) {
   const char* kind = m.nonfinite_seen           ? "non_finite"
                      : flag == CV_TOO_MUCH_WORK ? "too_much_work"
                                                 : "solver_error";
-  return {AdvanceStatus::Failed, t_reached, std::move(reason), kind};
+  const bool restartable = (flag == CV_ERR_FAILURE || flag == CV_CONV_FAILURE) &&
+                           !m.nonfinite_seen && !m.rhs_failed_seen;
+  return {AdvanceStatus::Failed, t_reached, std::move(reason), kind, restartable};
 }
 
 }  // namespace
@@ -289,6 +291,12 @@ void OdeIntegrator::reinit(double t, const double* x) {
   m.t = t;
   m.nonfinite_retries = 0;
   std::fill(m.root_dirs.begin(), m.root_dirs.end(), 0);
+}
+
+void OdeIntegrator::restart(double t, const double* x) {
+  reinit(t, x);
+  --impl_->base.reinits;
+  ++impl_->base.restarts;
 }
 
 AdvanceResult OdeIntegrator::advance(double t_out, double t_stop) {

@@ -51,6 +51,7 @@ struct OdeStatistics {
   long nonlinear_convergence_failures = 0;
   long root_evals = 0;
   long reinits = 0;
+  long restarts = 0;        // restart() calls: fresh starts after a failed step
   double last_step = 0;     // last step size actually taken
   double current_time = 0;  // CVODE's internal time (may lie past the last output time)
 };
@@ -63,6 +64,10 @@ struct AdvanceResult {
   double t = 0;        // t_out, the root time, or the last time reached before a failure
   std::string reason;  // empty unless Failed
   std::string kind;    // Failed only: "too_much_work", "non_finite" or "solver_error"
+  // Failed only: the error test or the corrector failed repeatedly on a finite right-hand side.
+  // The state at t passed its error test; the failure is of the step after it, so a restart()
+  // there (a fresh multistep history) may get past it.
+  bool restartable = false;
 };
 
 class OdeIntegrator {
@@ -82,6 +87,8 @@ class OdeIntegrator {
   AdvanceResult advance(double t_out, double t_stop = -1);
   // Restart after a discontinuity (e.g. a velocity jump at a root), keeping the statistics.
   void reinit(double t, const double* x);
+  // The same after a restartable failure, counted in statistics().restarts instead of reinits.
+  void restart(double t, const double* x);
   // One internal step towards t_stop, never past it (CV_ONE_STEP): returns Reached at the step's
   // end, Stopped when it ended at t_stop, Root at the first root within it, or Failed. The
   // solution inside the step is then read with interpolate(), so outputs cost no solver call.

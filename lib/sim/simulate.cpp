@@ -31,6 +31,10 @@ std::vector<std::string> timeseries_columns(const Experiment& e) {
 
 namespace {
 
+// Restarts from the last accepted state after a restartable solver failure, per run; each must
+// be later in time than the one before.
+constexpr int kMaxSolverRestarts = 5;
+
 void write_row(const Experiment& e, const ClosedLoopWorkspace& ws, double t, double V,
                std::vector<double>& row) {
   row.clear();
@@ -222,6 +226,8 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
     }
     return true;
   };
+  int restarts = 0;
+  double last_restart_t = -INFINITY;
   while (k <= n_out) {
     if (cancel && cancel->load(std::memory_order_relaxed)) {
       result.ok = false;
@@ -247,8 +253,24 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
         integrator.step(t_sample, coincide ? t_sample : std::min(t_stop, e.duration_s));
     const double* state = integrator.state();
     t_reached = step.t;
+    if (step.status == AdvanceStatus::Failed && step.restartable && restarts < kMaxSolverRestarts &&
+        step.t > last_restart_t) {
+      // The error test or the corrector failed repeatedly on the step after an accepted state,
+      // h shrinking to ~1e-8 s on a smooth stretch: the multistep history, not the state, is at
+      // fault (the same plant passes on another step sequence). Start afresh from that state.
+      ++restarts;
+      last_restart_t = step.t;
+      x_hold.assign(state, state + e.n_states());
+      integrator.restart(step.t, x_hold.data());
+      continue;
+    }
     if (step.status == AdvanceStatus::Failed) {
-      fail("solver: " + step.reason, step.kind);
+      std::string reason = step.reason;
+      if (restarts > 0)
+        reason.append("; after ")
+            .append(std::to_string(restarts))
+            .append(" restart(s) of the solver");
+      fail("solver: " + reason, step.kind);
       if (!std::isnan(ws.mass_matrix_failure_t)) {
         // The right-hand side refused a state where the plant's M(q) is not positive definite.
         std::ostringstream os;
