@@ -76,6 +76,17 @@ OdeSystem make_system(int n, decltype(OdeSystem::rhs) rhs, void* ctx = nullptr) 
   return s;
 }
 
+// x' = -λx from x(0) = 1; atol 1e-14 keeps the error relative all the way down.
+OdeIntegrator decay_from_one(double* lambda, double rtol) {
+  OdeOptions opt;
+  opt.rtol = rtol;
+  opt.atol = 1e-14;
+  OdeIntegrator ode(make_system(1, decay_rhs, lambda), opt);
+  const double x0 = 1.0;
+  ode.reset(0.0, &x0);
+  return ode;
+}
+
 }  // namespace
 
 TEST_CASE("ode: exponential decay matches exp(-lambda t) to 10 rtol per unit of lambda t",
@@ -286,12 +297,8 @@ TEST_CASE("ode: reset then advance is bit-identical to a fresh integrator", "[od
 TEST_CASE("ode: one step at a time, read anywhere inside the step, stopped exactly at t_stop",
           "[ode]") {
   double lambda = 2.0;
-  OdeOptions opt;
-  opt.rtol = 1e-8;
-  opt.atol = 1e-14;
-  OdeIntegrator ode(make_system(1, decay_rhs, &lambda), opt);
-  const double x0 = 1.0;
-  ode.reset(0.0, &x0);
+  const double rtol = 1e-8;
+  OdeIntegrator ode = decay_from_one(&lambda, rtol);
   double t_prev = 0;
   int steps = 0;
   for (;;) {
@@ -306,7 +313,7 @@ TEST_CASE("ode: one step at a time, read anywhere inside the step, stopped exact
       double x = 0, xdot = 0;
       REQUIRE(ode.interpolate(t, &x, &xdot));
       const double exact = std::exp(-lambda * t);
-      CHECK(std::abs(x - exact) <= 10 * opt.rtol * std::max(1.0, lambda * t) * exact);
+      CHECK(std::abs(x - exact) <= 10 * rtol * std::max(1.0, lambda * t) * exact);
       CHECK(std::abs(xdot + lambda * exact) <= 1e-4 * lambda * exact);
     }
     t_prev = r.t;
@@ -363,19 +370,16 @@ TEST_CASE("ode: step fails as too much work after max_steps_per_output towards o
 TEST_CASE("ode: a restart continues from the given state with a fresh history, counted apart",
           "[ode]") {
   double lambda = 2.0;
-  OdeOptions opt;
-  opt.rtol = 1e-8;
-  opt.atol = 1e-14;
-  OdeIntegrator ode(make_system(1, decay_rhs, &lambda), opt);
-  const double x0 = 1.0;
-  ode.reset(0.0, &x0);
+  const double rtol = 1e-8;
+  OdeIntegrator ode = decay_from_one(&lambda, rtol);
   REQUIRE(ode.advance(0.5).status == AdvanceStatus::Reached);
   const double x_half = ode.state()[0];
   ode.restart(0.5, &x_half);
   CHECK(ode.statistics().restarts == 1);
   CHECK(ode.statistics().reinits == 0);
   REQUIRE(ode.advance(1.0).status == AdvanceStatus::Reached);
-  CHECK(std::abs(ode.state()[0] - std::exp(-lambda)) <= 20 * opt.rtol * std::exp(-lambda));
+  CHECK(std::abs(ode.state()[0] - std::exp(-lambda)) <= 20 * rtol * std::exp(-lambda));
+  const double x0 = 1.0;
   ode.reset(0.0, &x0);
   CHECK(ode.statistics().restarts == 0);
 }
