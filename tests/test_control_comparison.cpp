@@ -166,6 +166,27 @@ TEST_CASE("the finite-state controller with a single phase equals a fixed spring
   require_same_run(sim::simulate(fixed.experiment), sim::simulate(scheduled.experiment));
 }
 
+TEST_CASE("the step budget is per stretch between stops, not per output sample",
+          "[control][sim][digital]") {
+  // 4 kHz control samples stop the solver 8,000 times in 2 s; at 1 Hz output 4,000 steps fall
+  // between two output samples. A budget of 50 steps applies to each stretch between stops,
+  // so the output rate cannot decide whether the run passes.
+  for (const char* rate : {"1", "1000"}) {
+    const sim::RunResult r = sim::simulate(
+        planar_ic({"/controller/digital={\"enabled\": true, \"sample_rate_hz\": 4000}",
+                   std::string("/output/rate_hz=") + rate, "/integrator/max_steps_per_output=50"})
+            .experiment);
+    INFO("output " << rate << " Hz: " << r.reason);
+    CHECK(r.ok);
+    CHECK(r.control_steps == 8000);
+  }
+  // Without the stops the same budget is too small for 1 s between samples.
+  const sim::RunResult r = sim::simulate(
+      planar_ic({"/output/rate_hz=1", "/integrator/max_steps_per_output=50"}).experiment);
+  CHECK_FALSE(r.ok);
+  CHECK(r.failure == "too_much_work");
+}
+
 TEST_CASE("the digital controller converges to the continuous one as the sample rate grows",
           "[control][sim][digital]") {
   RecordingSink continuous;

@@ -290,6 +290,7 @@ void OdeIntegrator::reinit(double t, const double* x) {
   m.check(CVodeReInit(m.mem, t, m.y), "CVodeReInit");
   m.t = t;
   m.nonfinite_retries = 0;
+  m.steps_towards_output = 0;  // each stretch between stops has the whole budget
   std::fill(m.root_dirs.begin(), m.root_dirs.end(), 0);
 }
 

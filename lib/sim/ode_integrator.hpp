@@ -18,8 +18,9 @@ struct OdeOptions {
   std::vector<double> atol_per_state;  // empty: scalar atol; else one per state
   double initial_step = 0;             // 0: CVODE chooses
   double max_step = 0;                 // 0: unlimited
-  long max_steps_per_output = 100000;  // per advance() call
-  int max_order = 0;                   // 0: CVODE default (5 for BDF, 12 for Adams)
+  // Per advance() call; in step(), per pending output and counted afresh after a reinit().
+  long max_steps_per_output = 100000;
+  int max_order = 0;  // 0: CVODE default (5 for BDF, 12 for Adams)
   double min_step = 0;
   // Newton matrix reuse, in steps (0: CVODE's defaults of 20 and 51). The closed loop's
   // Jacobian moves fast through contact transients; a matrix at most 5 steps old halves the
@@ -93,8 +94,8 @@ class OdeIntegrator {
   // end, Stopped when it ended at t_stop, Root at the first root within it, or Failed. The
   // solution inside the step is then read with interpolate(), so outputs cost no solver call.
   // t_next_output is the first output time not yet reached: at most max_steps_per_output steps
-  // may be taken while the same one is pending. It does not change the steps taken, so the
-  // output rate never changes the trajectory.
+  // may be taken while the same one is pending, counted afresh after each reinit(). It does not
+  // change the steps taken, so the output rate never changes the trajectory.
   AdvanceResult step(double t_next_output, double t_stop);
   // x(t) and, unless xdot is null, ẋ(t) from the last step's interpolating polynomial
   // (CVodeGetDky); t must lie within that step. Unlike f(t, x) at an interpolated x, this ẋ's

@@ -280,12 +280,19 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
       }
       break;
     }
+    // Every stop due by now is taken here, also one that the snap to a sample passed over, and
+    // one that a root landed on.
+    const double due = step.t + 1e-12 * std::max(1.0, step.t);
+    const bool root = step.status == AdvanceStatus::Root;
+    const bool stop_due = (step.status == AdvanceStatus::Stopped || root) && t_stop <= due;
+    // The samples this step passed come from its polynomial, each checked; one at a due stop is
+    // taken there, with the exact state. Then the state at the step's end is checked.
+    if (!record_outputs_until(stop_due ? step.t - 1e-12 * std::max(1.0, step.t) : step.t)) break;
     if (unhealthy(state, step.t)) break;
-    if (step.status == AdvanceStatus::Root) {
-      // The samples up to the root lie in this step; then the touchdown or lift-off: the
-      // contact force's slope jumps, so restart the multistep history there instead of
-      // letting BDF interpolate across the kink.
-      if (!record_outputs_until(step.t)) break;
+    if (!root && !stop_due) continue;
+    if (root) {
+      // A touchdown or lift-off: the contact force's slope jumps, so restart the multistep
+      // history there instead of letting BDF interpolate across the kink.
       const auto& dirs = integrator.root_directions();
       for (int p = 0; p < static_cast<int>(dirs.size()); ++p) {
         if (dirs[p] == 0) continue;
@@ -298,19 +305,11 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
             control::contact_event_phase(in_contact[ph.heel_slot], in_contact[ph.toe_slot]);
         control::switch_phase(*schedule, ws.schedule_state, phase, step.t);
       }
-      x_hold.assign(state, state + e.n_states());
-      integrator.reinit(step.t, x_hold.data());
-      continue;
     }
-    // Every stop due by now is taken here, also one that the snap to a sample passed over.
-    const double due = step.t + 1e-12 * std::max(1.0, step.t);
-    if (step.status == AdvanceStatus::Stopped && t_stop <= due) {
-      // The samples this step passed before the stop come from its polynomial; one at the stop
-      // is taken there, with the exact state.
-      if (!record_outputs_until(step.t - 1e-12 * std::max(1.0, step.t))) break;
+    x_hold.assign(state, state + e.n_states());
+    if (stop_due) {
       const bool at_sample =
           k <= n_out && std::abs(sample_time(k) - step.t) <= 1e-12 * std::max(1.0, step.t);
-      x_hold.assign(state, state + e.n_states());
       if (t_control <= due) {  // u_k is in force from t_k on: sample before recording
         digital_control_step(e, ws, step.t, x_hold.data());
         ++control_index;
@@ -321,10 +320,8 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
         latch_robust_term(step.t, x_hold.data());
         ++hold_index;
       }
-      integrator.reinit(step.t, x_hold.data());
-      continue;
     }
-    if (!record_outputs_until(step.t)) break;
+    integrator.reinit(step.t, x_hold.data());
   }
   result.end_time_s = t_reached;
   result.solver = integrator.statistics();
