@@ -76,6 +76,17 @@ OdeSystem make_system(int n, decltype(OdeSystem::rhs) rhs, void* ctx = nullptr) 
   return s;
 }
 
+// A ball in free fall (x, v) with its height as the root function, at rtol 1e-10.
+OdeIntegrator falling_ball() {
+  OdeSystem sys = make_system(2, ball_rhs);
+  sys.n_roots = 1;
+  sys.roots = ball_roots;
+  OdeOptions opt;
+  opt.rtol = 1e-10;
+  opt.atol = 1e-12;
+  return OdeIntegrator(sys, opt);
+}
+
 // x' = -λx from x(0) = 1; atol 1e-14 keeps the error relative all the way down.
 OdeIntegrator decay_from_one(double* lambda, double rtol) {
   OdeOptions opt;
@@ -135,13 +146,7 @@ TEST_CASE("ode: harmonic oscillator conserves energy over 10 periods (BDF and Ad
 }
 
 TEST_CASE("ode: bouncing ball touchdowns are located and reported as falling", "[ode]") {
-  OdeSystem sys = make_system(2, ball_rhs);
-  sys.n_roots = 1;
-  sys.roots = ball_roots;
-  OdeOptions opt;
-  opt.rtol = 1e-10;
-  opt.atol = 1e-12;
-  OdeIntegrator ode(sys, opt);
+  OdeIntegrator ode = falling_ball();
   const double h0 = 10.0, restitution = 0.8;
   const double x0[2] = {h0, 0.0};
   ode.reset(0.0, x0);
@@ -331,13 +336,7 @@ TEST_CASE("ode: one step at a time, read anywhere inside the step, stopped exact
 }
 
 TEST_CASE("ode: step reports the first root inside a step, as advance does", "[ode]") {
-  OdeSystem sys = make_system(2, ball_rhs);
-  sys.n_roots = 1;
-  sys.roots = ball_roots;
-  OdeOptions opt;
-  opt.rtol = 1e-10;
-  opt.atol = 1e-12;
-  OdeIntegrator ode(sys, opt);
+  OdeIntegrator ode = falling_ball();
   const double x0[2] = {10.0, 0.0};
   ode.reset(0.0, x0);
   AdvanceResult r;
