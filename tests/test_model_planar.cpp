@@ -21,6 +21,18 @@ bool close(const VectorN& a, const VectorN& b) {
   return (a - b).norm() <= kTol * (1.0 + b.norm());
 }
 
+// Kinematics of q on both paths of one chain, and M(q) the same on both.
+void same_kinematics_and_mass_matrix(const Model& planar_model, const Model& spatial_model,
+                                     const ParamVector& pi, Workspace& wp, Workspace& wsp,
+                                     const VectorN& q) {
+  update_kinematics(planar_model, wp, q);
+  update_kinematics(spatial_model, wsp, q);
+  MatrixN Mp, Ms;
+  mass_matrix(planar_model, pi, wp, Mp);
+  mass_matrix(spatial_model, pi, wsp, Ms);
+  CHECK((Mp - Ms).norm() <= kTol * Ms.norm());
+}
+
 Mat3 random_rotation(std::mt19937_64& rng) {
   std::normal_distribution<double> g;
   const Vec3 axis = Vec3(g(rng), g(rng), g(rng)).normalized();
@@ -93,12 +105,7 @@ TEST_CASE("the planar passes equal the spatial ones at random states", "[model][
     for (int s = 0; s < kStates; ++s) {
       INFO(name << " state " << s);
       const auto x = test::random_state(planar_model, rng);
-      update_kinematics(planar_model, wp, x.q);
-      update_kinematics(spatial_model, wsp, x.q);
-      MatrixN Mp, Ms;
-      mass_matrix(planar_model, pi, wp, Mp);
-      mass_matrix(spatial_model, pi, wsp, Ms);
-      CHECK((Mp - Ms).norm() <= kTol * Ms.norm());
+      same_kinematics_and_mass_matrix(planar_model, spatial_model, pi, wp, wsp, x.q);
       VectorN tp, ts;
       slotine_li_torque(planar_model, params.layout, pi, wp, x.qd, x.v, x.a, tp);
       slotine_li_torque(spatial_model, params.layout, pi, wsp, x.qd, x.v, x.a, ts);
@@ -164,12 +171,7 @@ TEST_CASE("a tilted plane with scrambled frames: the planar passes equal the spa
     for (int s = 0; s < 20; ++s) {
       INFO("chain " << chain << " state " << s);
       const auto x = test::random_state(planar_model, rng);
-      update_kinematics(planar_model, wp, x.q);
-      update_kinematics(spatial_model, wsp, x.q);
-      MatrixN Mp, Ms;
-      mass_matrix(planar_model, pi, wp, Mp);
-      mass_matrix(spatial_model, pi, wsp, Ms);
-      CHECK((Mp - Ms).norm() <= kTol * Ms.norm());
+      same_kinematics_and_mass_matrix(planar_model, spatial_model, pi, wp, wsp, x.q);
       VectorN tp, ts;
       bias_torque(planar_model, params.layout, pi, wp, x.qd, tp);
       bias_torque(spatial_model, params.layout, pi, wsp, x.qd, ts);

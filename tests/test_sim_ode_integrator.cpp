@@ -87,15 +87,19 @@ OdeIntegrator falling_ball() {
   return OdeIntegrator(sys, opt);
 }
 
-// x' = -λx from x(0) = 1; atol 1e-14 keeps the error relative all the way down.
-OdeIntegrator decay_from_one(double* lambda, double rtol) {
-  OdeOptions opt;
-  opt.rtol = rtol;
-  opt.atol = 1e-14;
+// x' = -λx from x(0) = 1.
+OdeIntegrator decay_from_one(double* lambda, const OdeOptions& opt) {
   OdeIntegrator ode(make_system(1, decay_rhs, lambda), opt);
   const double x0 = 1.0;
   ode.reset(0.0, &x0);
   return ode;
+}
+// The same at rtol with atol 1e-14, which keeps the error relative all the way down.
+OdeIntegrator decay_from_one(double* lambda, double rtol) {
+  OdeOptions opt;
+  opt.rtol = rtol;
+  opt.atol = 1e-14;
+  return decay_from_one(lambda, opt);
 }
 
 }  // namespace
@@ -212,9 +216,7 @@ TEST_CASE("ode: a tiny step budget gives Failed with too much work", "[ode]") {
   double lambda = 1.0;
   OdeOptions opt;
   opt.max_steps_per_output = 5;
-  OdeIntegrator ode(make_system(1, decay_rhs, &lambda), opt);
-  const double x0 = 1.0;
-  ode.reset(0.0, &x0);
+  OdeIntegrator ode = decay_from_one(&lambda, opt);
   const AdvanceResult r = ode.advance(100.0);
   REQUIRE(r.status == AdvanceStatus::Failed);
   INFO(r.reason);
@@ -354,9 +356,7 @@ TEST_CASE("ode: step fails as too much work after max_steps_per_output towards o
   double lambda = 1.0;
   OdeOptions opt;
   opt.max_steps_per_output = 5;
-  OdeIntegrator ode(make_system(1, decay_rhs, &lambda), opt);
-  const double x0 = 1.0;
-  ode.reset(0.0, &x0);
+  OdeIntegrator ode = decay_from_one(&lambda, opt);
   for (int i = 0; i < 5; ++i) REQUIRE(ode.step(100.0, 1000.0).status == AdvanceStatus::Reached);
   const AdvanceResult r = ode.step(100.0, 1000.0);
   REQUIRE(r.status == AdvanceStatus::Failed);

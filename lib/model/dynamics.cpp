@@ -137,12 +137,7 @@ void newton_euler_bias(const Model& model, const ParameterLayout& layout, const 
                        Workspace& ws, const VectorN& qd, VectorN& tau) {
   // With v = q̇ the Slotine–Li force reduces to the plain Newton–Euler I A + V ×* (I V).
   const int n = model.dof();
-  if constexpr (velocities_ready) {
-    if (!ws.velocities_are(qd))
-      throw std::logic_error("bias_torque_after_pass: the body velocities are not of this q̇");
-  } else {
-    ws.mark_velocities(qd);  // (computed below)
-  }
+  if constexpr (!velocities_ready) ws.mark_velocities(qd);  // (computed below)
   if (model.planar.enabled) {
     planar_pass::body_bias(model, pi, ws, qd, velocities_ready, tau);
     add_joint_terms(model, layout, pi, ws, qd, tau);
@@ -187,6 +182,8 @@ void bias_torque(const Model& model, const ParameterLayout& layout, const ParamV
 
 void bias_torque_after_pass(const Model& model, const ParameterLayout& layout,
                             const ParamVector& pi, Workspace& ws, const VectorN& qd, VectorN& tau) {
+  if (!ws.velocities_are(qd))
+    throw std::logic_error("bias_torque_after_pass: the body velocities are not of this q̇");
   newton_euler_bias<true>(model, layout, pi, ws, qd, tau);
 }
 

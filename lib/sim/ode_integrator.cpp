@@ -82,6 +82,18 @@ struct OdeIntegrator::Impl {
     throw std::invalid_argument(msg);
   }
 
+  // A new CVODE segment from (t, x), keeping the statistics: CVodeReInit zeroes CVODE's own
+  // counters, so they are added to base first.
+  void start_segment(double t_new, const double* x) {
+    add(base, segment());
+    load(x);
+    check(CVodeReInit(mem, t_new, y), "CVodeReInit");
+    t = t_new;
+    nonfinite_retries = 0;
+    steps_towards_output = 0;  // each stretch between stops has the whole budget
+    std::fill(root_dirs.begin(), root_dirs.end(), 0);
+  }
+
   void load(const double* x) {
     double* d = NV_DATA_S(y);
     if (x != d) std::memmove(d, x, sizeof(double) * static_cast<size_t>(system.n_states));
@@ -283,20 +295,12 @@ void OdeIntegrator::reset(double t0, const double* x0) {
 }
 
 void OdeIntegrator::reinit(double t, const double* x) {
-  Impl& m = *impl_;
-  Impl::add(m.base, m.segment());  // CVodeReInit zeroes CVODE's counters
-  ++m.base.reinits;
-  m.load(x);
-  m.check(CVodeReInit(m.mem, t, m.y), "CVodeReInit");
-  m.t = t;
-  m.nonfinite_retries = 0;
-  m.steps_towards_output = 0;  // each stretch between stops has the whole budget
-  std::fill(m.root_dirs.begin(), m.root_dirs.end(), 0);
+  impl_->start_segment(t, x);
+  ++impl_->base.reinits;
 }
 
 void OdeIntegrator::restart(double t, const double* x) {
-  reinit(t, x);
-  --impl_->base.reinits;
+  impl_->start_segment(t, x);
   ++impl_->base.restarts;
 }
 

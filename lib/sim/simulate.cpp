@@ -282,12 +282,13 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
     }
     // Every stop due by now is taken here, also one that the snap to a sample passed over, and
     // one that a root landed on.
-    const double due = step.t + 1e-12 * std::max(1.0, step.t);
+    const double tie = 1e-12 * std::max(1.0, step.t);  // as `coincide` above
+    const double due = step.t + tie;
     const bool root = step.status == AdvanceStatus::Root;
     const bool stop_due = (step.status == AdvanceStatus::Stopped || root) && t_stop <= due;
     // The samples this step passed come from its polynomial, each checked; one at a due stop is
     // taken there, with the exact state. Then the state at the step's end is checked.
-    if (!record_outputs_until(stop_due ? step.t - 1e-12 * std::max(1.0, step.t) : step.t)) break;
+    if (!record_outputs_until(stop_due ? step.t - tie : step.t)) break;
     if (unhealthy(state, step.t)) break;
     if (!root && !stop_due) continue;
     if (root) {
@@ -308,8 +309,7 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
     }
     x_hold.assign(state, state + e.n_states());
     if (stop_due) {
-      const bool at_sample =
-          k <= n_out && std::abs(sample_time(k) - step.t) <= 1e-12 * std::max(1.0, step.t);
+      const bool at_sample = k <= n_out && std::abs(sample_time(k) - step.t) <= tie;
       if (t_control <= due) {  // u_k is in force from t_k on: sample before recording
         digital_control_step(e, ws, step.t, x_hold.data());
         ++control_index;
