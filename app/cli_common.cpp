@@ -1,6 +1,12 @@
 #include "cli_common.hpp"
 
+#include <unistd.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cstdint>
 #include <cstdio>
+#include <system_error>
 
 #include "spec/json_file.hpp"
 #include "spec/overrides.hpp"
@@ -25,16 +31,7 @@ void validate_document(const nlohmann::json& doc, const std::filesystem::path& p
     spec::check_semantics(schema_name, doc, path);
   } catch (const UserError& e) {
     // The file may be fine and the override wrong: point at the --set that wrote the value.
-    for (auto it = sets.rbegin(); it != sets.rend(); ++it) {
-      const std::string pointer = it->substr(0, it->find('='));
-      const std::string& p = e.pointer();
-      if (p == pointer || p.rfind(pointer + "/", 0) == 0) {
-        const std::string hint = "the value comes from --set " + *it;
-        throw UserError(e.file(), e.pointer(), e.message(),
-                        e.hint().empty() ? hint : e.hint() + "; " + hint);
-      }
-    }
-    throw;
+    throw spec::with_override_hint(e, sets);
   }
 }
 
@@ -57,6 +54,59 @@ nlohmann::json load_spec_with_overrides(const std::filesystem::path& path,
   }
   validate_document(doc, path, schema_name, sets);
   return doc;
+}
+
+void check_report_path(const std::string& option, bool given, const std::string& path, bool force,
+                       const std::filesystem::path& out_dir,
+                       const std::vector<std::filesystem::path>& inputs) {
+  namespace fs = std::filesystem;
+  if (!given) return;
+  if (path.empty())
+    throw UserError("", option, "the file name is empty", "e.g. " + option + " junit.xml");
+  std::error_code ec;
+  const fs::path file(path);
+  if (fs::is_directory(file, ec))
+    throw UserError(path, option, "is a directory",
+                    "give a file name, e.g. " + path + "/junit.xml");
+  for (const fs::path& in : inputs) {
+    std::error_code eq;
+    if (fs::exists(file, eq) && fs::equivalent(file, in, eq))
+      throw UserError(path, option, "is an input of this run (" + in.string() + ")",
+                      "write the report to another file");
+  }
+  if (fs::exists(file, ec) && !force)
+    throw UserError(path, option, "the file already exists", "pass --force to overwrite it");
+  const fs::path parent = fs::absolute(file, ec).parent_path();
+  if (!fs::exists(parent, ec)) {
+    // The run creates its output directory and the ones above it: a report there is fine.
+    const fs::path made = fs::weakly_canonical(fs::absolute(out_dir, ec), ec);
+    const fs::path dir = fs::weakly_canonical(parent, ec);
+    const auto [d, m] = std::mismatch(dir.begin(), dir.end(), made.begin(), made.end());
+    if (d == dir.end()) return;
+    throw UserError(path, option, "the directory " + parent.string() + " does not exist",
+                    "create it first, or write the report into --out");
+  }
+  if (!fs::is_directory(parent, ec))
+    throw UserError(path, option, parent.string() + " is not a directory");
+  if (::access(parent.c_str(), W_OK) != 0)
+    throw UserError(path, option, "the directory " + parent.string() + " is not writable");
+}
+
+void check_thread_count(int threads) {
+  if (threads < 0 || threads > kMaxThreads)
+    throw UserError("", "--threads",
+                    "must be 0 (all hardware threads) or 1 to " + std::to_string(kMaxThreads) +
+                        ", got " + std::to_string(threads));
+}
+
+void check_seed_text(const std::string& text) {
+  if (text.empty()) return;
+  std::uint64_t seed = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, seed);
+  if (ec != std::errc() || ptr != end)
+    throw UserError("", "--seed",
+                    "expected an integer 0 to 18446744073709551615, got \"" + text + "\"");
 }
 
 std::string one_line(const std::string& text) {

@@ -30,6 +30,23 @@ nlohmann::json load_spec_with_overrides(const std::filesystem::path& path,
 void validate_document(const nlohmann::json& doc, const std::filesystem::path& path,
                        const std::string& schema_name, const std::vector<std::string>& sets = {});
 
+// Checks a report path given with `option` (--junit) before any work, so that a bad one costs
+// no run and leaves nothing behind: not empty, not a directory, not one of the run's `inputs`,
+// not an existing file unless `force`, and in a writable directory, or in `out_dir` or a
+// directory above it (which the run creates). `given`: the option was on the command line (an empty
+// value is an error).
+void check_report_path(const std::string& option, bool given, const std::string& path, bool force,
+                       const std::filesystem::path& out_dir,
+                       const std::vector<std::filesystem::path>& inputs);
+
+// At most this many worker threads (--threads): more is a mistake, not a machine.
+inline constexpr int kMaxThreads = 1024;
+// Throws UserError for a --threads value outside 0 (all hardware threads) … kMaxThreads.
+void check_thread_count(int threads);
+
+// Throws UserError naming --seed unless `text` is empty or a decimal integer 0 … 2^64 − 1.
+void check_seed_text(const std::string& text);
+
 // The message of an error as one line for stderr (control characters escaped).
 std::string one_line(const std::string& text);
 

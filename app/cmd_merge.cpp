@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 
+#include "campaign/random.hpp"
 #include "campaign/samples_file.hpp"
 #include "commands.hpp"
 #include "io/atomic_file.hpp"
@@ -24,7 +25,7 @@ namespace fs = std::filesystem;
 struct MergeOptions {
   std::string out_dir, junit_file;
   std::vector<std::string> shard_dirs;
-  bool force = false, quiet = false;
+  bool force = false, quiet = false, junit_given = false;
 };
 
 struct Shard {
@@ -112,6 +113,17 @@ int run_merge(const MergeOptions& o) {
     throw UserError("", "", "missing shard(s) " + missing + " of " + std::to_string(count));
 
   const fs::path out(o.out_dir);
+  std::vector<fs::path> inputs;
+  for (const auto& [k, s] : shards) {
+    // The merged result would overwrite the shard it is read from.
+    std::error_code ec;
+    if (fs::exists(out, ec) && fs::equivalent(out, s.dir, ec))
+      throw UserError(o.out_dir, "", "OUT is shard " + std::to_string(k) + " itself",
+                      "give a new directory for the merged campaign");
+    for (const char* f : {"manifest.json", "summary.json", "samples.csv"})
+      inputs.push_back(s.dir / f);
+  }
+  check_report_path("--junit", o.junit_given, o.junit_file, o.force, out, inputs);
   const std::vector<std::string> finals{"samples.csv", "summary.json", "sensitivity.csv",
                                         "manifest.json"};
   io::prepare_output_dir(out, o.force, finals);
@@ -135,7 +147,13 @@ int run_merge(const MergeOptions& o) {
       }
       if (line != header) throw UserError(file.string(), "", "its columns differ from shard 1's");
       while (std::getline(in, line)) {
-        const std::string problem = campaign::parse_sample_row(line, layout, row);
+        std::string problem = campaign::parse_sample_row(line, layout, row);
+        // Sample i's seed follows from (master seed, i) alone, so a row must carry that one.
+        if (problem.empty() &&
+            row.seed != campaign::RandomStream::sample_seed(first["seed"].get<std::uint64_t>(),
+                                                            static_cast<std::uint64_t>(next)))
+          problem = "its seed " + std::to_string(row.seed) + " is not sample " +
+                    std::to_string(next) + "'s";
         if (!problem.empty() || row.index != next)
           throw UserError(
               file.string(), "",
@@ -208,7 +226,10 @@ void add_merge_command(CLI::App& root, Context& ctx) {
   sub->add_option("--junit", o->junit_file, "Also write the checks as a JUnit XML report");
   sub->add_flag("--force", o->force, "Overwrite results already in the output directory");
   sub->add_flag("--quiet", o->quiet, "Print nothing but warnings and errors");
-  sub->callback([o, &ctx] { ctx.exit_code = run_merge(*o); });
+  sub->callback([o, sub, &ctx] {
+    o->junit_given = sub->get_option("--junit")->count() > 0;
+    ctx.exit_code = run_merge(*o);
+  });
 }
 
 }  // namespace rpbc::cli

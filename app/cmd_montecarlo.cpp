@@ -34,7 +34,7 @@ struct MonteCarloOptions {
   long samples = 0;  // 0: the spec's
   std::string seed;  // empty: the spec's
   int threads = 0;   // 0: every hardware thread
-  bool force = false, resume = false, quiet = false;
+  bool force = false, resume = false, quiet = false, junit_given = false;
 };
 
 constexpr const char* kPartial = "samples.csv.partial";
@@ -92,6 +92,7 @@ int run_montecarlo(const MonteCarloOptions& o) {
   const ProgressMode progress_mode = parse_progress_mode(o.progress);
   std::vector<std::string> sets = o.sets;
   if (o.samples > 0) sets.push_back("/campaign/samples=" + std::to_string(o.samples));
+  check_seed_text(o.seed);
   if (!o.seed.empty()) sets.push_back("/campaign/seed=" + o.seed);
   const spec::LoadedSpec spec = spec::load_experiment(o.spec_file, sets);
   const spec::LoadedCampaign loaded = spec::build_campaign(spec);
@@ -100,7 +101,7 @@ int run_montecarlo(const MonteCarloOptions& o) {
                                      spec.path.string());
   const auto [shard, shard_count] = parse_shard(o.shard, plan.samples);
   const campaign::SampleRange range = campaign::shard_range(plan.samples, shard, shard_count);
-  if (o.threads < 0) throw UserError("", "--threads", "must be 0 (all) or positive");
+  check_thread_count(o.threads);
   const int threads = o.threads > 0
                           ? o.threads
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
@@ -132,6 +133,8 @@ int run_montecarlo(const MonteCarloOptions& o) {
                                   spec.checks,
                                   loaded.campaign_checks};
 
+  // A resume repeats the same command, so it may rewrite its own report.
+  check_report_path("--junit", o.junit_given, o.junit_file, o.force || o.resume, out, {spec.path});
   // What is already in the directory decides between a fresh start and a resume.
   bool reopen = false;
   if (o.resume && fs::exists(out / "manifest.json")) {
@@ -171,7 +174,7 @@ int run_montecarlo(const MonteCarloOptions& o) {
     if (o.force)
       for (const auto& f : all) fs::remove(out / f);
   }
-  for (const auto& w : spec.warnings) std::cerr << "rpbc: warning: " << w << '\n';
+  for (const auto& w : spec.warnings) report_note(progress_mode, "warning", w);
 
   io::AppendLog log = [&] {
     if (!reopen) {
@@ -189,8 +192,9 @@ int run_montecarlo(const MonteCarloOptions& o) {
   }();
   const long resumed_from = range.first + log.lines();
   if (reopen && !o.quiet)
-    std::cerr << "rpbc: resuming at sample " << resumed_from << " (" << log.lines()
-              << " already done)\n";
+    report_note(progress_mode, "resuming",
+                "resuming at sample " + std::to_string(resumed_from) + " (" +
+                    std::to_string(log.lines()) + " already done)");
 
   InterruptGuard interrupt;
   ProgressReporter progress(progress_mode, range.end - range.first, log.lines());
@@ -208,9 +212,11 @@ int run_montecarlo(const MonteCarloOptions& o) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   if (outcome.interrupted) {
     const int sig = interrupt.signal_number();
-    std::cerr << "rpbc: interrupted after sample " << outcome.next_index << " of [" << range.first
-              << ", " << range.end << "); finished samples are in " << (out / kPartial).string()
-              << "; continue with the same command and --resume\n";
+    report_note(progress_mode, "interrupted",
+                "interrupted after sample " + std::to_string(outcome.next_index) + " of [" +
+                    std::to_string(range.first) + ", " + std::to_string(range.end) +
+                    "); finished samples are in " + (out / kPartial).string() +
+                    "; continue with the same command and --resume");
     return 128 + (sig > 0 ? sig : 2);
   }
   log.commit(out / "samples.csv");
@@ -246,7 +252,10 @@ void add_montecarlo_command(CLI::App& root, Context& ctx) {
       ->excludes(resume);
   sub->add_flag("--quiet", o->quiet, "Print nothing but warnings and errors");
   add_set_option(*sub, o->sets);
-  sub->callback([o, &ctx] { ctx.exit_code = run_montecarlo(*o); });
+  sub->callback([o, sub, &ctx] {
+    o->junit_given = sub->get_option("--junit")->count() > 0;
+    ctx.exit_code = run_montecarlo(*o);
+  });
 }
 
 }  // namespace rpbc::cli

@@ -13,6 +13,7 @@
 #include "interrupt.hpp"
 #include "io/append_log.hpp"
 #include "io/atomic_file.hpp"
+#include "io/campaign_report.hpp"
 #include "io/json_output.hpp"
 #include "io/optimize_report.hpp"
 #include "io/output_dir.hpp"
@@ -38,7 +39,7 @@ struct OptimizeOptions {
 
 // What identifies the evaluations of a run: the resolved spec without the stopping settings
 // (a resumed run may be given a larger budget).
-std::string identity_header(const nlohmann::json& resolved, bool pareto) {
+std::string identity_header(const nlohmann::json& resolved, const fs::path& spec_dir, bool pareto) {
   // A cached outcome depends on the plants, the schedule's fixed part, the decision vector and
   // the terms, not on how NLopt searches: the search and stopping settings may change.
   nlohmann::json id = resolved;
@@ -49,6 +50,8 @@ std::string identity_header(const nlohmann::json& resolved, bool pareto) {
     id["optimize"]["pareto"].erase("max_evaluations");
     if (!pareto) id["optimize"].erase("pareto");  // its objectives are not computed then
   }
+  // The files it reads count too: a changed model must not reuse the old model's outcomes.
+  id["inputs_sha256"] = io::input_file_hashes(resolved, spec_dir);
   return nlohmann::json{{"rpbc_evaluations", "1"}, {"spec_sha256", io::sha256_hex(id.dump())}}
              .dump() +
          "\n";
@@ -71,6 +74,7 @@ int run_optimize(const OptimizeOptions& o) {
   if (o.pareto && !plan.pareto)
     throw UserError(spec.path.string(), "/optimize", "--pareto needs /optimize/pareto");
   if (!o.pareto) plan.pareto.reset();
+  check_thread_count(o.threads);
   const int threads = o.threads > 0
                           ? o.threads
                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -83,6 +87,14 @@ int run_optimize(const OptimizeOptions& o) {
     files.push_back("pareto_summary.json");
   }
   if (!o.resume) files.push_back(kLogPartial);
+  // --resume continues an optimisation, so the directory must hold one (or nothing yet).
+  std::error_code ec;
+  if (o.resume && fs::is_directory(out, ec) && !fs::is_empty(out, ec) && !fs::exists(out / kLog) &&
+      !fs::exists(out / kLogPartial))
+    throw UserError(
+        out.string(), "",
+        "not an optimisation directory: it holds no " + std::string(kLog) + " or " + kLogPartial,
+        "use another --out, or drop --resume");
   io::prepare_output_dir(out, o.force || o.resume, o.resume ? std::vector<std::string>{} : files);
   // --force starts afresh: the old results must not sit next to a new, unfinished run.
   if (o.force)
@@ -91,7 +103,8 @@ int run_optimize(const OptimizeOptions& o) {
 
   // The evaluation cache: what a previous run of the same spec simulated.
   optimize::EvaluationCache cache;
-  const std::string header = identity_header(spec.resolved, plan.pareto.has_value());
+  const std::string header =
+      identity_header(spec.resolved, spec.path.parent_path(), plan.pareto.has_value());
   if (o.resume && !fs::exists(out / kLogPartial) && fs::exists(out / kLog)) {
     // A finished run continues only if it is this one; checked before anything is touched.
     if (first_line(out / kLog) != header)
@@ -302,7 +315,8 @@ void add_optimize_command(CLI::App& root, Context& ctx) {
   sub->add_flag("--force", o->force, "Overwrite results already in the output directory")
       ->excludes(resume);
   sub->add_flag("--pareto", o->pareto, "Sweep /optimize/pareto into a Pareto front");
-  sub->add_flag("--evaluate", o->evaluate_only, "Only evaluate the spec's own schedule");
+  sub->add_flag("--evaluate", o->evaluate_only, "Only evaluate the spec's own schedule")
+      ->excludes(resume);
   sub->add_flag("--quiet", o->quiet, "Print nothing but warnings and errors");
   add_set_option(*sub, o->sets);
   sub->callback([o, &ctx] { ctx.exit_code = run_optimize(*o); });

@@ -1,6 +1,7 @@
 // `rpbc simulate SPEC.json --out DIR`: one closed-loop run of the paper's controller, with
 // timeseries.csv, summary.json and manifest.json written atomically into DIR, the spec's
 // checks evaluated (exit 3 when one fails or the run fails) and an optional JUnit report.
+#include <charconv>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -28,7 +29,7 @@ struct SimulateOptions {
   std::vector<std::string> sets;
   long sample = -1;  // ≥ 0: replay this Monte Carlo sample
   std::string seed;  // with --sample: the campaign's master seed (sets /campaign/seed)
-  bool force = false, quiet = false;
+  bool force = false, quiet = false, junit_given = false;
 };
 
 class CsvSink : public sim::TimeseriesSink {
@@ -44,6 +45,7 @@ class CsvSink : public sim::TimeseriesSink {
 
 int run_simulate(const SimulateOptions& o) {
   std::vector<std::string> sets = o.sets;
+  check_seed_text(o.seed);
   if (!o.seed.empty()) {
     if (o.sample < 0)
       throw UserError("", "--seed", "--seed selects a campaign's sample: give --sample too");
@@ -73,6 +75,7 @@ int run_simulate(const SimulateOptions& o) {
                                         : std::filesystem::path(o.out_dir);
   std::vector<std::string> files{"summary.json", "manifest.json"};
   if (spec.write_timeseries) files.push_back("timeseries.csv");
+  check_report_path("--junit", o.junit_given, o.junit_file, o.force, out, {spec.path});
   io::prepare_output_dir(out, o.force, files);
   for (const auto& w : spec.warnings) std::cerr << "rpbc: warning: " << w << '\n';
 
@@ -112,8 +115,10 @@ int run_simulate(const SimulateOptions& o) {
   const std::string summary_text = io::dump_json(summary);
   io::write_file_atomically(out / "summary.json", summary_text);
   written.push_back({"summary.json", io::sha256_hex(summary_text)});
-  io::write_file_atomically(out / "manifest.json",
-                            io::dump_json(io::manifest_json(spec, result, started, written)));
+  nlohmann::json manifest = io::manifest_json(spec, result, started, written);
+  // A replay ran sample i's plant, not the resolved spec's: say which.
+  if (draw) manifest["sample"] = summary["sample"];
+  io::write_file_atomically(out / "manifest.json", io::dump_json(manifest));
   if (!o.junit_file.empty())
     io::write_file_atomically(o.junit_file,
                               io::junit_xml(spec.experiment.name, outcomes, result.wall_time_s));
@@ -155,10 +160,22 @@ void add_simulate_command(CLI::App& root, Context& ctx) {
   sub->add_option("--sample", o->sample,
                   "Replay Monte Carlo sample I of the spec's /campaign (plant and belt as in "
                   "`rpbc montecarlo`), with its full time series")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            long index = 0;
+            const char* end = text.data() + text.size();
+            const auto [ptr, ec] = std::from_chars(text.data(), end, index);
+            return ec == std::errc() && ptr == end && index >= 0
+                       ? ""
+                       : "expected a sample index 0, 1, 2, …, got \"" + text + "\"";
+          },
+          "INDEX"));
   sub->add_option("--seed", o->seed, "With --sample: the campaign's master seed (/campaign/seed)");
   add_set_option(*sub, o->sets);
-  sub->callback([o, &ctx] { ctx.exit_code = run_simulate(*o); });
+  sub->callback([o, sub, &ctx] {
+    o->junit_given = sub->get_option("--junit")->count() > 0;
+    ctx.exit_code = run_simulate(*o);
+  });
 }
 
 }  // namespace rpbc::cli

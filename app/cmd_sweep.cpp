@@ -44,13 +44,22 @@ void print_grid(const sweep::SweepRequest& request, const std::vector<sweep::Swe
 
 int run_sweep(const SweepOptions& o) {
   const ProgressMode progress_mode = parse_progress_mode(o.progress);
-  if (o.threads < 0) throw UserError("", "--threads", "must be 0 (all) or positive");
+  check_thread_count(o.threads);
+  check_seed_text(o.seed);
   if (!o.seed.empty() && o.samples == 0)
     throw UserError("", "--seed", "--seed is the campaign's master seed: give --samples too");
   sweep::SweepRequest request;
   request.spec_file = o.spec_file;
   request.sets = o.sets;
   request.axes = sweep::parse_axes(o.vary);
+  // A --set of a varied field would be overwritten at every point without a word.
+  for (const auto& set : o.sets) {
+    const std::string pointer = set.substr(0, set.find('='));
+    for (const auto& axis : request.axes)
+      if (axis.pointer == pointer)
+        throw UserError("", "--set", pointer + " is also varied by --vary",
+                        "drop the --set, or the axis");
+  }
   request.samples = o.samples;
   request.seed = o.seed;
   const std::vector<sweep::SweepPoint> points = sweep::load_points(request);
@@ -69,7 +78,7 @@ int run_sweep(const SweepOptions& o) {
   // A forced restart must not leave an earlier sweep's points beside the new ones.
   if (o.force)
     for (const auto& f : outputs) fs::remove_all(out / f);
-  for (const auto& w : points.front().spec.warnings) std::cerr << "rpbc: warning: " << w << '\n';
+  for (const auto& w : points.front().spec.warnings) report_note(progress_mode, "warning", w);
 
   io::SweepRun run{&request, sweep::resolved_base_spec(request), io::utc_timestamp_now(), 0,
                    threads};
@@ -86,10 +95,11 @@ int run_sweep(const SweepOptions& o) {
   run.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (outcome.interrupted) {
     const int sig = interrupt.signal_number();
-    std::cerr << "rpbc: sweep interrupted; no sweep.csv written"
-              << (request.campaign() ? " (finished points are in " + (out / "points").string() + ")"
-                                     : std::string())
-              << '\n';
+    report_note(
+        progress_mode, "interrupted",
+        "sweep interrupted; no sweep.csv written" +
+            (request.campaign() ? " (finished points are in " + (out / "points").string() + ")"
+                                : std::string()));
     return 128 + (sig > 0 ? sig : 2);
   }
   io::write_sweep_reports(out, run, outcome.results);
@@ -118,6 +128,7 @@ void add_sweep_command(CLI::App& root, Context& ctx) {
   sub->add_option("--vary", o->vary,
                   "One axis of the grid: /json/pointer=v1,v2,… (values as for --set); "
                   "repeatable, the first axis varies slowest")
+      ->required()
       ->type_name("PTR=V1,V2,...")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   sub->add_option("--samples", o->samples,

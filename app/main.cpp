@@ -32,9 +32,12 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // --help and --version are "errors" with exit code 0; the rest is bad usage.
-    const int code = app.exit(e);
-    return code == 0 ? rpbc::kExitOk : rpbc::kExitUserError;
+    // --help and --version are "errors" with exit code 0; the rest is bad usage, said as
+    // every other user error is.
+    if (e.get_exit_code() == 0) return app.exit(e) == 0 ? rpbc::kExitOk : rpbc::kExitUserError;
+    std::cerr << "rpbc: error: " << rpbc::cli::one_line(e.what())
+              << " (hint: rpbc --help, or rpbc COMMAND --help)\n";
+    return rpbc::kExitUserError;
   } catch (const rpbc::UserError& e) {
     std::cerr << "rpbc: error: " << rpbc::cli::one_line(e.what()) << '\n';
     return rpbc::kExitUserError;

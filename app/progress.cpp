@@ -4,6 +4,8 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "spec/error.hpp"
 
@@ -16,6 +18,16 @@ ProgressMode parse_progress_mode(const std::string& text) {
   if (text == "none") return ProgressMode::None;
   throw UserError("", "--progress", "unknown progress mode \"" + text + "\"",
                   "one of auto, bar, jsonl, none");
+}
+
+void report_note(ProgressMode mode, const std::string& kind, const std::string& text) {
+  if (mode == ProgressMode::Jsonl) {
+    std::cerr << nlohmann::json{{"event", kind}, {"message", text}}.dump() << '\n';
+  } else if (kind == "warning") {
+    std::cerr << "rpbc: warning: " << text << '\n';
+  } else {
+    std::cerr << "rpbc: " << text << '\n';
+  }
 }
 
 ProgressReporter::ProgressReporter(ProgressMode mode, long total, long done)
@@ -49,10 +61,11 @@ void ProgressReporter::emit(bool) {
   const double rate = elapsed > 0 ? computed / elapsed : 0.0;
   const double eta = rate > 0 ? (total_ - done_) / rate : 0.0;
   if (mode_ == ProgressMode::Jsonl) {
-    std::fprintf(stderr,
-                 "{\"done\":%ld,\"total\":%ld,\"failed\":%ld,\"elapsed_s\":%.3f,"
-                 "\"samples_per_second\":%.3f,\"eta_s\":%.3f}\n",
-                 done_, total_, failed_, elapsed, rate, eta);
+    std::fprintf(
+        stderr,
+        "{\"event\":\"progress\",\"done\":%ld,\"total\":%ld,\"failed\":%ld,\"elapsed_s\":%.3f,"
+        "\"samples_per_second\":%.3f,\"eta_s\":%.3f}\n",
+        done_, total_, failed_, elapsed, rate, eta);
   } else {
     constexpr int kWidth = 30;
     const int filled = total_ > 0 ? static_cast<int>(kWidth * done_ / total_) : kWidth;

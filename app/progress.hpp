@@ -10,6 +10,11 @@ enum class ProgressMode { Auto, Bar, Jsonl, None };
 
 ProgressMode parse_progress_mode(const std::string& text);  // throws UserError
 
+// A message for stderr beside the progress (kind: "warning", "resuming", "interrupted"): under
+// --progress jsonl a JSON object {"event": kind, "message": text}, so every line parses;
+// otherwise "rpbc: <kind>: text" ("rpbc: text" for the notes that are not warnings).
+void report_note(ProgressMode mode, const std::string& kind, const std::string& text);
+
 class ProgressReporter {
  public:
   // `total` samples in this run's range, `done` of them already on disk (a resume).

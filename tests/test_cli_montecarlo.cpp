@@ -146,16 +146,24 @@ TEST_CASE("a campaign killed part-way and resumed equals the uninterrupted one",
     REQUIRE_FALSE(fs::exists(dir / "samples.csv"));  // killed before the end
     REQUIRE(fs::exists(dir / "samples.csv.partial"));
     // A complete, well-formed row that is not this campaign's next sample (the previous
-    // row with the next index: its seed is wrong), then a half-written line: both dropped.
+    // row with the next index: its seed is wrong) cannot come from a kill: --resume refuses it,
+    // naming the line, rather than dropping it and every row after it.
+    const std::string killed_rows = read_all(dir / "samples.csv.partial");
     {
-      std::istringstream partial(read_all(dir / "samples.csv.partial"));
+      std::istringstream partial(killed_rows);
       std::string line, last;
       long rows = -1;
       while (std::getline(partial, line))
         if (!line.empty()) last = line, ++rows;
       const std::string forged = std::to_string(rows) + last.substr(last.find(','));
-      std::ofstream(dir / "samples.csv.partial", std::ios::app) << forged << "\n77,123,ok,,";
+      std::ofstream(dir / "samples.csv.partial", std::ios::app) << forged << "\n";
+      const Run refused = run_rpbc(args + " --resume" + out_arg(dir));
+      CHECK(refused.exit_code == 2);
+      CHECK_THAT(refused.err, Catch::Contains("line " + std::to_string(rows + 2)));
     }
+    // The kill's own damage, a half-written last line, is dropped.
+    std::ofstream(dir / "samples.csv.partial", std::ios::trunc | std::ios::binary)
+        << killed_rows << "77,123,ok,,";
     // Without --resume the directory is refused; with it the campaign continues.
     CHECK(run_rpbc(args + out_arg(dir)).exit_code == 2);
     const Run resumed = run_rpbc(args + " --resume" + out_arg(dir));

@@ -62,7 +62,12 @@ AppendLog AppendLog::reopen(const std::filesystem::path& path, std::string_view 
   std::streamoff good_end = in.tellg();
   while (std::getline(in, line)) {
     if (in.eof()) break;  // no newline: the line being written when the run was killed
-    if (!accept(line, kept)) break;
+    // A kill loses only the unfinished last line; a whole line that is not the next one of
+    // this run was changed by hand (or by another run): stop rather than drop it and all after.
+    if (!accept(line, kept))
+      throw UserError(path.string(), "",
+                      "line " + std::to_string(kept + 2) + " is not the next entry of this run",
+                      "the file was changed after it was written; use --force to start over");
     ++kept;
     good_end = in.tellg();
   }

@@ -14,9 +14,10 @@ class AppendLog {
  public:
   // Creates (truncating) `path` with `header` (a line with its newline).
   static AppendLog create(const std::filesystem::path& path, std::string_view header);
-  // Reopens `path`: the first line must equal `header`; then keeps lines while
-  // `accept(line, n)` (n = 0, 1, … lines kept before) returns true and truncates the rest.
-  // Throws rpbc::UserError when the header differs.
+  // Reopens `path`: the first line must equal `header`; then keeps every complete line, each of
+  // which `accept(line, n)` (n = 0, 1, … lines kept before) must return true for, and truncates
+  // an unfinished last line (no newline: the one being written when the run was killed).
+  // Throws rpbc::UserError when the header differs or a complete line is not accepted.
   static AppendLog reopen(const std::filesystem::path& path, std::string_view header,
                           const std::function<bool(std::string_view, long)>& accept);
 

@@ -33,11 +33,8 @@ campaign::Aggregate write_campaign_reports(const std::filesystem::path& dir,
   return agg;
 }
 
-nlohmann::json campaign_identity(const nlohmann::json& resolved_spec,
-                                 const std::filesystem::path& spec_dir, std::uint64_t seed,
-                                 long samples, int shard, int shard_count,
-                                 const campaign::SampleRange& range,
-                                 const std::string& header_line) {
+nlohmann::json input_file_hashes(const nlohmann::json& resolved_spec,
+                                 const std::filesystem::path& spec_dir) {
   auto file_hash = [&](const std::string& relative) {
     const std::filesystem::path p(relative);
     return sha256_file_hex(p.is_absolute() ? p : spec_dir / p);
@@ -45,6 +42,15 @@ nlohmann::json campaign_identity(const nlohmann::json& resolved_spec,
   nlohmann::json inputs = {{"model", file_hash(resolved_spec.at("model").get<std::string>())}};
   const auto& ref = resolved_spec.at("reference");
   if (ref.contains("gait_csv")) inputs["gait_csv"] = file_hash(ref["gait_csv"].get<std::string>());
+  return inputs;
+}
+
+nlohmann::json campaign_identity(const nlohmann::json& resolved_spec,
+                                 const std::filesystem::path& spec_dir, std::uint64_t seed,
+                                 long samples, int shard, int shard_count,
+                                 const campaign::SampleRange& range,
+                                 const std::string& header_line) {
+  const nlohmann::json inputs = input_file_hashes(resolved_spec, spec_dir);
   return {{"resolved_spec_sha256", sha256_hex(resolved_spec.dump())},
           {"inputs_sha256", inputs},
           {"build", provenance()},

@@ -24,6 +24,11 @@ campaign::Aggregate write_campaign_reports(const std::filesystem::path& dir,
                                            const CampaignTiming& timing, nlohmann::json manifest,
                                            const std::string& junit_file);
 
+// SHA-256 of the files a resolved spec reads (the model and the gait CSV, paths relative to
+// spec_dir): what a spec's own hash does not pin.
+nlohmann::json input_file_hashes(const nlohmann::json& resolved_spec,
+                                 const std::filesystem::path& spec_dir);
+
 // The campaign's identity: equal identities mean the same samples. It holds the resolved
 // spec's hash, the contents' hashes of the files it reads (model, gait CSV: a path says
 // nothing about what is in it), the build (version, commit, compiler), the seed, the sample

@@ -1,5 +1,6 @@
 #include "io/run_report.hpp"
 
+#include "io/campaign_report.hpp"
 #include "io/json_output.hpp"
 #include "io/provenance.hpp"
 #include "io/sha256.hpp"
@@ -190,6 +191,8 @@ nlohmann::json manifest_json(const spec::LoadedSpec& spec, const sim::RunResult&
   m["spec_file"] = spec.path.string();
   m["resolved_spec"] = spec.resolved;
   m["resolved_spec_sha256"] = sha256_hex(spec.resolved.dump());
+  // What the spec's hash does not pin: the contents of the files it reads.
+  m["inputs_sha256"] = input_file_hashes(spec.resolved, spec.path.parent_path());
   m["seed"] = spec.plant.seed;
   m["provenance"] = provenance();
   m["started_utc"] = started_utc;

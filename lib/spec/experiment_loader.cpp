@@ -57,6 +57,19 @@ std::filesystem::path resolve(const std::filesystem::path& base, const std::stri
   return path.is_absolute() ? path : base / path;
 }
 
+// A file the spec names at `pointer`, resolved against base_dir; a missing one is the spec's
+// mistake, so the message names the spec and the pointer (errors inside the file name the file).
+std::filesystem::path existing_input(const std::string& spec_file, const std::string& pointer,
+                                     const std::filesystem::path& base_dir,
+                                     const std::string& relative) {
+  std::filesystem::path p = resolve(base_dir, relative);
+  std::error_code ec;
+  if (!std::filesystem::exists(p, ec))
+    throw UserError(spec_file, pointer, "no such file: " + p.string(),
+                    "a relative path is read from the spec's own directory");
+  return p;
+}
+
 reference::Reference build_reference(const nlohmann::json& ref, const model::Model& m,
                                      const contact::Environment& env, const std::string& file,
                                      const std::filesystem::path& base_dir,
@@ -92,8 +105,8 @@ reference::Reference build_reference(const nlohmann::json& ref, const model::Mod
       if (!jr.contains("column"))
         throw UserError(file, ptr, "missing required key \"column\" for kind gait");
       if (!table)
-        table = std::make_unique<reference::GaitTable>(
-            reference::load_gait_csv(resolve(base_dir, ref["gait_csv"].get<std::string>())));
+        table = std::make_unique<reference::GaitTable>(reference::load_gait_csv(existing_input(
+            file, "/reference/gait_csv", base_dir, ref["gait_csv"].get<std::string>())));
       const std::string column = jr["column"].get<std::string>();
       if (!table->has_column(column)) {
         throw UserError(file, ptr + "/column", "the gait CSV has no column \"" + column + "\"",
@@ -190,7 +203,8 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
   out.resolved = doc;
   sim::Experiment& e = out.experiment;
   e.name = doc["name"].get<std::string>();
-  e.model = model::load_model_file(resolve(base_dir, doc["model"].get<std::string>()));
+  e.model = model::load_model_file(
+      existing_input(file, "/model", base_dir, doc["model"].get<std::string>()));
   e.params = model::make_parameterization(e.model);
   const model::Model& m = e.model;
   const ParamVector pi0 = model::standard_parameters(m, e.params.layout);
@@ -453,6 +467,10 @@ std::vector<Check> parse_checks(const nlohmann::json& list, const std::string& f
     if (ch.has_min) ch.min = list[i]["min"];
     if (!ch.has_max && !ch.has_min)
       throw UserError(file, pointer + "/" + std::to_string(i), "a check needs \"max\" or \"min\"");
+    if (ch.has_max && ch.has_min && ch.min > ch.max)
+      throw UserError(file, pointer + "/" + std::to_string(i),
+                      "min " + list[i]["min"].dump() + " is above max " + list[i]["max"].dump(),
+                      "no value can pass; swap them");
     out.push_back(ch);
   }
   return out;
@@ -462,10 +480,14 @@ LoadedSpec load_experiment(const std::filesystem::path& path,
                            const std::vector<std::string>& overrides) {
   nlohmann::json doc = load_json_file(path);
   apply_overrides(doc, overrides, "--set");
-  validate_against_schema(doc, "spec", path.string());
-  LoadedSpec out = build_experiment(doc, path.string(), path.parent_path());
-  out.path = path;
-  return out;
+  try {
+    validate_against_schema(doc, "spec", path.string());
+    LoadedSpec out = build_experiment(doc, path.string(), path.parent_path());
+    out.path = path;
+    return out;
+  } catch (const UserError& e) {
+    throw with_override_hint(e, overrides);  // the file may be fine and an override wrong
+  }
 }
 
 }  // namespace rpbc::spec

@@ -11,12 +11,12 @@ void apply_one(json& doc, const std::string& assignment, const std::string& file
   const std::size_t eq = assignment.find('=');
   if (eq == std::string::npos) {
     throw UserError(file_label, "", "\"" + assignment + "\" has no '='",
-                    "write --set /json/pointer=value, e.g. --set /controller/kp=40");
+                    "write --set /json/pointer=value, e.g. --set /controller/K/knee=200");
   }
   const std::string pointer_text = assignment.substr(0, eq);
   if (pointer_text.empty() || pointer_text[0] != '/') {
     throw UserError(file_label, "", "\"" + pointer_text + "\" is not a JSON pointer",
-                    "a JSON pointer starts with '/', e.g. /controller/kp");
+                    "a JSON pointer starts with '/', e.g. /controller/K/knee");
   }
   json::json_pointer pointer;
   try {
@@ -86,6 +86,20 @@ json parse_override_value(const std::string& text) {
 void apply_overrides(json& doc, const std::vector<std::string>& assignments,
                      const std::string& file_label) {
   for (const auto& a : assignments) apply_one(doc, a, file_label);
+}
+
+UserError with_override_hint(const UserError& e, const std::vector<std::string>& assignments,
+                             const std::string& option) {
+  for (auto it = assignments.rbegin(); it != assignments.rend(); ++it) {
+    const std::string pointer = it->substr(0, it->find('='));
+    const std::string& p = e.pointer();
+    if (!pointer.empty() && (p == pointer || p.rfind(pointer + "/", 0) == 0)) {
+      const std::string hint = "the value comes from " + option + " " + *it;
+      return UserError(e.file(), e.pointer(), e.message(),
+                       e.hint().empty() ? hint : e.hint() + "; " + hint);
+    }
+  }
+  return e;
 }
 
 }  // namespace rpbc::spec

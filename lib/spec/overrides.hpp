@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "spec/error.hpp"
+
 namespace rpbc::spec {
 
 // Applies each "pointer=value" in order. The value is parsed as JSON when it parses (numbers,
@@ -15,6 +17,11 @@ namespace rpbc::spec {
 // Errors are UserError(file_label, pointer, ...); the CLI passes "--set" as file_label.
 void apply_overrides(nlohmann::json& doc, const std::vector<std::string>& assignments,
                      const std::string& file_label);
+
+// An error about a value that one of `assignments` wrote is that override's, not the file's:
+// `e` with a hint naming the last assignment at or above its pointer (`e` itself if none).
+UserError with_override_hint(const UserError& e, const std::vector<std::string>& assignments,
+                             const std::string& option = "--set");
 
 // The value of one assignment as apply_overrides reads it (shared with `rpbc sweep --vary`).
 nlohmann::json parse_override_value(const std::string& text);
