@@ -72,7 +72,7 @@ void check_shard_files(const Shard& s) {
 
 int run_merge(const MergeOptions& o) {
   std::map<int, Shard> shards;
-  nlohmann::json first;
+  nlohmann::json first, first_resolved;
   for (const auto& d : o.shard_dirs) {
     Shard s{d, {}, {}};
     const fs::path manifest = s.dir / "manifest.json";
@@ -87,14 +87,21 @@ int run_merge(const MergeOptions& o) {
     s.summary = spec::load_json_file(s.dir / "summary.json");
     check_shard_files(s);
     const auto& id = identity_of(s);
-    if (first.is_null()) first = id;
+    if (first.is_null()) first = id, first_resolved = s.manifest["resolved_spec"];
     for (const char* key : {"resolved_spec_sha256", "inputs_sha256", "build", "seed", "samples",
                             "samples_header_sha256"})
-      if (id[key] != first[key])
+      if (id[key] != first[key]) {
+        // Say what differs: for the spec, the first field at which the two resolved specs part.
+        std::string what = std::string(key) + " differs";
+        const nlohmann::json patch =
+            nlohmann::json::diff(first_resolved, s.manifest["resolved_spec"]);
+        if (std::string(key) == "resolved_spec_sha256" && !patch.empty())
+          what = "their resolved specs differ at " + patch[0].value("path", std::string("/"));
         throw UserError(manifest.string(), std::string("/campaign/") + key,
                         "this shard belongs to a different campaign than " + o.shard_dirs[0] +
-                            " (" + key + " differs)",
+                            " (" + what + ")",
                         "merge only shards of one spec, seed and sample count");
+      }
     if (id["shard"]["count"] != first["shard"]["count"])
       throw UserError(manifest.string(), "/campaign/shard/count",
                       "this shard is one of " + id["shard"]["count"].dump() + ", not of " +

@@ -135,7 +135,9 @@ int run_montecarlo(const MonteCarloOptions& o) {
 
   // A resume repeats the same command, so it may rewrite its own report.
   check_report_path("--junit", o.junit_given, o.junit_file, o.force || o.resume, out, {spec.path});
-  // What is already in the directory decides between a fresh start and a resume.
+  // What is already in the directory decides between a fresh start and a resume; nobody else
+  // may be changing it meanwhile.
+  if (fs::is_directory(out)) io::lock_output_dir(out);
   bool reopen = false;
   if (o.resume && fs::exists(out / "manifest.json")) {
     const nlohmann::json old = spec::load_json_file(out / "manifest.json");
@@ -169,6 +171,10 @@ int run_montecarlo(const MonteCarloOptions& o) {
                       "resume with the same command and options, or use --force");
     reopen = true;
   } else {
+    if (!o.resume && !o.force && fs::exists(out / kPartial))
+      throw UserError(out.string(), "",
+                      "an interrupted campaign is here (" + std::string(kPartial) + ")",
+                      "continue it with the same command and --resume, or start over with --force");
     io::prepare_output_dir(out, o.force, o.resume ? finals : all);
     // A forced restart must not leave the old campaign's reports beside the new samples.
     if (o.force)

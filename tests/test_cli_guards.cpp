@@ -2,6 +2,10 @@
 // input or an existing file, or that fails only after the run; an OUT that is one of its own
 // shards; a resume into another command's directory or past an edited row; flags with
 // impossible values; and machine-readable stderr under --progress jsonl.
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -88,6 +92,14 @@ TEST_CASE("merge refuses an OUT that is one of its shards, and rows whose seed i
     REQUIRE(run_rpbc(campaign(4, base / ("s" + k)) + shard).exit_code == 0);
   }
   const std::string shard1 = read_all(base / "s1" / "samples.csv");
+  // A shard of another seed: the message names the field where the campaigns part.
+  std::string other = campaign(4, base / "seed9") + " --shard 2/2";
+  other.replace(other.find("--seed 5"), 8, "--seed 9");
+  REQUIRE(run_rpbc(other).exit_code == 0);
+  const Run mixed =
+      run_rpbc("merge " + q(base / "mixed") + " " + q(base / "s1") + " " + q(base / "seed9"));
+  CHECK(mixed.exit_code == 2);
+  CHECK_THAT(mixed.err, Catch::Contains("their resolved specs differ at /campaign/seed"));
   const Run onto =
       run_rpbc("merge --force " + q(base / "s1") + " " + q(base / "s1") + " " + q(base / "s2"));
   CHECK(onto.exit_code == 2);
@@ -219,4 +231,43 @@ TEST_CASE(
   }
   CHECK(warnings == 1);
   CHECK(progress == 3);
+}
+
+TEST_CASE("two runs never write one directory, and an interrupted campaign is pointed to --resume",
+          "[cli][guards]") {
+  const fs::path base = cli_temp_dir() / "guards_lock";
+  fs::remove_all(base);
+  fs::create_directories(base / "busy");
+  // Another process's run holds the directory (flock, as rpbc's own runs do).
+  const int fd = ::open((base / "busy").c_str(), O_RDONLY | O_DIRECTORY);
+  REQUIRE(fd >= 0);
+  REQUIRE(::flock(fd, LOCK_EX | LOCK_NB) == 0);
+  const Run busy = run_rpbc(campaign(2, base / "busy"));
+  CHECK(busy.exit_code == 2);
+  CHECK_THAT(busy.err, Catch::Contains("another rpbc run is writing into this directory"));
+  const Run sim =
+      run_rpbc("simulate " + paper_low() + kShort + " --quiet --out " + q(base / "busy"));
+  CHECK(sim.exit_code == 2);
+  CHECK(fs::is_empty(base / "busy"));
+  ::close(fd);
+  CHECK(run_rpbc(campaign(2, base / "busy")).exit_code == 0);  // free again
+
+  // What an interrupted campaign leaves: without --resume, the hint says how to continue.
+  fs::create_directories(base / "interrupted");
+  std::ofstream(base / "interrupted" / "samples.csv.partial") << "index\n";
+  const Run again = run_rpbc(campaign(2, base / "interrupted"));
+  CHECK(again.exit_code == 2);
+  CHECK_THAT(again.err,
+             Catch::Contains("an interrupted campaign is here") && Catch::Contains("--resume"));
+}
+
+TEST_CASE("an experiment spec given as a model file is called what it is", "[cli][guards]") {
+  const Run model = run_rpbc("model " + paper_low());
+  CHECK(model.exit_code == 2);
+  CHECK_THAT(model.err, Catch::Contains("this is an experiment spec, not a model file"));
+  const Run as_model =
+      run_rpbc("simulate " + paper_low() + " --set /model=paper_low_impedance.json --out " +
+               q(cli_temp_dir() / "guards_model"));
+  CHECK(as_model.exit_code == 2);
+  CHECK_THAT(as_model.err, Catch::Contains("/model: ") && Catch::Contains("is an experiment spec"));
 }

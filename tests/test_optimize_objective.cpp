@@ -122,6 +122,10 @@ TEST_CASE("optimize spec mistakes are user errors with the JSON path", "[optimiz
   const auto algo = error({"/optimize/algorithm=\"LN_BOBYQ\""});
   CHECK(algo.pointer() == "/optimize/algorithm");
   CHECK_THAT(algo.message(), Catch::Contains("LN_BOBYQA"));
+  CHECK_THAT(algo.message(), Catch::StartsWith("unknown NLopt algorithm"));  // pointer said once
+  const auto local = error({"/optimize/algorithm=\"LN_AUGLAG_EQ\""});
+  CHECK(local.pointer() == "/optimize/local_algorithm");
+  CHECK_THAT(local.message(), Catch::StartsWith("\"LN_AUGLAG_EQ\" passes"));
   CHECK(error({"/optimize/algorithm=\"LD_MMA\""}).pointer() == "/optimize/algorithm");
   CHECK(error({"/optimize/variables/3={\"joints\": [\"knee\"], \"fields\": [\"k\"], \"lower\": "
                "1, \"upper\": 9000}"})

@@ -161,3 +161,15 @@ TEST_CASE("spec json: a number beyond double's range is a user error", "[spec][j
   CHECK_THAT(e.message(), Catch::Contains("number overflow"));
   CHECK_THAT(e.message(), !Catch::Contains("json.exception"));
 }
+
+TEST_CASE("spec json: a number beyond double's range is reported at its line and column",
+          "[spec][json]") {
+  const UserError e = user_error_of([] { parse_json_text("{\n  \"a\": [1,\n    1e400]\n}", "f"); });
+  CHECK_THAT(e.message(), Catch::Contains("line 3, column 5") && Catch::Contains("1e400"));
+}
+
+TEST_CASE("spec json: a NUL quoted in a message does not cut it short", "[spec][json]") {
+  const UserError e("f.csv", "", std::string("duplicate column name \"a\0b\"", 27), "rename it");
+  const std::string what = e.what();
+  CHECK(what == "f.csv: duplicate column name \"a\\x00b\" (hint: rename it)");
+}

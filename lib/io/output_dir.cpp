@@ -1,10 +1,13 @@
 #include "io/output_dir.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
+#include <mutex>
+#include <set>
 #include <system_error>
 
 #include "spec/error.hpp"
@@ -34,6 +37,30 @@ void check_writable(const fs::path& dir) {
 
 }  // namespace
 
+void lock_output_dir(const fs::path& dir) {
+  // The descriptors stay open (and the locks held) until the process exits.
+  static std::mutex mutex;
+  static std::set<fs::path> locked;
+  std::error_code ec;
+  const fs::path key = fs::weakly_canonical(fs::absolute(dir, ec), ec);
+  const std::lock_guard<std::mutex> guard(mutex);
+  if (locked.count(key)) return;
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0)
+    throw UserError(dir.string(), "",
+                    std::string("cannot open output directory: ") + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd);
+    if (err == EWOULDBLOCK)
+      throw UserError(dir.string(), "", "another rpbc run is writing into this directory",
+                      "wait for it to finish, or use another --out");
+    throw UserError(dir.string(), "",
+                    std::string("cannot lock output directory: ") + std::strerror(err));
+  }
+  locked.insert(key);
+}
+
 void prepare_output_dir(const fs::path& dir, bool force,
                         const std::vector<std::string>& files_we_write) {
   std::error_code ec;
@@ -48,6 +75,7 @@ void prepare_output_dir(const fs::path& dir, bool force,
   if (!fs::exists(st) && !fs::create_directories(dir, ec) && ec) {
     throw UserError(dir.string(), "", "cannot create output directory: " + ec.message());
   }
+  lock_output_dir(dir);  // before looking at what is there: another run may be writing it
 
   std::string existing;
   for (const std::string& name : files_we_write) {

@@ -29,6 +29,9 @@ class UserError : public std::runtime_error {
     if (!pointer.empty()) s += pointer + ": ";
     s += message;
     if (!hint.empty()) s += " (hint: " + hint + ")";
+    // what() is a C string: a NUL quoted from a binary file would cut the message there.
+    for (std::size_t i = s.find('\0'); i != std::string::npos; i = s.find('\0', i))
+      s.replace(i, 1, "\\x00");
     return s;
   }
 

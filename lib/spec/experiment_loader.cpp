@@ -203,8 +203,19 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
   out.resolved = doc;
   sim::Experiment& e = out.experiment;
   e.name = doc["name"].get<std::string>();
-  e.model = model::load_model_file(
-      existing_input(file, "/model", base_dir, doc["model"].get<std::string>()));
+  {
+    const std::filesystem::path model_file =
+        existing_input(file, "/model", base_dir, doc["model"].get<std::string>());
+    try {
+      e.model = model::load_model_file(model_file);
+    } catch (const UserError& error) {
+      // The spec's mistake, not the file's: say where it is named.
+      if (error.pointer().empty() && error.message().rfind("this is an experiment spec", 0) == 0)
+        throw UserError(file, "/model", model_file.string() + " is an experiment spec, not a model",
+                        error.hint());
+      throw;
+    }
+  }
   e.params = model::make_parameterization(e.model);
   const model::Model& m = e.model;
   const ParamVector pi0 = model::standard_parameters(m, e.params.layout);

@@ -149,10 +149,20 @@ json parse_json_text(std::string_view text, const std::string& file_label) {
     // A number literal beyond double's range (found by fuzzing: 1e1100 aborted rpbc).
     const std::string what = e.what();
     const std::size_t bracket = what.find("] ");
-    throw UserError(
-        file_label, "",
-        "invalid JSON: " + (bracket == std::string::npos ? what : what.substr(bracket + 2)),
-        "numbers must lie within ±1.8e308");
+    std::string where;
+    // The message quotes the literal ("number overflow parsing '1e400'"): find it for the user.
+    const std::size_t open = what.find('\''), close = what.rfind('\'');
+    if (open != std::string::npos && close > open + 1) {
+      const std::size_t at = text.find(what.substr(open + 1, close - open - 1));
+      if (at != std::string_view::npos) {
+        const auto [line, column] = line_column(text, at + 1);
+        where = " at line " + std::to_string(line) + ", column " + std::to_string(column);
+      }
+    }
+    throw UserError(file_label, "",
+                    "invalid JSON" + where + ": " +
+                        (bracket == std::string::npos ? what : what.substr(bracket + 2)),
+                    "numbers must lie within ±1.8e308");
   }
   if (!doc.is_object()) {
     throw UserError(file_label, "",

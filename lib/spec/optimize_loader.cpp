@@ -231,10 +231,17 @@ optimize::OptimizationPlan build_optimization(const LoadedSpec& spec) {
   try {
     optimize::validate(s, plan.decision.size(), static_cast<int>(plan.constraints.size()) + 2);
   } catch (const std::invalid_argument& ex) {
-    const std::string what = ex.what();
-    const std::string ptr = what.find("local") != std::string::npos ? "/optimize/local_algorithm"
-                                                                    : "/optimize/algorithm";
-    throw UserError(file, ptr, what);
+    // The solver names its field first ("algorithm: …"): that is the pointer, not the message.
+    std::string what = ex.what();
+    std::string field = "algorithm";
+    const std::size_t colon = what.find(": ");
+    if (colon != std::string::npos && what.find(' ') > colon) {
+      field = what.substr(0, colon);
+      what.erase(0, colon + 2);
+    } else if (what.find("local") != std::string::npos) {
+      field = "local_algorithm";
+    }
+    throw UserError(file, "/optimize/" + field, what);
   }
 
   if (o.contains("pareto")) {
