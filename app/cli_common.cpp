@@ -104,9 +104,9 @@ void check_seed_text(const std::string& text) {
   std::uint64_t seed = 0;
   const char* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(text.data(), end, seed);
-  if (ec != std::errc() || ptr != end)
+  if (ec != std::errc() || ptr != end || seed > 9007199254740991ULL)
     throw UserError("", "--seed",
-                    "expected an integer 0 to 18446744073709551615, got \"" + text + "\"");
+                    "expected an integer 0 to 9007199254740991, got \"" + text + "\"");
 }
 
 std::string one_line(const std::string& text) {

@@ -39,12 +39,18 @@ void check_report_path(const std::string& option, bool given, const std::string&
                        const std::filesystem::path& out_dir,
                        const std::vector<std::filesystem::path>& inputs);
 
+// The warning of a campaign (or a replay of one) whose spec does not say how to perturb.
+inline constexpr const char* kNoCampaignPerturbation =
+    "the spec has no /campaign/perturbation: the default applies (the paper's 10 % model; "
+    "the /campaign rows of docs/spec_reference.md)";
+
 // At most this many worker threads (--threads): more is a mistake, not a machine.
 inline constexpr int kMaxThreads = 1024;
 // Throws UserError for a --threads value outside 0 (all hardware threads) … kMaxThreads.
 void check_thread_count(int threads);
 
-// Throws UserError naming --seed unless `text` is empty or a decimal integer 0 … 2^64 − 1.
+// Throws UserError naming --seed unless `text` is empty or a decimal integer 0 … 2^53 − 1 (the
+// schema's range of /campaign/seed: every such seed is exact in JSON).
 void check_seed_text(const std::string& text);
 
 // The message of an error as one line for stderr (control characters escaped).

@@ -181,6 +181,8 @@ int run_montecarlo(const MonteCarloOptions& o) {
       for (const auto& f : all) fs::remove(out / f);
   }
   for (const auto& w : spec.warnings) report_note(progress_mode, "warning", w);
+  if (!spec.has_campaign_perturbation)
+    report_note(progress_mode, "warning", kNoCampaignPerturbation);
 
   io::AppendLog log = [&] {
     if (!reopen) {

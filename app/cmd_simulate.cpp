@@ -78,6 +78,8 @@ int run_simulate(const SimulateOptions& o) {
   check_report_path("--junit", o.junit_given, o.junit_file, o.force, out, {spec.path});
   io::prepare_output_dir(out, o.force, files);
   for (const auto& w : spec.warnings) std::cerr << "rpbc: warning: " << w << '\n';
+  if (o.sample >= 0 && !spec.has_campaign_perturbation)
+    std::cerr << "rpbc: warning: " << kNoCampaignPerturbation << '\n';
 
   const std::string started = io::utc_timestamp_now();
   sim::RunResult result;

@@ -150,6 +150,7 @@ TEST_CASE("flags with impossible values are refused naming the flag", "[cli][gua
       {campaign(2, base / "t") + " --threads 50000", "--threads: must be 0"},
       {campaign(2, base / "t") + " --seed abc", "--seed: expected an integer"},
       {campaign(2, base / "t") + " --seed 18446744073709551616", "--seed: expected an integer"},
+      {campaign(2, base / "t") + " --seed 9007199254740992", "--seed: expected an integer"},
       {"simulate " + paper_low() + " --sample -1", "--sample: expected a sample index"},
       {"simulate " + paper_low() + " --bogus", "rpbc: error: "},
       {"sweep " + paper_low() + " --dry-run", "--vary is required"},
@@ -229,7 +230,7 @@ TEST_CASE(
     warnings += j["event"] == "warning" ? 1 : 0;
     progress += j["event"] == "progress" ? 1 : 0;
   }
-  CHECK(warnings == 1);
+  CHECK(warnings == 2);  // the fit window, and the default perturbation
   CHECK(progress == 3);
 }
 
@@ -270,4 +271,22 @@ TEST_CASE("an experiment spec given as a model file is called what it is", "[cli
                q(cli_temp_dir() / "guards_model"));
   CHECK(as_model.exit_code == 2);
   CHECK_THAT(as_model.err, Catch::Contains("/model: ") && Catch::Contains("is an experiment spec"));
+}
+
+TEST_CASE("a campaign of a spec that does not say how to perturb says that the default applies",
+          "[cli][guards]") {
+  const fs::path base = cli_temp_dir() / "guards_defaults";
+  fs::remove_all(base);
+  const Run r = run_rpbc(campaign(2, base / "mc"));
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.err, Catch::Contains("no /campaign/perturbation: the default applies"));
+  const Run replay = run_rpbc("simulate " + paper_low() + " --sample 1" + kShort +
+                              " --quiet --out " + q(base / "replay"));
+  CHECK(replay.exit_code == 0);
+  CHECK_THAT(replay.err, Catch::Contains("no /campaign/perturbation"));
+  const Run with_block = run_rpbc(
+      "montecarlo " + shell_quote(source_path("experiments/campaign_low_impedance.json").string()) +
+      " --samples 2" + kShort + " --progress none --quiet --out " + q(base / "with"));
+  CHECK(with_block.exit_code == 0);
+  CHECK_THAT(with_block.err, !Catch::Contains("/campaign/perturbation"));
 }

@@ -361,8 +361,8 @@ TEST_CASE("montecarlo progress: jsonl reports every sample for machines, and CI 
   long last_done = 0;
   int n = 0;
   while (std::getline(lines, line)) {
-    if (line.rfind("{", 0) != 0) continue;  // warnings
-    const auto j = nlohmann::json::parse(line);
+    const auto j = nlohmann::json::parse(line);  // every line, notes included
+    if (j["event"] != "progress") continue;      // a warning
     CHECK(j["done"].get<long>() == last_done + 1);
     CHECK(j["total"] == 4);
     CHECK(j.contains("eta_s"));

@@ -201,6 +201,8 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
   apply_schema_defaults(doc, "spec");
   LoadedSpec out;
   out.resolved = doc;
+  out.has_campaign_perturbation = raw.contains("campaign") && raw["campaign"].is_object() &&
+                                  raw["campaign"].contains("perturbation");
   sim::Experiment& e = out.experiment;
   e.name = doc["name"].get<std::string>();
   {

@@ -35,6 +35,10 @@ struct LoadedSpec {
   PlantInfo plant;
   std::vector<std::string> warnings;
   bool write_timeseries = true;
+  // The file (with its overrides) says how a campaign perturbs the plant
+  // (/campaign/perturbation); without it a campaign or a replay runs the schema's default,
+  // which the commands say.
+  bool has_campaign_perturbation = false;
 };
 
 // A checks array (schema-valid): bounds on the JSON pointers of a summary.
