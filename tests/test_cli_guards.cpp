@@ -175,6 +175,8 @@ TEST_CASE("spec mistakes made through --set or a missing file name the spec, poi
     std::string set, expect;
   } cases[] = {
       {"/duration_s=abc", "/duration_s: expected number, got string"},
+      {"/controller/impedance/kne/b=1", "/controller/impedance/kne: no joint named \"kne\""},
+      {R"(/reference/joints/ankel={"kind": "constant"})", "/reference/joints/ankel: no joint"},
       {"/model=models/nope.json", "/model: no such file"},
       {"/reference/gait_csv=data/nope.csv", "/reference/gait_csv: no such file"},
       {"/name=\"../../escape\"", "/name"},

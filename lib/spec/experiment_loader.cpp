@@ -1,6 +1,7 @@
 #include "spec/experiment_loader.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <set>
 #include <sstream>
 
@@ -489,6 +490,39 @@ std::vector<Check> parse_checks(const nlohmann::json& list, const std::string& f
   return out;
 }
 
+namespace {
+
+// A schema error inside a map keyed by joint name ("missing required key k" at
+// /controller/impedance/kne) is often a misspelt joint: say that, if the model is readable and
+// has no such joint; otherwise the schema's own error.
+UserError misnamed_joint_error(const nlohmann::json& doc, const std::filesystem::path& path,
+                               const UserError& e) {
+  static const char* const kJointMaps[] = {"/controller/impedance/", "/reference/joints/",
+                                           "/controller/schedule/impedance/"};
+  for (const char* prefix : kJointMaps) {
+    const std::string& p = e.pointer();
+    if (p.rfind(prefix, 0) != 0) continue;
+    const std::string name =
+        p.substr(std::strlen(prefix), p.find('/', std::strlen(prefix)) - std::strlen(prefix));
+    try {
+      if (!doc.contains("model") || !doc["model"].is_string()) return e;
+      const model::Model m =
+          model::load_model_file(resolve(path.parent_path(), doc["model"].get<std::string>()));
+      if (m.joint_index(name) >= 0) return e;
+      std::vector<std::string> names;
+      for (const auto& j : m.joints) names.push_back(j.name);
+      return UserError(e.file(), prefix + name,
+                       "no joint named \"" + name + "\" in model " + m.name,
+                       name_hint(name, names, "joints"));
+    } catch (const UserError&) {
+      return e;  // the model's own trouble is reported where it is built
+    }
+  }
+  return e;
+}
+
+}  // namespace
+
 LoadedSpec load_experiment(const std::filesystem::path& path,
                            const std::vector<std::string>& overrides) {
   nlohmann::json doc = load_json_file(path);
@@ -499,7 +533,7 @@ LoadedSpec load_experiment(const std::filesystem::path& path,
     out.path = path;
     return out;
   } catch (const UserError& e) {
-    throw with_override_hint(e, overrides);  // the file may be fine and an override wrong
+    throw with_override_hint(misnamed_joint_error(doc, path, e), overrides);
   }
 }
 

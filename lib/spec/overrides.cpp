@@ -93,7 +93,9 @@ UserError with_override_hint(const UserError& e, const std::vector<std::string>&
   for (auto it = assignments.rbegin(); it != assignments.rend(); ++it) {
     const std::string pointer = it->substr(0, it->find('='));
     const std::string& p = e.pointer();
-    if (!pointer.empty() && (p == pointer || p.rfind(pointer + "/", 0) == 0)) {
+    // The override wrote the value, a part of it, or (a new key) inside it.
+    if (!pointer.empty() && !p.empty() &&
+        (p == pointer || p.rfind(pointer + "/", 0) == 0 || pointer.rfind(p + "/", 0) == 0)) {
       const std::string hint = "the value comes from " + option + " " + *it;
       return UserError(e.file(), e.pointer(), e.message(),
                        e.hint().empty() ? hint : e.hint() + "; " + hint);

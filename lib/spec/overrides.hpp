@@ -19,7 +19,8 @@ void apply_overrides(nlohmann::json& doc, const std::vector<std::string>& assign
                      const std::string& file_label);
 
 // An error about a value that one of `assignments` wrote is that override's, not the file's:
-// `e` with a hint naming the last assignment at or above its pointer (`e` itself if none).
+// `e` with a hint naming the last assignment at, above or inside its pointer (`e` itself if
+// none, or if the error is about the whole document).
 UserError with_override_hint(const UserError& e, const std::vector<std::string>& assignments,
                              const std::string& option = "--set");
 
