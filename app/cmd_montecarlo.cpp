@@ -141,7 +141,11 @@ int run_montecarlo(const MonteCarloOptions& o) {
   bool reopen = false;
   if (o.resume && fs::exists(out / "manifest.json")) {
     const nlohmann::json old = spec::load_json_file(out / "manifest.json");
-    if (!old.contains("campaign") || old["campaign"] != identity)
+    if (!old.contains("campaign"))
+      throw UserError((out / "manifest.json").string(), "",
+                      "this directory holds the results of another command, not a campaign",
+                      "use another --out");
+    if (old["campaign"] != identity)
       throw UserError((out / "manifest.json").string(), "",
                       "this directory holds a different campaign (spec, seed, samples or shard)",
                       "use another --out, or --force to start over");

@@ -139,6 +139,12 @@ TEST_CASE("optimize --resume continues only an optimisation, and not with --eval
   CHECK(read_all(base / "mc" / "summary.json") == before);
   CHECK(run_rpbc(optimize + " --evaluate --resume --out " + q(base / "opt")).exit_code == 2);
   CHECK_FALSE(fs::exists(base / "opt"));
+  // And a campaign continues only a campaign.
+  REQUIRE(run_rpbc("simulate " + paper_low() + kShort + " --quiet --out " + q(base / "sim"))
+              .exit_code == 0);
+  const Run mc_into = run_rpbc(campaign(2, base / "sim") + " --resume");
+  CHECK(mc_into.exit_code == 2);
+  CHECK_THAT(mc_into.err, Catch::Contains("not a campaign"));
 }
 
 TEST_CASE("flags with impossible values are refused naming the flag", "[cli][guards]") {
