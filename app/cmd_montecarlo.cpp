@@ -124,14 +124,7 @@ int run_montecarlo(const MonteCarloOptions& o) {
                              {"resolved_spec", spec.resolved},
                              {"campaign", identity},
                              {"started_utc", io::utc_timestamp_now()}};
-  campaign::AggregateInput agg_in{out / "samples.csv",
-                                  spec.experiment.name,
-                                  plan.seed,
-                                  plan.samples,
-                                  range,
-                                  plan.base.controller.config.rho,
-                                  spec.checks,
-                                  loaded.campaign_checks};
+  campaign::AggregateInput agg_in = spec::aggregate_input(spec, loaded, out / "samples.csv", range);
 
   // A resume repeats the same command, so it may rewrite its own report.
   check_report_path("--junit", o.junit_given, o.junit_file, o.force || o.resume, out, {spec.path});

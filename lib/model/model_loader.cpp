@@ -188,8 +188,8 @@ Model load_model_file(const std::filesystem::path& path) {
   const nlohmann::json doc = spec::load_json_file(path);
   // An experiment spec given as a model would fail the schema on its first spec-only key.
   if (doc.is_object() && doc.contains("rpbc_spec") && !doc.contains("rpbc_model"))
-    throw UserError(path.string(), "", "this is an experiment spec, not a model file",
-                    "a model file has a top-level \"rpbc_model\" key");
+    throw WrongFileKind(path.string(), "", "this is an experiment spec, not a model file",
+                        "a model file has a top-level \"rpbc_model\" key");
   spec::validate_against_schema(doc, "model", path.string());
   return build_model(doc, path.string());
 }

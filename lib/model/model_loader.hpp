@@ -8,7 +8,8 @@
 
 namespace rpbc::model {
 
-// Loads, validates against the schema, fills defaults and builds.
+// Loads, validates against the schema, fills defaults and builds. An experiment spec given
+// instead is a WrongFileKind (spec/error.hpp), so a caller that named the file can say where.
 Model load_model_file(const std::filesystem::path& path);
 
 // Builds from a document that already passed schema validation (defaults are filled here).

@@ -29,23 +29,23 @@ void FourierSeries::evaluate(double c1, double s1, double& x, double& xdot, doub
   const double w = kTwoPi / period_s;
   double ck = c1;
   double sk = s1;
-  x = mean;
-  xdot = 0.0;
-  xddot = 0.0;
-  const std::size_t h = cos_coeff.size();
-  for (std::size_t k = 1; k <= h; ++k) {
-    const double a = cos_coeff[k - 1];
-    const double b = sin_coeff[k - 1];
-    const double kw = static_cast<double>(k) * w;
-    const double harmonic = a * ck + b * sk;
-    x += harmonic;
-    xdot += kw * (b * ck - a * sk);
-    xddot -= kw * kw * harmonic;
+  double sum = mean, sum_dot = 0.0, sum_ddot = 0.0;
+  const double* a = cos_coeff.data();
+  const double* b = sin_coeff.data();
+  const int h = harmonics();
+  double k = 1.0;  // the harmonic's number as a double: exact, and no integer conversion
+  for (int i = 0; i < h; ++i, k += 1.0) {
+    const double kw = k * w;
+    const double harmonic = a[i] * ck + b[i] * sk;
+    sum += harmonic;
+    sum_dot += kw * (b[i] * ck - a[i] * sk);
+    sum_ddot -= kw * kw * harmonic;
     // cos/sin of (k+1) theta from those of k theta and theta.
     const double c_next = ck * c1 - sk * s1;
     sk = sk * c1 + ck * s1;
     ck = c_next;
   }
+  x = sum, xdot = sum_dot, xddot = sum_ddot;
 }
 
 void FourierSeries::extend_table(double c1, double s1, int from, int to, double* cos_k,
@@ -58,22 +58,23 @@ void FourierSeries::extend_table(double c1, double s1, int from, int to, double*
 
 void FourierSeries::evaluate_table(const double* cos_k, const double* sin_k, double& x,
                                    double& xdot, double& xddot) const {
+  // The same arithmetic as evaluate(c1, s1, ...), term by term, so both give the same bits.
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   const double w = kTwoPi / period_s;
-  x = mean;
-  xdot = 0.0;
-  xddot = 0.0;
-  const std::size_t h = cos_coeff.size();
-  for (std::size_t k = 1; k <= h; ++k) {
-    const double a = cos_coeff[k - 1];
-    const double b = sin_coeff[k - 1];
-    const double kw = static_cast<double>(k) * w;
-    const double ck = cos_k[k - 1], sk = sin_k[k - 1];
-    const double harmonic = a * ck + b * sk;
-    x += harmonic;
-    xdot += kw * (b * ck - a * sk);
-    xddot -= kw * kw * harmonic;
+  double sum = mean, sum_dot = 0.0, sum_ddot = 0.0;
+  const double* a = cos_coeff.data();
+  const double* b = sin_coeff.data();
+  const int h = harmonics();
+  double k = 1.0;
+  for (int i = 0; i < h; ++i, k += 1.0) {
+    const double kw = k * w;
+    const double ck = cos_k[i], sk = sin_k[i];
+    const double harmonic = a[i] * ck + b[i] * sk;
+    sum += harmonic;
+    sum_dot += kw * (b[i] * ck - a[i] * sk);
+    sum_ddot -= kw * kw * harmonic;
   }
+  x = sum, xdot = sum_dot, xddot = sum_ddot;
 }
 
 double FourierSeries::value(double t) const {

@@ -48,4 +48,14 @@ LoadedCampaign build_campaign(const LoadedSpec& spec) {
   return out;
 }
 
+campaign::AggregateInput aggregate_input(const LoadedSpec& spec, const LoadedCampaign& loaded,
+                                         const std::filesystem::path& samples_csv,
+                                         const campaign::SampleRange& range) {
+  const campaign::CampaignPlan& plan = loaded.plan;
+  return {samples_csv, spec.experiment.name,
+          plan.seed,   plan.samples,
+          range,       plan.base.controller.config.rho,
+          spec.checks, loaded.campaign_checks};
+}
+
 }  // namespace rpbc::spec

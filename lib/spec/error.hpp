@@ -39,6 +39,13 @@ class UserError : public std::runtime_error {
   std::string file_, pointer_, message_, hint_;
 };
 
+// A file of another kind where one kind was expected (an experiment spec given as a model): a
+// caller that named the file can say so at its own pointer.
+class WrongFileKind : public UserError {
+ public:
+  using UserError::UserError;
+};
+
 // Exit codes shared by every subcommand.
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitUserError = 2;    // bad input: nothing was run

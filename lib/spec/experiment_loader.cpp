@@ -211,12 +211,10 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
         existing_input(file, "/model", base_dir, doc["model"].get<std::string>());
     try {
       e.model = model::load_model_file(model_file);
-    } catch (const UserError& error) {
+    } catch (const WrongFileKind& error) {
       // The spec's mistake, not the file's: say where it is named.
-      if (error.pointer().empty() && error.message().rfind("this is an experiment spec", 0) == 0)
-        throw UserError(file, "/model", model_file.string() + " is an experiment spec, not a model",
-                        error.hint());
-      throw;
+      throw UserError(file, "/model", model_file.string() + " is an experiment spec, not a model",
+                      error.hint());
     }
   }
   e.params = model::make_parameterization(e.model);

@@ -53,14 +53,8 @@ PointResult run_campaign_point(const SweepPoint& point, const std::filesystem::p
   }
   samples->commit();
 
-  const campaign::AggregateInput in{dir / "samples.csv",
-                                    spec.experiment.name,
-                                    plan.seed,
-                                    plan.samples,
-                                    range,
-                                    plan.base.controller.config.rho,
-                                    spec.checks,
-                                    loaded.campaign_checks};
+  const campaign::AggregateInput in =
+      spec::aggregate_input(spec, loaded, dir / "samples.csv", range);
   const campaign::Aggregate agg = io::write_campaign_reports(
       dir, in, {wall, plan.samples, options.threads}, std::move(manifest), "");
 
