@@ -46,6 +46,13 @@ int main(int argc, char** argv) {
         bench::keep(ws.p_world);
       },
       N);
+  // The closed loop's own (plane-frame poses only, no 3D transforms).
+  per_call["planar_kinematics"] = bench::median_ns_per_call(
+      [&] {
+        model::update_planar_kinematics(m, ws, q);
+        bench::keep(ws.pW);
+      },
+      N);
   model::update_kinematics(m, ws, q);
   per_call["mass_matrix"] = bench::median_ns_per_call(
       [&] {

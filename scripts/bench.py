@@ -55,6 +55,8 @@ def markdown(r):
     mc = r["montecarlo"]
     rows = [
         ("forward kinematics", f"{ns['kinematics']:,.0f} ns"),
+        ("forward kinematics, plane-frame poses only (the closed loop's)",
+         f"{ns['planar_kinematics']:,.0f} ns"),
         ("M(q) (CRBA)", f"{ns['mass_matrix']:,.0f} ns"),
         ("C(q,q̇)·v", f"{ns['coriolis_times_v']:,.0f} ns"),
         ("g(q)", f"{ns['gravity']:,.0f} ns"),

@@ -203,3 +203,71 @@ TEST_CASE("a tilted revolute axis or a prismatic axis along the normal is not pl
   detect_planar_structure(along);
   CHECK_FALSE(along.planar.enabled);
 }
+
+namespace {
+
+// Positions and Jacobians of random points on every body of a planar chain: from the plane-frame
+// poses of update_planar_kinematics (and of update_kinematics, which fills them too) against the
+// 3D kinematics of the same chain without its planar structure.
+void same_point_kinematics(const Model& planar_model, std::mt19937_64& rng, int states) {
+  Model spatial_model = planar_model;
+  spatial_model.planar = planar::Structure{};
+  Workspace wp(planar_model), wfull(planar_model), wsp(spatial_model);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  for (int s = 0; s < states; ++s) {
+    const auto x = test::random_state(planar_model, rng);
+    update_planar_kinematics(planar_model, wp, x.q);
+    update_kinematics(planar_model, wfull, x.q);
+    update_kinematics(spatial_model, wsp, x.q);
+    for (int body = 0; body < planar_model.dof(); ++body) {
+      INFO("state " << s << " body " << body);
+      const Vec3 local(u(rng), u(rng), u(rng));
+      const Vec3 p = point_position(wsp, body, local);
+      CHECK((point_position(planar_model, wp, body, local) - p).norm() <= kTol * (1 + p.norm()));
+      CHECK((point_position(planar_model, wfull, body, local) - p).norm() <= kTol * (1 + p.norm()));
+      Jacobian3 Jp, Js;
+      point_jacobian(planar_model, wp, body, local, Jp);
+      point_jacobian(spatial_model, wsp, body, local, Js);
+      CHECK((Jp - Js).norm() <= kTol * (1 + Js.norm()));
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("planar point positions and Jacobians equal the 3D ones", "[model][planar]") {
+  std::mt19937_64 rng(25);
+  for (const char* name : test::kShippedModels) {
+    const Model m = load_model_file(test::model_path(name));
+    if (!m.planar.enabled) continue;
+    INFO(name);
+    same_point_kinematics(m, rng, 20);
+  }
+  for (int chain = 0; chain < 5; ++chain) {  // tilted plane, scrambled frames, offsets along n
+    Model m = tilted_planar_chain(rng);
+    detect_planar_structure(m);
+    REQUIRE(m.planar.enabled);
+    INFO("tilted chain " << chain);
+    same_point_kinematics(m, rng, 10);
+  }
+}
+
+TEST_CASE("a workspace with planar kinematics only refuses the 3D functions", "[model][planar]") {
+  const Model m = load_model_file(test::model_path("prosthesis_test_robot"));
+  const Parameterization params = make_parameterization(m);
+  const ParamVector pi = standard_parameters(m, params.layout);
+  Workspace ws(m);
+  const VectorN q = VectorN::Constant(m.dof(), 0.1), qd = VectorN::Zero(m.dof());
+  update_planar_kinematics(m, ws, q);
+  CHECK_THROWS_AS(point_position(ws, 1, Vec3::Zero()), std::logic_error);
+  CHECK_THROWS_AS(potential_energy(m, pi, ws), std::logic_error);
+  RegressorMatrix Y;
+  CHECK_THROWS_AS(standard_regressor(m, params.layout, ws, qd, qd, qd, Y), std::logic_error);
+  update_kinematics(m, ws, q);  // the 3D kinematics make them available again
+  CHECK_NOTHROW(point_position(ws, 1, Vec3::Zero()));
+  CHECK_NOTHROW(potential_energy(m, pi, ws));
+  const Model spatial = load_model_file(test::model_path("spatial_3dof"));
+  Workspace wsp(spatial);
+  CHECK_THROWS_AS(update_planar_kinematics(spatial, wsp, VectorN::Zero(spatial.dof())),
+                  std::logic_error);
+}

@@ -207,6 +207,8 @@ double potential_energy(const Model& model, const ParamVector& pi, const Workspa
 
 double potential_energy(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                         const Workspace& ws) {
+  if (!ws.spatial_valid)
+    throw std::logic_error("potential_energy: the workspace holds planar kinematics only");
   double U = 0;
   for (int i = 0; i < model.dof(); ++i) {
     const spatial::BodyParams p = body_params(pi, i);

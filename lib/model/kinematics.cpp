@@ -1,6 +1,8 @@
 #include "model/kinematics.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "model/planar_dynamics.hpp"
 
@@ -22,6 +24,7 @@ Workspace::Workspace(const Model& model)
       Phi(dof),
       Ic_params(dof),
       pX(dof),
+      pW(dof),
       pV(dof),
       pVr(dof),
       pAr(dof),
@@ -69,15 +72,80 @@ void update_kinematics(const Model& model, Workspace& ws, const VectorN& q) {
     R_parent = ws.R_world[i];
     p_parent = ws.p_world[i];
   }
+  ws.spatial_valid = true;
   if (model.planar.enabled) update_planar_transforms(model, ws);
 }
 
+void update_planar_kinematics(const Model& model, Workspace& ws, const VectorN& q) {
+  if (!model.planar.enabled) throw std::logic_error("update_planar_kinematics: not a planar chain");
+  ws.q = q;
+  ws.velocities_valid = false;
+  ws.spatial_valid = false;
+  for (int i = 0; i < model.dof(); ++i)
+    if (model.joints[i].type == JointType::Revolute)
+      ::sincos(q[i], &ws.joint_sin[i], &ws.joint_cos[i]);
+  update_planar_transforms(model, ws);
+}
+
+namespace {
+
+void require_spatial(const Workspace& ws, const char* what) {
+  if (!ws.spatial_valid)
+    throw std::logic_error(std::string(what) +
+                           ": the workspace holds planar kinematics only (update_kinematics)");
+}
+
+// The point in base plane coordinates (x, y) and along n (h), from the plane-frame poses.
+void planar_point(const planar::Structure& ps, const Workspace& ws, int body,
+                  const Vec3& local_point, double& x, double& y, double& h) {
+  const auto& B = ps.basis[static_cast<std::size_t>(body)];
+  const double px = B.col(0).dot(local_point), py = B.col(1).dot(local_point);
+  const planar::WorldPose& P = ws.pW[body];
+  x = P.ox + P.W00 * px + P.W01 * py;
+  y = P.oy + P.W10 * px + P.W11 * py;
+  h = ps.offset_n[static_cast<std::size_t>(body)] +
+      ps.normal[static_cast<std::size_t>(body)].dot(local_point);
+}
+
+}  // namespace
+
 Vec3 point_position(const Workspace& ws, int body, const Vec3& local_point) {
+  require_spatial(ws, "point_position");
   return ws.p_world[body] + ws.R_world[body] * local_point;
+}
+
+Vec3 point_position(const Model& model, const Workspace& ws, int body, const Vec3& local_point) {
+  if (!model.planar.enabled) return point_position(ws, body, local_point);
+  const planar::Structure& ps = model.planar;
+  double x, y, h;
+  planar_point(ps, ws, body, local_point, x, y, h);
+  return ps.basis_world.col(0) * x + ps.basis_world.col(1) * y + ps.normal_world * h;
 }
 
 void point_jacobian(const Model& model, const Workspace& ws, int body, const Vec3& local_point,
                     Jacobian3& J) {
+  if (model.planar.enabled) {
+    // In the plane: a revolute joint moves the point by σq̇ n×(p − o_j), n×(x, y) = (−y, x); a
+    // prismatic one along its axis, W_j S_j.
+    const planar::Structure& ps = model.planar;
+    J.setZero(3, model.dof());
+    double x, y, h;
+    planar_point(ps, ws, body, local_point, x, y, h);
+    for (int j = 0; j <= body; ++j) {
+      const planar::WorldPose& P = ws.pW[j];
+      const planar::Vec3p& S = ps.S[static_cast<std::size_t>(j)];
+      double jx, jy;
+      if (model.joints[j].type == JointType::Revolute) {
+        jx = -S.w * (y - P.oy);
+        jy = S.w * (x - P.ox);
+      } else {
+        jx = P.W00 * S.x + P.W01 * S.y;
+        jy = P.W10 * S.x + P.W11 * S.y;
+      }
+      J.col(j) = ps.basis_world.col(0) * jx + ps.basis_world.col(1) * jy;
+    }
+    return;
+  }
   J.setZero(3, model.dof());
   const Vec3 p = point_position(ws, body, local_point);
   for (int j = 0; j <= body; ++j) {
@@ -88,6 +156,7 @@ void point_jacobian(const Model& model, const Workspace& ws, int body, const Vec
 
 void point_jacobian_derivative(const Model& model, const Workspace& ws, int body,
                                const Vec3& local_point, const VectorN& qd, Jacobian3& Jdot) {
+  require_spatial(ws, "point_jacobian_derivative");
   // Angular velocity ω_j and origin velocity ȯ_j of each body frame, in world coordinates;
   // the joint axis z_j is fixed in body j, so ż_j = ω_j × z_j.
   Jdot.setZero(3, model.dof());

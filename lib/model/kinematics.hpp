@@ -9,10 +9,20 @@ namespace rpbc::model {
 // a planar chain the plane-frame transforms ws.pX. Call first.
 void update_kinematics(const Model& model, Workspace& ws, const VectorN& q);
 
+// The hot path's kinematics of a planar chain: ws.q, ws.joint_cos/sin and the plane-frame
+// transforms and poses ws.pX, ws.pW, without the 3D X, S, R_world, p_world (about a third of
+// the arithmetic). Enough for the planar dynamics passes and for the point functions that take
+// the model; std::logic_error on a chain that is not planar.
+void update_planar_kinematics(const Model& model, Workspace& ws, const VectorN& q);
+
 // Position of a point given in the frame of `body`, after update_kinematics.
 Vec3 point_position(const Workspace& ws, int body, const Vec3& local_point);
+// The same from whichever kinematics the workspace holds: on a planar chain from the plane-frame
+// poses (after update_kinematics or update_planar_kinematics), else the 3D ones.
+Vec3 point_position(const Model& model, const Workspace& ws, int body, const Vec3& local_point);
 
-// J (3×n) with ṗ = J q̇ for the point; columns beyond `body` are zero.
+// J (3×n) with ṗ = J q̇ for the point; columns beyond `body` are zero. On a planar chain from
+// the plane-frame poses, as point_position(model, …).
 void point_jacobian(const Model& model, const Workspace& ws, int body, const Vec3& local_point,
                     Jacobian3& J);
 

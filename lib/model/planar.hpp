@@ -91,6 +91,13 @@ inline Params inertia_bilinear_gradient(const Vec3p& b, const Vec3p& g) {
   return {b.x * g.x + b.y * g.y, b.w * g.y + g.w * b.y, -(b.w * g.x + g.w * b.x), b.w * g.w};
 }
 
+// A body's plane frame in the base's: W maps the body's plane coordinates to the base's, o is
+// the body origin in base plane coordinates (W_i = W_{i−1} R_iᵀ, o_i = o_{i−1} + W_{i−1} r_i).
+struct WorldPose {
+  double W00 = 1, W01 = 0, W10 = 0, W11 = 1;
+  double ox = 0, oy = 0;
+};
+
 // The plane of a planar chain, fixed at model load (model::detect_planar_structure).
 struct Structure {
   bool enabled = false;
@@ -107,6 +114,8 @@ struct Structure {
   // prismatic one keeps R = 1 and moves r = r0 + dr·q.
   std::vector<double> sigma;
   std::vector<Vec2> r0, dr;
+  // Per body, its origin's coordinate along n: fixed, since no joint moves a body along n.
+  std::vector<double> offset_n;
 
   // The body's planar parameters from its 10 standard ones (spatial::BodyParams order), read
   // as scalars: a copy into an Eigen 10-vector re-read as 3-vectors stalls store forwarding.

@@ -44,6 +44,7 @@ void detect_planar_structure(Model& model) {
   ps.sigma.assign(n, 0.0);
   ps.r0.resize(n);
   ps.dr.resize(n);
+  ps.offset_n.resize(n);
   Vec3 n_parent = ps.normal_world;
   for (int i = 0; i < n; ++i) {
     // Carried into body i at q = 0; a joint about / along its own axis keeps n_i for any q.
@@ -51,6 +52,7 @@ void detect_planar_structure(Model& model) {
     ps.basis[i] = E * parent_basis(ps, i);
     ps.normal[i] = E * n_parent;
     n_parent = ps.normal[i];
+    ps.offset_n[i] = ps.normal_world.dot(ws.p_world[i]);
     const Joint& joint = model.joints[i];
     const double along = joint.axis.dot(ps.normal[i]);
     const auto& B_parent = parent_basis(ps, i);
@@ -75,6 +77,7 @@ void detect_planar_structure(Model& model) {
 void update_planar_transforms(const Model& model, Workspace& ws) {
   // From the joint angles alone (planar.hpp, Structure::sigma): no 3D products.
   const planar::Structure& ps = model.planar;
+  planar::WorldPose parent;  // the base's plane frame
   for (int i = 0; i < model.dof(); ++i) {
     planar::Transform& X = ws.pX[i];
     if (model.joints[i].type == JointType::Revolute) {
@@ -86,6 +89,14 @@ void update_planar_transforms(const Model& model, Workspace& ws) {
       X.rx = ps.r0[i].x + ps.dr[i].x * ws.q[i];
       X.ry = ps.r0[i].y + ps.dr[i].y * ws.q[i];
     }
+    planar::WorldPose& P = ws.pW[i];
+    P.ox = parent.ox + parent.W00 * X.rx + parent.W01 * X.ry;
+    P.oy = parent.oy + parent.W10 * X.rx + parent.W11 * X.ry;
+    P.W00 = parent.W00 * X.R00 + parent.W01 * X.R01;  // W Rᵀ
+    P.W01 = parent.W00 * X.R10 + parent.W01 * X.R11;
+    P.W10 = parent.W10 * X.R00 + parent.W11 * X.R01;
+    P.W11 = parent.W10 * X.R10 + parent.W11 * X.R11;
+    parent = P;
   }
 }
 

@@ -10,6 +10,8 @@ namespace rpbc::model {
 void standard_regressor(const Model& model, const ParameterLayout& layout, Workspace& ws,
                         const VectorN& qd, const VectorN& v, const VectorN& a, RegressorMatrix& Y) {
   const int n = model.dof();
+  if (!ws.spatial_valid)
+    throw std::logic_error("standard_regressor: the workspace holds planar kinematics only");
   detail::reference_pass(model, ws, qd, v, a, true);
   if (!model.planar.enabled) ws.mark_velocities(qd);  // (a planar chain's bias reads pV)
   Y.setZero(n, layout.size);

@@ -22,6 +22,9 @@ struct Workspace {
   std::vector<Vec6> S;
   std::vector<Mat3> R_world;
   std::vector<Vec3> p_world;
+  // False after update_planar_kinematics, which leaves X, S, R_world and p_world stale: the 3D
+  // point functions and passes then refuse the workspace (they throw std::logic_error).
+  bool spatial_valid = false;
   // Recursive passes: velocity V (with q̇), reference velocity Vr (with v), reference
   // acceleration Ar (with a, including gravity), body force f.
   std::vector<Vec6> V, Vr, Ar, f;
@@ -30,6 +33,7 @@ struct Workspace {
   // The same for a planar chain (planar.hpp), in each body's plane frame: transforms (from
   // update_kinematics), V, Vr, Ar, body forces, composite inertias.
   std::vector<planar::Transform> pX;
+  std::vector<planar::WorldPose> pW;  // each body's plane frame in the base's
   std::vector<planar::Vec3p> pV, pVr, pAr, pf;
   std::vector<planar::Params> pIc;
   // The q̇ from which the body velocities that the Newton–Euler bias reads (pV on a planar
