@@ -24,7 +24,8 @@ ok "$rpbc" optimize "$root/experiments/optimize_finite_state.json" --quiet --for
   --out "$results/optimize_finite_state"
 fsi_schedule="$(/usr/bin/python3 -c 'import json,sys; print(json.dumps(json.load(open(sys.argv[1]))["controller"]["schedule"]))' \
   "$results/optimize_finite_state/best.json")"
-fsi=(--set '/controller/type="finite_state_impedance"' --set "/controller/schedule=$fsi_schedule")
+# (The type comes from each sweep's --vary, which may not be --set as well.)
+fsi=(--set "/controller/schedule=$fsi_schedule")
 
 # The digital realities: a sampled law on noisy sensors (a 17-bit encoder's resolution, a
 # tachometer, a load cell) and actuator limits of a powered knee/ankle. The robust law's

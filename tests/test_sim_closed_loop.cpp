@@ -210,25 +210,48 @@ TEST_CASE("samples a step passes on its way to a stop are all recorded", "[sim]"
   }
 }
 
-TEST_CASE("a plant whose solver fails on a smooth stretch restarts and completes", "[sim][slow]") {
-  // Sample 973 of the low-impedance campaign: on the step after t = 0.7121 s (swing, no contact)
-  // CVODE's error test failed 7 times with h shrinking from 3.2 ms to 3.3e-8 s, while the same
-  // plant passes on another step sequence (a 0.75 s run). A fresh start from the accepted state
-  // gets past it.
-  const auto spec = spec::load_experiment(
-      test::source_path("experiments/campaign_low_impedance.json"), {"/output/timeseries=false"});
-  const auto campaign = spec::build_campaign(spec);
-  const auto& plan = campaign.plan;
-  const auto draw = campaign::draw_sample(plan.base, plan.uncertainty, plan.seed, 973);
-  const sim::Experiment e =
-      draw.physical ? campaign::sample_experiment(plan.base, draw) : plan.base;
-  const sim::RunResult r = sim::simulate(e);
-  INFO(r.reason);
-  CHECK(r.ok);
-  CHECK(r.end_time_s == e.duration_s);
-  if (r.solver.restarts == 0)
-    WARN("sample 973 no longer needs a restart: the path was not exercised");
-  CHECK(r.solver.restarts <= 5);
+TEST_CASE("a restartable solver failure restarts from the accepted state, at most 5 times",
+          "[sim][slow]") {
+  // The failure that made the rule: campaign sample 973, on one build's step sequence, failed
+  // CVODE's error test 7 times on a smooth stretch (h from 3.2 ms to 3.3e-8 s) while the same
+  // plant passed on another step sequence. Such a plant is an accident of the last bits, so
+  // the failure is provoked here by allowing fewer error-test failures per step.
+  auto rel = [](double x, double y) { return std::abs(x - y) / std::max(std::abs(x), 1e-300); };
+  auto run = [](double duration, int max_error_test_failures) {
+    auto spec = paper("low", {"/duration_s=" + std::to_string(duration)});
+    spec.experiment.ode.max_error_test_failures = max_error_test_failures;
+    return sim::simulate(spec.experiment);
+  };
+  // One failure allowed: every run meets one early, restarts 5 times, each later, and says so.
+  const sim::RunResult strict = run(0.5, 1);
+  CHECK_FALSE(strict.ok);
+  CHECK(strict.solver.restarts == 5);
+  CHECK_THAT(strict.reason, Catch::Contains("CV_ERR_FAILURE") &&
+                                Catch::Contains("after 5 restart(s) of the solver"));
+  // Two or three allowed: the runs that complete after restarts give the unrestricted run's
+  // results to the solver tolerance.
+  int completed_after_restart = 0;
+  for (double duration : {0.5, 1.0, 2.0}) {
+    const sim::RunResult reference = run(duration, 0);
+    REQUIRE(reference.ok);
+    for (int max_failures : {2, 3}) {
+      const sim::RunResult r = run(duration, max_failures);
+      INFO("duration " << duration << " s, at most " << max_failures << ": " << r.reason);
+      CHECK(r.solver.restarts <= 5);
+      if (!r.ok) {
+        CHECK(r.solver.restarts == 5);
+        continue;
+      }
+      CHECK(r.end_time_s == duration);
+      if (r.solver.restarts > 0) ++completed_after_restart;
+      for (std::size_t k = 0; k < r.contacts.size(); ++k)
+        CHECK(rel(r.contacts[k].peak_normal_force_N, reference.contacts[k].peak_normal_force_N) <
+              1e-3);
+      for (std::size_t j = 0; j < r.joints.size(); ++j)
+        CHECK(rel(r.joints[j].max_abs_torque, reference.joints[j].max_abs_torque) < 1e-3);
+    }
+  }
+  CHECK(completed_after_restart >= 1);
 }
 
 TEST_CASE("an unstable target impedance ends with a failed status and a reason", "[sim]") {

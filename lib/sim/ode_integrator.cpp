@@ -273,6 +273,9 @@ OdeIntegrator::OdeIntegrator(const OdeSystem& system, const OdeOptions& options)
   if (options.jacobian_eval_frequency > 0)
     m.check(CVodeSetJacEvalFrequency(m.mem, options.jacobian_eval_frequency),
             "CVodeSetJacEvalFrequency");
+  if (options.max_error_test_failures > 0)
+    m.check(CVodeSetMaxErrTestFails(m.mem, options.max_error_test_failures),
+            "CVodeSetMaxErrTestFails");
   if (system.n_roots > 0) {
     m.check(CVodeRootInit(m.mem, system.n_roots, roots_trampoline), "CVodeRootInit");
     CVodeSetNoInactiveRootWarn(m.mem);  // a root exactly at a restart time is expected

@@ -27,6 +27,9 @@ struct OdeOptions {
   // convergence and error-test failures and saves ~40 % of the steps at about equal RHS count.
   long lsetup_frequency = 5;
   long jacobian_eval_frequency = 5;
+  // Error-test failures allowed on one step before CV_ERR_FAILURE (0: CVODE's 7). Not in the
+  // spec: the tests lower it to provoke the restartable failure deterministically.
+  int max_error_test_failures = 0;
 };
 
 // rhs/roots return 0 on success, >0 for a recoverable failure (CVODE retries with a smaller
