@@ -106,4 +106,16 @@ if(RPBC_BUILD_TESTS)
   # The field reference in docs/ is generated from the schemas: fail when it is stale.
   add_test(NAME "docs: field references match the schemas"
            COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/schema_docs.py --check)
+  # The study scripts pass the command line what the main job needs; a guard added to the CLI
+  # once refused one of their sweeps and stopped the main job. The controller comparison runs
+  # every command the studies use (optimize, sweep with --set and --vary, campaigns, rates) on
+  # one sample; under the sanitizers it would take too long.
+  if(NOT RPBC_SANITIZE)
+    add_test(NAME "scripts: the controller comparison runs end to end (1 sample per point)"
+             COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/run_controller_comparison.sh)
+    set_tests_properties("scripts: the controller comparison runs end to end (1 sample per point)"
+      PROPERTIES ENVIRONMENT
+      "RPBC_BUILD_DIR=${CMAKE_BINARY_DIR};RPBC_RESULTS_DIR=${CMAKE_BINARY_DIR}/script_test_results;RPBC_COMPARISON_SAMPLES=1"
+      TIMEOUT 600)
+  endif()
 endif()
