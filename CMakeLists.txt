@@ -108,9 +108,10 @@ if(RPBC_BUILD_TESTS)
            COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/schema_docs.py --check)
   # The study scripts pass the command line what the main job needs; a guard added to the CLI
   # once refused one of their sweeps and stopped the main job. The controller comparison runs
-  # every command the studies use (optimize, sweep with --set and --vary, campaigns, rates) on
-  # one sample; under the sanitizers it would take too long.
-  if(NOT RPBC_SANITIZE)
+  # optimize, sweeps with --set and --vary, and the rate sweeps; RPBC_COMPARISON_SAMPLES=1
+  # shrinks its campaigns, not the optimize run or the rate sweeps, so it runs in Release only.
+  # The other study scripts are not run here.
+  if(NOT RPBC_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Release")
     add_test(NAME "scripts: the controller comparison runs end to end (1 sample per point)"
              COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/run_controller_comparison.sh)
     set_tests_properties("scripts: the controller comparison runs end to end (1 sample per point)"

@@ -6,7 +6,7 @@
 namespace rpbc::model {
 
 // Fills ws.q, ws.joint_cos/sin, ws.X, ws.S, ws.R_world, ws.p_world for configuration q, and on
-// a planar chain the plane-frame transforms ws.pX. Call first.
+// a planar chain the plane-frame transforms and poses ws.pX, ws.pW. Call first.
 void update_kinematics(const Model& model, Workspace& ws, const VectorN& q);
 
 // The hot path's kinematics of a planar chain: ws.q, ws.joint_cos/sin and the plane-frame

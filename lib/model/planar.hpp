@@ -5,7 +5,8 @@
 // moment about n and the in-plane force reach the joints. The dynamics passes then run on
 // 3-vectors, (ω, v_a, v_b) for motion and (μ, F_a, F_b) for force, in each body's plane frame
 // (a_i, b_i, n_i): the same recursions as the spatial ones (spatial.hpp), term by term, at about
-// a third of the arithmetic. The 3D kinematics (contacts, outputs) are unchanged.
+// a third of the arithmetic. The contact points come from the plane-frame poses too
+// (model::update_planar_kinematics); only the 3D passes and the regressor need the 3D kinematics.
 #include <vector>
 
 #include "model/spatial.hpp"

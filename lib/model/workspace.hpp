@@ -15,7 +15,8 @@ struct Workspace {
   int dof = 0;
   // Kinematics, filled by update_kinematics(): the configuration q itself (for the joint
   // springs), the parent→body transform of each joint, its motion subspace S (body
-  // coordinates), and the body pose in the world frame.
+  // coordinates), and the body pose in the world frame (update_planar_kinematics fills only q,
+  // the joint sines and cosines and the planar pX, pW).
   VectorN q;
   VectorN joint_cos, joint_sin;  // cos q_i, sin q_i of the revolute joints
   std::vector<spatial::Transform> X;
@@ -30,8 +31,9 @@ struct Workspace {
   std::vector<Vec6> V, Vr, Ar, f;
   std::vector<spatial::BodyRegressor> Phi;
   std::vector<spatial::BodyParams> Ic_params;  // composite inertias (CRBA), as parameters
-  // The same for a planar chain (planar.hpp), in each body's plane frame: transforms (from
-  // update_kinematics), V, Vr, Ar, body forces, composite inertias.
+  // The same for a planar chain (planar.hpp), in each body's plane frame: transforms and poses
+  // (from update_kinematics or update_planar_kinematics), V, Vr, Ar, body forces, composite
+  // inertias.
   std::vector<planar::Transform> pX;
   std::vector<planar::WorldPose> pW;  // each body's plane frame in the base's
   std::vector<planar::Vec3p> pV, pVr, pAr, pf;
