@@ -107,16 +107,14 @@ if(RPBC_BUILD_TESTS)
   add_test(NAME "docs: field references match the schemas"
            COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/schema_docs.py --check)
   # The study scripts pass the command line what the main job needs; a guard added to the CLI
-  # once refused one of their sweeps and stopped the main job. The controller comparison runs
-  # optimize, sweeps with --set and --vary, and the rate sweeps; RPBC_COMPARISON_SAMPLES=1
-  # shrinks its campaigns, not the optimize run or the rate sweeps, so it runs in Release only.
-  # The other study scripts are not run here.
+  # once refused one of their sweeps and stopped the main job. The whole main job runs here on
+  # small budgets (tests/main_job_smoke.sh: every study script, every report and figure); it
+  # needs the Release build's speed, so it runs in Release only.
   if(NOT RPBC_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Release")
-    add_test(NAME "scripts: the controller comparison runs end to end (1 sample per point)"
-             COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/run_controller_comparison.sh)
-    set_tests_properties("scripts: the controller comparison runs end to end (1 sample per point)"
-      PROPERTIES ENVIRONMENT
-      "RPBC_BUILD_DIR=${CMAKE_BINARY_DIR};RPBC_RESULTS_DIR=${CMAKE_BINARY_DIR}/script_test_results;RPBC_COMPARISON_SAMPLES=1"
-      TIMEOUT 600)
+    add_test(NAME "scripts: the main job runs end to end on small budgets, every report written"
+             COMMAND bash ${CMAKE_SOURCE_DIR}/tests/main_job_smoke.sh ${CMAKE_BINARY_DIR}
+                     ${CMAKE_BINARY_DIR}/main_job_smoke)
+    set_tests_properties("scripts: the main job runs end to end on small budgets, every report written"
+      PROPERTIES TIMEOUT 900)
   endif()
 endif()

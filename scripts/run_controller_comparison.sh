@@ -7,7 +7,8 @@
 # spec's plant. The finite-state impedance controller runs with its phases tuned by rpbc optimize
 # (experiments/optimize_finite_state.json). Writes results/controller_comparison/ and the table
 # results/controller_comparison/comparison.md. Needs a Release build (scripts/build.sh).
-# RPBC_COMPARISON_SAMPLES overrides the ensemble size (default 32).
+# RPBC_COMPARISON_SAMPLES overrides the ensemble size (default 32), RPBC_COMPARISON_EVALS the
+# finite-state tuning's budget and RPBC_COMPARISON_RATES the rate table's rates (for a quick look).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${RPBC_BUILD_DIR:-$root/build}"
@@ -15,12 +16,14 @@ results="${RPBC_RESULTS_DIR:-$root/results}"
 out="$results/controller_comparison"
 rpbc="$build/rpbc"
 samples="${RPBC_COMPARISON_SAMPLES:-32}"
+tuning_budget=()
+[ -n "${RPBC_COMPARISON_EVALS:-}" ] && tuning_budget=(--max-evaluations "$RPBC_COMPARISON_EVALS")
 mkdir -p "$out"
 # Exit 3 (a failed sample or check) is a result to tabulate, not a broken study.
 ok() { "$@" || [ $? -eq 3 ]; }
 
 # The finite-state controller's phases, tuned for the balanced objective.
-ok "$rpbc" optimize "$root/experiments/optimize_finite_state.json" --quiet --force \
+ok "$rpbc" optimize "$root/experiments/optimize_finite_state.json" "${tuning_budget[@]}" --quiet --force \
   --out "$results/optimize_finite_state"
 fsi_schedule="$(/usr/bin/python3 -c 'import json,sys; print(json.dumps(json.load(open(sys.argv[1]))["controller"]["schedule"]))' \
   "$results/optimize_finite_state/best.json")"
@@ -58,7 +61,7 @@ for scenario in continuous limits digital_1kHz digital_20kHz; do
 done
 
 # The lowest rate at which each law, with the paper's gains, survives the spec's plant.
-rates=1000,2000,5000,10000,20000,50000
+rates="${RPBC_COMPARISON_RATES:-1000,2000,5000,10000,20000,50000}"
 ok "$rpbc" sweep "$root/experiments/paper_low_impedance.json" --quiet --force \
   --set /controller/digital/enabled=true --vary "/controller/type=$types" \
   --vary "/controller/digital/sample_rate_hz=$rates" --out "$out/rates"

@@ -5,7 +5,8 @@
 #  - attained against target impedance across ε and the robust bound ρ.
 # One rpbc sweep over ε × ρ (ρ = 10 % of ‖Θ₀‖ is the paper's), plus the switching law (ε → 0)
 # for reference. Writes results/deadzone_study/ with figures and deadzone_study.md.
-# Needs a Release build (scripts/build.sh).
+# Needs a Release build (scripts/build.sh). The switching law chatters: its runs take 10–16
+# million steps (about 30 s each); RPBC_SWITCHING_DURATION_S shortens them (for a quick look).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${RPBC_BUILD_DIR:-$root/build}"
@@ -21,6 +22,8 @@ ok "$rpbc" sweep "$spec" "${common[@]}" \
   --vary /controller/robust/rho_relative=0,0.05,0.1,0.2 \
   --vary /controller/robust/epsilon=1,3,10,30,100,300,1000,3000,10000 \
   --out "$out/grid"
-ok "$rpbc" sweep "$spec" "${common[@]}" --set '/controller/robust/law="switching"' \
+switching=(--set '/controller/robust/law="switching"')
+[ -n "${RPBC_SWITCHING_DURATION_S:-}" ] && switching+=(--set "/duration_s=$RPBC_SWITCHING_DURATION_S")
+ok "$rpbc" sweep "$spec" "${common[@]}" "${switching[@]}" \
   --vary /controller/robust/rho_relative=0.05,0.1,0.2 --out "$out/switching"
 /usr/bin/python3 "$root/scripts/plot_deadzone_study.py" "$out" | tee "$out/deadzone_study.md"

@@ -5,7 +5,7 @@
 # ensemble (CVaR, started from the nominal optimum) with the nominal schedule and the constants scored on that ensemble, and a
 # force-versus-tracking Pareto front. Results go to results/optimize_*/, figures next to them,
 # and the tables to results/optimize_study.md. Needs a Release build (scripts/build.sh).
-# RPBC_OPT_EVALS and RPBC_ROBUST_EVALS override the budgets (for a quick look).
+# RPBC_OPT_EVALS, RPBC_ROBUST_EVALS and RPBC_PARETO_EVALS override the budgets (for a quick look).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${RPBC_BUILD_DIR:-$root/build}"
@@ -13,8 +13,12 @@ out="${RPBC_RESULTS_DIR:-$root/results}"
 rpbc="$build/rpbc"
 nominal_budget=()
 robust_budget=()
+pareto_budget=()
 [ -n "${RPBC_OPT_EVALS:-}" ] && nominal_budget=(--max-evaluations "$RPBC_OPT_EVALS")
 [ -n "${RPBC_ROBUST_EVALS:-}" ] && robust_budget=(--max-evaluations "$RPBC_ROBUST_EVALS")
+# (per point of the front, and for its anchors)
+[ -n "${RPBC_PARETO_EVALS:-}" ] &&
+  pareto_budget=(--max-evaluations "$RPBC_PARETO_EVALS" --set "/optimize/pareto/max_evaluations=$RPBC_PARETO_EVALS")
 high='/controller/impedance={"knee": {"I": 0.9, "b": 500, "k": 3000}, "ankle": {"I": 0.9, "b": 250, "k": 2000}}'
 schedule_of() { /usr/bin/python3 -c 'import json,sys; print(json.dumps(json.load(open(sys.argv[1]))["controller"]["schedule"]))' "$1"; }
 # Exit 3 means the best point violates a constraint: a result to report, not a broken study.
@@ -44,7 +48,7 @@ ok "$rpbc" optimize "$root/experiments/optimize_robust.json" --evaluate --quiet 
   --set "$high" --out "$out/optimize_high_on_ensemble"
 
 # Force versus tracking.
-ok "$rpbc" optimize "$root/experiments/optimize_pareto.json" --pareto --quiet --force \
+ok "$rpbc" optimize "$root/experiments/optimize_pareto.json" --pareto "${pareto_budget[@]}" --quiet --force \
   --out "$out/optimize_pareto"
 
 for d in optimize_balanced optimize_robust optimize_pareto; do

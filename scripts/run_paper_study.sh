@@ -7,9 +7,11 @@
 # scheduling study of the paper's Section V proposal (scripts/run_optimize_study.sh:
 # rpbc optimize, nominal, robust and Pareto) into results/optimize_*/; then the studies of the
 # paper's open questions and the controller comparison (scripts/run_open_questions.sh).
+# RPBC_SKIP_BUILD=1 uses the build in RPBC_BUILD_DIR as it is (CTest's smoke run of this job,
+# tests/main_job_smoke.sh, passes the scripts' budget knobs too).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-bash "$root/scripts/build.sh"
+[ "${RPBC_SKIP_BUILD:-0}" = 1 ] || bash "$root/scripts/build.sh"
 build="${RPBC_BUILD_DIR:-$root/build}"
 out="${RPBC_RESULTS_DIR:-$root/results}"
 for case in paper_low_impedance paper_high_impedance; do

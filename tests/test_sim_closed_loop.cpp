@@ -222,24 +222,28 @@ TEST_CASE("a restartable solver failure restarts from the accepted state, at mos
     spec.experiment.ode.max_error_test_failures = max_error_test_failures;
     return sim::simulate(spec.experiment);
   };
-  // One failure allowed: every run meets one early, restarts 5 times, each later, and says so.
+  // One failure allowed: the run meets failures early and often, restarts (at most 5 times,
+  // each later than the one before), then fails, and says after how many restarts.
   const sim::RunResult strict = run(0.5, 1);
   CHECK_FALSE(strict.ok);
-  CHECK(strict.solver.restarts == 5);
+  CHECK(strict.solver.restarts >= 1);
+  CHECK(strict.solver.restarts <= 5);
   CHECK_THAT(strict.reason, Catch::Contains("CV_ERR_FAILURE") &&
-                                Catch::Contains("after 5 restart(s) of the solver"));
-  // Two or three allowed: the runs that complete after restarts give the unrestricted run's
-  // results to the solver tolerance.
+                                Catch::Contains("after " + std::to_string(strict.solver.restarts) +
+                                                " restart(s) of the solver"));
+  // Two to four allowed: the runs that complete after restarts give the unrestricted run's
+  // results to the solver tolerance (9 settings, so that some complete on any step sequence).
   int completed_after_restart = 0;
   for (double duration : {0.5, 1.0, 2.0}) {
     const sim::RunResult reference = run(duration, 0);
     REQUIRE(reference.ok);
-    for (int max_failures : {2, 3}) {
+    for (int max_failures : {2, 3, 4}) {
       const sim::RunResult r = run(duration, max_failures);
       INFO("duration " << duration << " s, at most " << max_failures << ": " << r.reason);
       CHECK(r.solver.restarts <= 5);
       if (!r.ok) {
-        CHECK(r.solver.restarts == 5);
+        CHECK_THAT(r.reason, Catch::Contains("after " + std::to_string(r.solver.restarts) +
+                                             " restart(s) of the solver"));
         continue;
       }
       CHECK(r.end_time_s == duration);

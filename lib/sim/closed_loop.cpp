@@ -24,18 +24,12 @@ ClosedLoopWorkspace::ClosedLoopWorkspace(const Experiment& e)
     schedule_state = control::initial_schedule_state(*e.controller.schedule, 0);
 }
 
-namespace {
-
-// The kinematics the loop needs at ws.q: a planar chain's plane-frame ones (the contact points
-// and the planar passes read nothing else), unless the law is to form its regressor, a 3D pass.
-void update_loop_kinematics(const Experiment& e, ClosedLoopWorkspace& ws) {
+void update_loop_kinematics(const Experiment& e, ClosedLoopWorkspace& ws, const VectorN& q) {
   if (e.model.planar.enabled && !ws.signals.want_regressor)
-    model::update_planar_kinematics(e.model, ws.model_ws, ws.q);
+    model::update_planar_kinematics(e.model, ws.model_ws, q);
   else
-    model::update_kinematics(e.model, ws.model_ws, ws.q);
+    model::update_kinematics(e.model, ws.model_ws, q);
 }
-
-}  // namespace
 
 void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t, const double* x,
                           double* xdot) {
@@ -46,7 +40,7 @@ void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t
   model::Workspace& mws = ws.model_ws;
   if (!(ws.kinematics_valid && std::equal(ws.q.begin(), ws.q.end(), ws.kinematics_q.begin()) &&
         (mws.spatial_valid || !ws.signals.want_regressor))) {
-    update_loop_kinematics(e, ws);
+    update_loop_kinematics(e, ws, ws.q);
     model::mass_matrix(e.model, e.plant.pi, mws, mws.M);
     mws.mass_factor.compute(mws.M);
     ws.kinematics_q = ws.q;
@@ -123,7 +117,7 @@ int closed_loop_roots(double, const double* x, double* g, void* context) {
   const Experiment& e = *ctx->experiment;
   ClosedLoopWorkspace& ws = *ctx->workspace;
   ws.q = Eigen::Map<const Eigen::VectorXd>(x, e.dof());
-  update_loop_kinematics(e, ws);
+  update_loop_kinematics(e, ws, ws.q);
   ws.kinematics_valid = false;  // M's factor is no longer that of these kinematics
   contact::contact_gaps(e.model, ws.model_ws, e.environment, g);
   return 0;

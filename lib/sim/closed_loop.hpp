@@ -51,6 +51,12 @@ void evaluate_closed_loop(const Experiment& experiment, ClosedLoopWorkspace& ws,
 // The initial state of the paper: on the reference, z = 0.
 void initial_state(const Experiment& experiment, double* x0);
 
+// The kinematics the loop needs at q, into ws.model_ws: a planar chain's plane-frame ones (the
+// contact points and the planar passes read nothing else), unless the law is to form its
+// regressor, a 3D pass. Leaves ws's cache of M's factor alone (the caller invalidates it).
+void update_loop_kinematics(const Experiment& experiment, ClosedLoopWorkspace& ws,
+                            const VectorN& q);
+
 // CVODE callbacks; context points to a ClosedLoopContext.
 struct ClosedLoopContext {
   const Experiment* experiment;

@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 
-#include "model/kinematics.hpp"
 #include "sim/closed_loop.hpp"
 
 namespace rpbc::sim {
@@ -26,7 +25,7 @@ void digital_control_step(const Experiment& e, ClosedLoopWorkspace& ws, double t
   ws.z = Eigen::Map<const Eigen::VectorXd>(x + 2 * n, m);
   model::Workspace& mws = ws.model_ws;
   // The true interaction at the true state is what the force sensing sees.
-  model::update_kinematics(e.model, mws, ws.q);
+  update_loop_kinematics(e, ws, ws.q);
   ws.kinematics_valid = false;  // the law below moves the kinematics to the measured q
   contact::contact_forces(e.model, mws, e.environment, ws.qd, ws.contacts.data(), ws.T_e);
   // Measurements (a draw only for a noisy channel, so noise-free runs use no numbers).
@@ -55,7 +54,7 @@ void digital_control_step(const Experiment& e, ClosedLoopWorkspace& ws, double t
   }
   // The law itself, timed: what an embedded processor spends per control step.
   const auto start = std::chrono::steady_clock::now();
-  model::update_kinematics(e.model, mws, d.q_meas);
+  update_loop_kinematics(e, ws, d.q_meas);
   control::update_scheduled_gains(e.controller, ws.schedule_state, t, ws.signals);
   control::evaluate_control_law(e.model, e.params, e.controller, mws, d.q_meas, d.qd_meas, ws.z,
                                 d.T_meas, ws.q_d, ws.qd_d, ws.qdd_d, ws.signals);
