@@ -88,6 +88,48 @@ TEST_CASE("the closed-loop right-hand side satisfies Eq. 11 with full feed-throu
   CHECK((lhs - rhs).norm() <= 1e-5 * (1 + rhs.norm()));
 }
 
+TEST_CASE("the right-hand side does not depend on what the workspace computed before", "[sim]") {
+  // The planar fast path (no regressor asked) and the 3D one give the same ẋ, and an output
+  // sample (which skips M's factor) or a Jacobian column at another q leaves no stale cache.
+  const auto spec = paper("low");
+  const sim::Experiment& e = spec.experiment;
+  const int N = e.n_states();
+  sim::ClosedLoopWorkspace planar(e), spatial(e), reused(e);
+  spatial.signals.want_regressor = true;
+  std::vector<double> x(N), x_other(N), fresh(N), xd_planar(N), xd_spatial(N), xd_reused(N),
+      scratch(N);
+  for (int k = 0; k < 12; ++k) {
+    const double t = 0.09 * k;  // across a stride: heel, toe, both and no contact
+    sim::ClosedLoopWorkspace ws_fresh(e);
+    e.reference.evaluate(t, ws_fresh.q_d, ws_fresh.qd_d, ws_fresh.qdd_d);
+    for (int j = 0; j < e.dof(); ++j) {
+      x[j] = ws_fresh.q_d[j] + 2e-3 * std::sin(1.0 + 3.0 * j + k);
+      x[e.dof() + j] = ws_fresh.qd_d[j] + 0.05 * std::cos(2.0 * j + k);
+    }
+    for (int c = 0; c < e.n_impedance(); ++c) x[2 * e.dof() + c] = 1e-3 * std::sin(c + k);
+    sim::evaluate_closed_loop(e, ws_fresh, t, x.data(), fresh.data());
+    sim::evaluate_closed_loop(e, planar, t, x.data(), xd_planar.data());
+    sim::evaluate_closed_loop(e, spatial, t, x.data(), xd_spatial.data());
+    // An output sample at x with q̈ given, then a column at another q, then x again.
+    reused.plant_acceleration_given = true;
+    sim::evaluate_closed_loop(e, reused, t, x.data(), nullptr);
+    reused.plant_acceleration_given = false;
+    sim::evaluate_closed_loop(e, reused, t, x.data(), xd_reused.data());
+    x_other = x;
+    x_other[1] += 1e-7;
+    sim::evaluate_closed_loop(e, reused, t, x_other.data(), scratch.data());
+    sim::evaluate_closed_loop(e, reused, t, x.data(), scratch.data());
+    for (int i = 0; i < N; ++i) {
+      INFO("t " << t << " state " << i);
+      const double tol = 1e-12 * (1 + std::abs(fresh[i]));
+      CHECK(std::abs(xd_planar[i] - fresh[i]) <= tol);
+      CHECK(std::abs(xd_spatial[i] - fresh[i]) <= tol);
+      CHECK(xd_reused[i] == fresh[i]);
+      CHECK(scratch[i] == fresh[i]);
+    }
+  }
+}
+
 TEST_CASE("with contact and a small epsilon the attained impedance matches the target", "[sim]") {
   // ε is in the mixed units of ‖Yᵀr‖ and acts as a gain (model card): ε = 10 keeps the law in
   // its linear zone. (ε = 1 was measured to leave the ankle's attained I 15 % off.)

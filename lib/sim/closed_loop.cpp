@@ -38,13 +38,15 @@ void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t
   ws.qd = Eigen::Map<const Eigen::VectorXd>(x + n, n);
   ws.z = Eigen::Map<const Eigen::VectorXd>(x + 2 * n, m);
   model::Workspace& mws = ws.model_ws;
+  // An output sample whose q̈ comes from the solver's polynomial needs M but not its factor.
+  const bool factor_needed = xdot || !ws.plant_acceleration_given;
   if (!(ws.kinematics_valid && std::equal(ws.q.begin(), ws.q.end(), ws.kinematics_q.begin()) &&
         (mws.spatial_valid || !ws.signals.want_regressor))) {
     update_loop_kinematics(e, ws, ws.q);
     model::mass_matrix(e.model, e.plant.pi, mws, mws.M);
-    mws.mass_factor.compute(mws.M);
+    if (factor_needed) mws.mass_factor.compute(mws.M);
     ws.kinematics_q = ws.q;
-    ws.kinematics_valid = true;
+    ws.kinematics_valid = factor_needed;  // the cache holds M's factor for kinematics_q
   }
   contact::contact_forces(e.model, mws, e.environment, ws.qd, ws.contacts.data(), ws.T_e);
   if (t != ws.reference_t) {
@@ -70,10 +72,7 @@ void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t
   }
   // Plant: M q̈ = u − T_e − (C q̇ + g + R) (Eq. 1) with the true parameters, as
   // model::forward_dynamics with the factor of M kept.
-  if (!xdot && ws.plant_acceleration_given) {
-    ws.mass_matrix_ok = mws.mass_factor.ok();
-    return;
-  }
+  if (!factor_needed) return;
   // The passivity-based and computed-torque laws leave the body velocities of this q and q̇ in
   // the model workspace (one reference_pass); the plant's Newton–Euler pass reuses them.
   model::bias_torque(e.model, e.params.layout, e.plant.pi, mws, ws.qd, mws.tau);

@@ -30,7 +30,8 @@ struct ClosedLoopWorkspace {
   bool kinematics_valid = false;
   double reference_t = NAN;
   // Set by an output that takes q̈ from the integrator's interpolant: a diagnostics call
-  // (xdot null) then skips the plant's Newton–Euler pass and solve, and leaves qdd alone.
+  // (xdot null) then skips M's factor, the plant's Newton–Euler pass and solve, and leaves qdd
+  // and mass_matrix_ok alone.
   bool plant_acceleration_given = false;
   // The sampled switching law's δΘ, set by the driver at each hold instant.
   bool hold_robust_term = false;
