@@ -258,8 +258,14 @@ TEST_CASE("a workspace with planar kinematics only refuses the 3D functions", "[
   const ParamVector pi = standard_parameters(m, params.layout);
   Workspace ws(m);
   const VectorN q = VectorN::Constant(m.dof(), 0.1), qd = VectorN::Zero(m.dof());
+  Jacobian3 J;
+  // A workspace no update has filled holds no kinematics of either kind.
+  CHECK_THROWS_AS(point_position(m, ws, 1, Vec3::Zero()), std::logic_error);
+  CHECK_THROWS_AS(point_jacobian(m, ws, 1, Vec3::Zero(), J), std::logic_error);
   update_planar_kinematics(m, ws, q);
+  CHECK_NOTHROW(point_position(m, ws, 1, Vec3::Zero()));
   CHECK_THROWS_AS(point_position(ws, 1, Vec3::Zero()), std::logic_error);
+  CHECK_THROWS_AS(point_jacobian_derivative(m, ws, 1, Vec3::Zero(), qd, J), std::logic_error);
   CHECK_THROWS_AS(potential_energy(m, pi, ws), std::logic_error);
   RegressorMatrix Y;
   CHECK_THROWS_AS(standard_regressor(m, params.layout, ws, qd, qd, qd, Y), std::logic_error);

@@ -3,13 +3,11 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "campaign/sample_draw.hpp"
 #include "io/json_output.hpp"
 #include "io/run_report.hpp"
 #include "model/kinematics.hpp"
 #include "model/regressor.hpp"
 #include "sim/simulate.hpp"
-#include "spec/campaign_loader.hpp"
 #include "spec/experiment_loader.hpp"
 #include "test_support.hpp"
 

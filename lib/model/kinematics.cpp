@@ -98,6 +98,8 @@ void require_spatial(const Workspace& ws, const char* what) {
 // The point in base plane coordinates (x, y) and along n (h), from the plane-frame poses.
 void planar_point(const planar::Structure& ps, const Workspace& ws, int body,
                   const Vec3& local_point, double& x, double& y, double& h) {
+  if (!ws.planar_valid)
+    throw std::logic_error("point kinematics: the workspace holds no kinematics yet");
   const auto& B = ps.basis[static_cast<std::size_t>(body)];
   const double px = B.col(0).dot(local_point), py = B.col(1).dot(local_point);
   const planar::WorldPose& P = ws.pW[body];

@@ -76,6 +76,7 @@ void detect_planar_structure(Model& model) {
 
 void update_planar_transforms(const Model& model, Workspace& ws) {
   // From the joint angles alone (planar.hpp, Structure::sigma): no 3D products.
+  ws.planar_valid = true;
   const planar::Structure& ps = model.planar;
   planar::WorldPose parent;  // the base's plane frame
   for (int i = 0; i < model.dof(); ++i) {
