@@ -133,8 +133,10 @@ def main():
                           math.nan)
             failure = next((f"{r:g} Hz: {why[:70]}".replace("|", "\\|") for r, s, why in runs
                             if s != "ok"), "–")
+            # None survives: the bound is above the highest rate tried.
+            above = f"> {max(r for r, _, _ in runs) / 1000:g} kHz"
             print(f"| {NAMES.get(kind, kind)} | {', '.join(f'{r / 1000:g}k' for r in good) or 'none'} "
-                  f"| {fmt(lowest) + ' Hz' if lowest == lowest else '> 50 kHz'} | {failure} |")
+                  f"| {fmt(lowest) + ' Hz' if lowest == lowest else above} | {failure} |")
 
 
 if __name__ == "__main__":

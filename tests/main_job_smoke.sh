@@ -9,10 +9,11 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 build="$1"
 out="$2"
 rm -rf "$out"
-# Budgets: 2 plants per campaign, a few optimizer evaluations, 1 plant per comparison point,
-# two rates, and the switching law's chattering runs cut to 50 ms.
+# Budgets: 16 plants per campaign (the sensitivity table and its figure need 14), a few
+# optimizer evaluations, 1 plant per comparison point, two rates, and the switching law's
+# chattering runs cut to 50 ms.
 RPBC_SKIP_BUILD=1 RPBC_BUILD_DIR="$build" RPBC_RESULTS_DIR="$out" \
-  RPBC_STUDY_SAMPLES=2 RPBC_OPT_EVALS=4 RPBC_ROBUST_EVALS=2 RPBC_PARETO_EVALS=4 \
+  RPBC_STUDY_SAMPLES=16 RPBC_OPT_EVALS=4 RPBC_ROBUST_EVALS=2 RPBC_PARETO_EVALS=4 \
   RPBC_COMPARISON_SAMPLES=1 RPBC_COMPARISON_EVALS=4 RPBC_COMPARISON_RATES=1000,20000 \
   RPBC_SWITCHING_DURATION_S=0.05 bash "$root/scripts/run_paper_study.sh" >"$out.log" 2>&1 || {
   tail -40 "$out.log"
@@ -23,8 +24,8 @@ missing=0
 for f in comparison.md optimize_study.md \
   paper_{low,high}_impedance/{summary.json,manifest.json,timeseries.csv,junit.xml} \
   paper_{low,high}_impedance/fig_{joints,square_errors,contact_forces}.png \
-  campaign_{low,high}_impedance/{samples.csv,summary.json,sensitivity.csv,manifest.json} \
-  campaign_{low,high}_impedance/fig_{contact_forces,tracking_errors}.png \
+  campaign_{low,high}_impedance/{samples.csv,summary.json,sensitivity.csv,manifest.json,junit.xml} \
+  campaign_{low,high}_impedance/fig_{contact_forces,tracking_errors,sensitivity}.png \
   optimize_{balanced,robust,pareto}/{summary.json,best.json,convergence.png} \
   optimize_pareto/{pareto.csv,pareto.png} optimize_balanced/best_run/summary.json \
   optimize_{baseline_low,baseline_high,nominal_on_ensemble,low_on_ensemble,high_on_ensemble}/summary.json \
@@ -36,12 +37,12 @@ for f in comparison.md optimize_study.md \
     missing=1
   fi
 done
-# The paper's comparison table names both cases; the study tables are not empty.
-grep -q "low" "$out/comparison.md" && grep -q "high" "$out/comparison.md" || {
-  echo "comparison.md lacks a case" >&2
+# The paper's table has a row per joint; the comparison table a row per controller and scenario.
+[ "$(grep -c '^| .* peak square error |' "$out/comparison.md")" -eq 4 ] || {
+  echo "comparison.md lacks a joint's row" >&2
   missing=1
 }
-[ "$(grep -c '^|' "$out/controller_comparison/comparison.md")" -ge 6 ] || {
+[ "$(grep -c '| robust passivity (paper) |' "$out/controller_comparison/comparison.md")" -ge 4 ] || {
   echo "the controller comparison table has too few rows" >&2
   missing=1
 }

@@ -262,8 +262,8 @@ TEST_CASE("a restartable solver failure restarts from the accepted state, at mos
     spec.experiment.ode.max_error_test_failures = max_error_test_failures;
     return sim::simulate(spec.experiment);
   };
-  // One failure allowed: the run meets failures early and often, restarts (at most 5 times,
-  // each later than the one before), then fails, and says after how many restarts.
+  // One failure allowed: the run meets failures early and often, restarts at most 5 times,
+  // then fails, and says after how many restarts.
   const sim::RunResult strict = run(0.5, 1);
   CHECK_FALSE(strict.ok);
   CHECK(strict.solver.restarts >= 1);
@@ -272,7 +272,7 @@ TEST_CASE("a restartable solver failure restarts from the accepted state, at mos
                                 Catch::Contains("after " + std::to_string(strict.solver.restarts) +
                                                 " restart(s) of the solver"));
   // Two to four allowed: the runs that complete after restarts give the unrestricted run's
-  // results to the solver tolerance (9 settings, so that some complete on any step sequence).
+  // results to the solver tolerance (9 settings, so that on a new step sequence some are still likely to complete).
   int completed_after_restart = 0;
   for (double duration : {0.5, 1.0, 2.0}) {
     const sim::RunResult reference = run(duration, 0);

@@ -26,7 +26,8 @@ struct Workspace {
   // False after update_planar_kinematics, which leaves X, S, R_world and p_world stale: the 3D
   // point functions and passes then refuse the workspace (they throw std::logic_error).
   bool spatial_valid = false;
-  // True once either update has filled the plane-frame transforms and poses (planar chains).
+  // True once either update has filled the plane-frame transforms and poses (planar chains):
+  // it guards against a workspace never updated, not against one updated at another q.
   bool planar_valid = false;
   // Recursive passes: velocity V (with q̇), reference velocity Vr (with v), reference
   // acceleration Ar (with a, including gravity), body force f.
