@@ -272,7 +272,8 @@ TEST_CASE("a restartable solver failure restarts from the accepted state, at mos
                                 Catch::Contains("after " + std::to_string(strict.solver.restarts) +
                                                 " restart(s) of the solver"));
   // Two to four allowed: the runs that complete after restarts give the unrestricted run's
-  // results to the solver tolerance (9 settings, so that on a new step sequence some are still likely to complete).
+  // results to the solver tolerance (9 settings, so that on a new step sequence some are still
+  // likely to complete).
   int completed_after_restart = 0;
   for (double duration : {0.5, 1.0, 2.0}) {
     const sim::RunResult reference = run(duration, 0);
