@@ -151,10 +151,7 @@ int main(int argc, char** argv) {
         [&] {
           const State& s = at[k++ % states];
           // As sim::update_loop_kinematics: plane-frame poses only on a planar chain.
-          if (ex.model.planar.enabled)
-            model::update_planar_kinematics(ex.model, lws, s.q);
-          else
-            model::update_kinematics(ex.model, lws, s.q);
+          model::update_kinematics_as_needed(ex.model, lws, s.q, /*need_3d=*/false);
           control::update_scheduled_gains(ex.controller, schedule_state, s.t, out);
           control::evaluate_control_law(ex.model, ex.params, ex.controller, lws, s.q, s.qd, zs,
                                         s.T_e, s.q_d, s.qd_d, s.qdd_d, out);

@@ -87,6 +87,14 @@ void update_planar_kinematics(const Model& model, Workspace& ws, const VectorN& 
   update_planar_transforms(model, ws);
 }
 
+void update_kinematics_as_needed(const Model& model, Workspace& ws, const VectorN& q,
+                                 bool need_3d) {
+  if (model.planar.enabled && !need_3d)
+    update_planar_kinematics(model, ws, q);
+  else
+    update_kinematics(model, ws, q);
+}
+
 namespace {
 
 void require_spatial(const Workspace& ws, const char* what) {

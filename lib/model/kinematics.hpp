@@ -15,6 +15,10 @@ void update_kinematics(const Model& model, Workspace& ws, const VectorN& q);
 // the model; std::logic_error on a chain that is not planar.
 void update_planar_kinematics(const Model& model, Workspace& ws, const VectorN& q);
 
+// The cheaper of the two that serves the caller: update_planar_kinematics on a planar chain
+// unless need_3d (the regressor, the 3D point functions), else update_kinematics.
+void update_kinematics_as_needed(const Model& model, Workspace& ws, const VectorN& q, bool need_3d);
+
 // Position of a point given in the frame of `body`, after update_kinematics.
 Vec3 point_position(const Workspace& ws, int body, const Vec3& local_point);
 // The same from whichever kinematics the workspace holds: on a planar chain from the plane-frame

@@ -25,10 +25,7 @@ ClosedLoopWorkspace::ClosedLoopWorkspace(const Experiment& e)
 }
 
 void update_loop_kinematics(const Experiment& e, ClosedLoopWorkspace& ws, const VectorN& q) {
-  if (e.model.planar.enabled && !ws.signals.want_regressor)
-    model::update_planar_kinematics(e.model, ws.model_ws, q);
-  else
-    model::update_kinematics(e.model, ws.model_ws, q);
+  model::update_kinematics_as_needed(e.model, ws.model_ws, q, ws.signals.want_regressor);
 }
 
 void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t, const double* x,
