@@ -6,7 +6,7 @@
 # One rpbc sweep over ε × ρ (ρ = 10 % of ‖Θ₀‖ is the paper's), plus the switching law (ε → 0)
 # for reference. Writes results/deadzone_study/ with figures and deadzone_study.md.
 # Needs a Release build (scripts/build.sh). The switching law chatters: its runs take 10–16
-# million steps (35–60 s each, 96 s for the three on 2 cores); RPBC_SWITCHING_DURATION_S
+# million steps (96 s for the three on 2 cores); RPBC_SWITCHING_DURATION_S
 # shortens them (for a quick look).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
