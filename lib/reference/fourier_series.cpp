@@ -56,23 +56,32 @@ void FourierSeries::extend_table(double c1, double s1, int from, int to, double*
   }
 }
 
-void FourierSeries::evaluate_table(const double* cos_k, const double* sin_k, double& x,
-                                   double& xdot, double& xddot) const {
-  // The same arithmetic as evaluate(c1, s1, ...), term by term, so both give the same bits.
+void FourierSeries::fill_rates(double period_s, int from, int to, double* rate_k,
+                               double* rate_sq_k) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   const double w = kTwoPi / period_s;
+  double k = from + 1.0;  // as evaluate(c1, s1, ...): k·w with k an exact double
+  for (int i = from; i < to; ++i, k += 1.0) {
+    rate_k[i] = k * w;
+    rate_sq_k[i] = rate_k[i] * rate_k[i];
+  }
+}
+
+void FourierSeries::evaluate_table(const double* cos_k, const double* sin_k, const double* rate_k,
+                                   const double* rate_sq_k, double& x, double& xdot,
+                                   double& xddot) const {
+  // The same arithmetic as evaluate(c1, s1, ...), term by term, so both give the same bits:
+  // there kw·kw·harmonic is (kw·kw)·harmonic, the table's rate_sq_k times harmonic.
   double sum = mean, sum_dot = 0.0, sum_ddot = 0.0;
   const double* a = cos_coeff.data();
   const double* b = sin_coeff.data();
   const int h = harmonics();
-  double k = 1.0;
-  for (int i = 0; i < h; ++i, k += 1.0) {
-    const double kw = k * w;
+  for (int i = 0; i < h; ++i) {
     const double ck = cos_k[i], sk = sin_k[i];
     const double harmonic = a[i] * ck + b[i] * sk;
     sum += harmonic;
-    sum_dot += kw * (b[i] * ck - a[i] * sk);
-    sum_ddot -= kw * kw * harmonic;
+    sum_dot += rate_k[i] * (b[i] * ck - a[i] * sk);
+    sum_ddot -= rate_sq_k[i] * harmonic;
   }
   x = sum, xdot = sum_dot, xddot = sum_ddot;
 }

@@ -98,7 +98,7 @@ void Reference::evaluate(double t, VectorN& q_d, VectorN& qd_d, VectorN& qdd_d) 
   // Fourier channels of one gait share their period: one sin/cos pair and one table of the
   // harmonics' cos(kθ), sin(kθ) serve them all.
   constexpr int kTable = 100;  // the schema's largest harmonics
-  double cos_k[kTable], sin_k[kTable];
+  double cos_k[kTable], sin_k[kTable], rate_k[kTable], rate_sq_k[kTable];
   int filled = 0;
   double period = NAN, c1 = 0, s1 = 0;
   for (int j = 0; j < n; ++j) {
@@ -111,13 +111,18 @@ void Reference::evaluate(double t, VectorN& q_d, VectorN& qd_d, VectorN& qdd_d) 
       period = ch.series.period_s;
       ch.series.fundamental(t, c1, s1);
       cos_k[0] = c1, sin_k[0] = s1;
+      FourierSeries::fill_rates(period, 0, 1, rate_k, rate_sq_k);
       filled = 1;
     }
     double x, xd, xdd;
     const int h = ch.series.harmonics();
     if (h <= kTable) {
-      if (h > filled) FourierSeries::extend_table(c1, s1, filled, h, cos_k, sin_k), filled = h;
-      ch.series.evaluate_table(cos_k, sin_k, x, xd, xdd);
+      if (h > filled) {
+        FourierSeries::extend_table(c1, s1, filled, h, cos_k, sin_k);
+        FourierSeries::fill_rates(period, filled, h, rate_k, rate_sq_k);
+        filled = h;
+      }
+      ch.series.evaluate_table(cos_k, sin_k, rate_k, rate_sq_k, x, xd, xdd);
     } else {
       ch.series.evaluate(c1, s1, x, xd, xdd);
     }
