@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <system_error>
 
+#include "io/campaign_report.hpp"
+#include "spec/experiment_loader.hpp"
 #include "spec/json_file.hpp"
 #include "spec/overrides.hpp"
 #include "spec/schema.hpp"
@@ -58,22 +60,33 @@ nlohmann::json load_spec_with_overrides(const std::filesystem::path& path,
 
 void check_report_path(const std::string& option, bool given, const std::string& path, bool force,
                        const std::filesystem::path& out_dir,
-                       const std::vector<std::filesystem::path>& inputs) {
+                       const std::vector<std::filesystem::path>& inputs,
+                       const std::vector<std::string>& outputs) {
   namespace fs = std::filesystem;
   if (!given) return;
   if (path.empty())
     throw UserError("", option, "the file name is empty", "e.g. " + option + " junit.xml");
   std::error_code ec;
   const fs::path file(path);
-  if (fs::is_directory(file, ec))
-    throw UserError(path, option, "is a directory",
-                    "give a file name, e.g. " + path + "/junit.xml");
+  // Compared as absolute, normalised paths: out_dir and the report may not exist yet.
+  const auto canonical = [](const fs::path& p) {
+    std::error_code e;
+    return fs::weakly_canonical(fs::absolute(p, e), e);
+  };
+  const fs::path file_abs = canonical(file), out_abs = canonical(out_dir);
+  if (fs::is_directory(file, ec) || file_abs == out_abs)
+    throw UserError(path, option, file_abs == out_abs ? "is the --out directory" : "is a directory",
+                    "give a file name, e.g. " + (fs::path(path) / "junit.xml").string());
   for (const fs::path& in : inputs) {
     std::error_code eq;
     if (fs::exists(file, eq) && fs::equivalent(file, in, eq))
       throw UserError(path, option, "is an input of this run (" + in.string() + ")",
                       "write the report to another file");
   }
+  for (const std::string& name : outputs)
+    if (file_abs == canonical(out_dir / name))
+      throw UserError(path, option, "is " + name + ", an output of this run in " + out_dir.string(),
+                      "write the report to another file, e.g. " + (out_dir / "junit.xml").string());
   if (fs::exists(file, ec) && !force)
     throw UserError(path, option, "the file already exists", "pass --force to overwrite it");
   const fs::path parent = fs::absolute(file, ec).parent_path();
@@ -90,6 +103,13 @@ void check_report_path(const std::string& option, bool given, const std::string&
     throw UserError(path, option, parent.string() + " is not a directory");
   if (::access(parent.c_str(), W_OK) != 0)
     throw UserError(path, option, "the directory " + parent.string() + " is not writable");
+}
+
+std::vector<std::filesystem::path> spec_inputs(const spec::LoadedSpec& spec) {
+  std::vector<std::filesystem::path> inputs{spec.path};
+  for (const auto& p : io::input_file_paths(spec.resolved, spec.path.parent_path()))
+    inputs.push_back(p);
+  return inputs;
 }
 
 void check_thread_count(int threads) {

@@ -8,6 +8,10 @@
 
 #include "spec/error.hpp"
 
+namespace rpbc::spec {
+struct LoadedSpec;
+}
+
 namespace rpbc::cli {
 
 // State shared between main and the subcommand callbacks.
@@ -31,13 +35,18 @@ void validate_document(const nlohmann::json& doc, const std::filesystem::path& p
                        const std::string& schema_name, const std::vector<std::string>& sets = {});
 
 // Checks a report path given with `option` (--junit) before any work, so that a bad one costs
-// no run and leaves nothing behind: not empty, not a directory, not one of the run's `inputs`,
-// not an existing file unless `force`, and in a writable directory, or in `out_dir` or a
-// directory above it (which the run creates). `given`: the option was on the command line (an empty
-// value is an error).
+// no run and leaves nothing behind: not empty, not a directory (nor `out_dir` itself, which the
+// run may yet create), not one of the run's `inputs` (the spec and every file it reads), not
+// one of the files `outputs` that the run writes into `out_dir`, not an existing file unless
+// `force`, and in a writable directory, or in `out_dir` or a directory above it (which the run
+// creates). `given`: the option was on the command line (an empty value is an error).
 void check_report_path(const std::string& option, bool given, const std::string& path, bool force,
                        const std::filesystem::path& out_dir,
-                       const std::vector<std::filesystem::path>& inputs);
+                       const std::vector<std::filesystem::path>& inputs,
+                       const std::vector<std::string>& outputs);
+
+// The spec file and the files it reads (model, gait CSV): the inputs a report may not replace.
+std::vector<std::filesystem::path> spec_inputs(const spec::LoadedSpec& spec);
 
 // The warning of a campaign (or a replay of one) whose spec does not say how to perturb.
 inline constexpr const char* kNoCampaignPerturbation =

@@ -130,9 +130,9 @@ int run_merge(const MergeOptions& o) {
     for (const char* f : {"manifest.json", "summary.json", "samples.csv"})
       inputs.push_back(s.dir / f);
   }
-  check_report_path("--junit", o.junit_given, o.junit_file, o.force, out, inputs);
   const std::vector<std::string> finals{"samples.csv", "summary.json", "sensitivity.csv",
                                         "manifest.json"};
+  check_report_path("--junit", o.junit_given, o.junit_file, o.force, out, inputs, finals);
   io::prepare_output_dir(out, o.force, finals);
   // Rows in shard order are rows in index order: the shards are contiguous slices. Every row
   // is checked before the merged file exists, so a bad shard leaves nothing behind.

@@ -1,6 +1,7 @@
 // `rpbc model MODEL.json [--q …] [--qd …] [--v …] [--a …] [--state FILE]`: prints the model
 // summary, its parameter sets, and every dynamics term at one state, as JSON, so a robot can
 // be inspected and rpbc cross-checked against other code.
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -48,7 +49,12 @@ VectorN to_vector(const std::vector<double>& values, int n, const std::string& w
         "expected " + std::to_string(n) + " values, got " + std::to_string(values.size()),
         "one value per joint, in joint order");
   VectorN out(n);
-  for (int i = 0; i < n; ++i) out[i] = values[i];
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(values[i]))
+      throw UserError(source, what + "/" + std::to_string(i), "is not a finite number",
+                      "give one finite value per joint");
+    out[i] = values[i];
+  }
   return out;
 }
 

@@ -121,13 +121,15 @@ int run_montecarlo(const MonteCarloOptions& o) {
   nlohmann::json manifest = {{"rpbc_manifest", "1"},
                              {"kind", "montecarlo"},
                              {"spec_file", spec.path.string()},
+                             {"set", spec.overrides},
                              {"resolved_spec", spec.resolved},
                              {"campaign", identity},
                              {"started_utc", io::utc_timestamp_now()}};
   campaign::AggregateInput agg_in = spec::aggregate_input(spec, loaded, out / "samples.csv", range);
 
   // A resume repeats the same command, so it may rewrite its own report.
-  check_report_path("--junit", o.junit_given, o.junit_file, o.force || o.resume, out, {spec.path});
+  check_report_path("--junit", o.junit_given, o.junit_file, o.force || o.resume, out,
+                    spec_inputs(spec), all);
   // What is already in the directory decides between a fresh start and a resume; nobody else
   // may be changing it meanwhile.
   if (fs::is_directory(out)) io::lock_output_dir(out);

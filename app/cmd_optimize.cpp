@@ -251,7 +251,9 @@ int run_optimize(const OptimizeOptions& o) {
   }
   summary["evaluations"] = {{"total", opt.history().size()},
                             {"simulated", (opt.simulated() + initial_simulated)},
-                            {"from_cache", opt.cache_hits()},
+                            // The initial row reads the outcome simulated before the
+                            // optimizer started, which "simulated" already counts.
+                            {"from_cache", opt.cache_hits() - initial_simulated},
                             {"simulations", (opt.simulated() + initial_simulated) *
                                                 static_cast<long>(plan.members.size())}};
   summary["timing"] = {
@@ -267,9 +269,15 @@ int run_optimize(const OptimizeOptions& o) {
   io::write_file_atomically(out / "best.json", best_text);
   io::write_file_atomically(out / "summary.json", summary_text);
   nlohmann::json manifest = {
-      {"rpbc_manifest", "1"},          {"command", "optimize"},
-      {"spec", spec.path.string()},    {"resolved_spec", spec.resolved},
-      {"started_utc", started},        {"finished_utc", io::utc_timestamp_now()},
+      {"rpbc_manifest", "1"},
+      {"command", "optimize"},
+      {"spec", spec.path.string()},
+      {"set", sets},
+      {"resolved_spec", spec.resolved},
+      {"resolved_spec_sha256", io::sha256_hex(spec.resolved.dump())},
+      {"inputs_sha256", io::input_file_hashes(spec.resolved, spec.path.parent_path())},
+      {"started_utc", started},
+      {"finished_utc", io::utc_timestamp_now()},
       {"provenance", io::provenance()}};
   manifest["files"] = {{"history.csv", {{"sha256", io::sha256_hex(history)}}},
                        {"best.json", {{"sha256", io::sha256_hex(best_text)}}},

@@ -52,13 +52,20 @@ int run_sweep(const SweepOptions& o) {
   request.spec_file = o.spec_file;
   request.sets = o.sets;
   request.axes = sweep::parse_axes(o.vary);
-  // A --set of a varied field would be overwritten at every point without a word.
+  // A --set of a varied field, or of one inside a varied block, would be overwritten at every
+  // point without a word (the --set values are applied first).
   for (const auto& set : o.sets) {
     const std::string pointer = set.substr(0, set.find('='));
-    for (const auto& axis : request.axes)
+    for (const auto& axis : request.axes) {
       if (axis.pointer == pointer)
         throw UserError("", "--set", pointer + " is also varied by --vary",
                         "drop the --set, or the axis");
+      if (pointer.starts_with(axis.pointer + "/"))
+        throw UserError(
+            "", "--set",
+            pointer + " lies inside " + axis.pointer + ", which --vary replaces at every point",
+            "put the field into the --vary values, or vary " + pointer + " itself");
+    }
   }
   request.samples = o.samples;
   request.seed = o.seed;

@@ -1,17 +1,50 @@
 // rpbc command-line entry point: builds the CLI from app/commands.hpp and maps every outcome to
 // the documented exit codes (0 ok, 2 bad input, 3 check failed, 70 internal error).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <exception>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <rpbc/version.hpp>
 #include <string>
+#include <vector>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "model/model_loader.hpp"
 #include "spec/error.hpp"
 #include "spec/experiment_loader.hpp"
+#include "spec/name_hint.hpp"
 #include "spec/semantic_checks.hpp"
+
+namespace {
+
+// `--progress jsonl` promises JSON on every stderr line, errors included. Read from argv
+// itself, so that a parse error is said in JSON too.
+bool jsonl_requested(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--progress=jsonl" ||
+        (arg == "--progress" && i + 1 < argc && std::string(argv[i + 1]) == "jsonl"))
+      return true;
+  }
+  return false;
+}
+
+// One error line on stderr: "rpbc: <kind>: <text>", or its JSON object under jsonl.
+void report_error(bool jsonl, const char* kind, const std::string& text, int exit_code) {
+  if (jsonl)
+    std::cerr << nlohmann::json{{"event",
+                                 std::string(kind) == "error" ? "error" : "internal_error"},
+                                {"message", text},
+                                {"exit_code", exit_code}}
+                     .dump()
+              << '\n';
+  else
+    std::cerr << "rpbc: " << kind << ": " << rpbc::cli::one_line(text) << '\n';
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"rpbc: model, simulate and check controllers of robotic chains", "rpbc"};
@@ -29,20 +62,31 @@ int main(int argc, char** argv) {
         // Building the experiment runs every check: names, gains, reference, plant, preload.
         (void)rpbc::spec::build_experiment(doc, file.string(), file.parent_path());
       });
+  const bool jsonl = jsonl_requested(argc, argv);
   try {
+    // CLI11 reads an unknown first word as a stray argument ("A subcommand is required"):
+    // name it as the unknown command it is.
+    if (argc > 1 && argv[1][0] != '-') {
+      std::vector<std::string> commands;
+      for (const CLI::App* sub : app.get_subcommands({})) commands.push_back(sub->get_name());
+      if (std::find(commands.begin(), commands.end(), argv[1]) == commands.end())
+        throw rpbc::UserError("", "", std::string("unknown command \"") + argv[1] + "\"",
+                              rpbc::spec::name_hint(argv[1], commands, "commands"));
+    }
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // --help and --version are "errors" with exit code 0; the rest is bad usage, said as
     // every other user error is.
     if (e.get_exit_code() == 0) return app.exit(e) == 0 ? rpbc::kExitOk : rpbc::kExitUserError;
-    std::cerr << "rpbc: error: " << rpbc::cli::one_line(e.what())
-              << " (hint: rpbc --help, or rpbc COMMAND --help)\n";
+    report_error(jsonl, "error",
+                 std::string(e.what()) + " (hint: rpbc --help, or rpbc COMMAND --help)",
+                 rpbc::kExitUserError);
     return rpbc::kExitUserError;
   } catch (const rpbc::UserError& e) {
-    std::cerr << "rpbc: error: " << rpbc::cli::one_line(e.what()) << '\n';
+    report_error(jsonl, "error", e.what(), rpbc::kExitUserError);
     return rpbc::kExitUserError;
   } catch (const std::exception& e) {
-    std::cerr << "rpbc: internal error: " << rpbc::cli::one_line(e.what()) << '\n';
+    report_error(jsonl, "internal error", e.what(), rpbc::kExitInternalError);
     return rpbc::kExitInternalError;
   }
   return ctx.exit_code;

@@ -19,9 +19,9 @@ std::size_t count(const std::string& s, const std::string& needle) {
 
 TEST_CASE("io: junit XML counts tests and failures", "[io]") {
   const std::vector<CheckOutcome> checks = {
-      {"tracking", "rms_error", 0.01, "<=", 0.05, true, ""},
-      {"torque", "peak_torque", 120.5, "<=", 100, false, ""},
-      {"energy", "energy_j", 3, ">=", 5, false, "too little energy"},
+      {"tracking", "rms_error", 0.01, "<=", 0.05, true, "", ""},
+      {"torque", "peak_torque", 120.5, "<=", 100, false, "", ""},
+      {"energy", "energy_j", 3, ">=", 5, false, "too little energy", ""},
   };
   const std::string x = junit_xml("campaign", checks, 1.5);
   CHECK(x.rfind("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites ", 0) == 0);
@@ -36,7 +36,7 @@ TEST_CASE("io: junit XML counts tests and failures", "[io]") {
 
 TEST_CASE("io: junit XML escapes special characters", "[io]") {
   const std::vector<CheckOutcome> checks = {
-      {"a<b>&\"c'", "m", 1, "<", 0, false, "x < y & \"z\" 'w'\n"},
+      {"a<b>&\"c'", "m", 1, "<", 0, false, "x < y & \"z\" 'w'\n", ""},
   };
   const std::string x = junit_xml("s&s", checks, 0);
   CHECK_THAT(x, Catch::Contains("name=\"a&lt;b&gt;&amp;&quot;c&apos;\""));

@@ -224,9 +224,14 @@ Aggregate aggregate_samples(const AggregateInput& in) {
   out.sensitivity_csv = sensitivity_csv(layout, results);
 
   out.outcomes = io::evaluate_checks(s, all_checks(in.run_checks, in.campaign_checks));
-  io::CheckOutcome all_ok{
-      "all samples succeeded", "/failed", static_cast<double>(out.failed), "<=", 0.0,
-      out.failed == 0,         ""};
+  io::CheckOutcome all_ok{"all samples succeeded",
+                          "/failed",
+                          static_cast<double>(out.failed),
+                          "<=",
+                          0.0,
+                          out.failed == 0,
+                          "",
+                          ""};
   if (out.failed > 0)
     all_ok.message = std::to_string(out.failed) + " of " + std::to_string(out.completed) +
                      " samples failed (see /failures)";

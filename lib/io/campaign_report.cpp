@@ -1,5 +1,8 @@
 #include "io/campaign_report.hpp"
 
+#include <utility>
+#include <vector>
+
 #include "io/atomic_file.hpp"
 #include "io/json_output.hpp"
 #include "io/provenance.hpp"
@@ -33,15 +36,42 @@ campaign::Aggregate write_campaign_reports(const std::filesystem::path& dir,
   return agg;
 }
 
+namespace {
+
+// (key, path) of each file a resolved spec reads: the one list behind input_file_paths and
+// input_file_hashes.
+std::vector<std::pair<std::string, std::filesystem::path>> spec_input_files(
+    const nlohmann::json& resolved_spec, const std::filesystem::path& spec_dir) {
+  auto resolve = [&](const std::string& relative) {
+    const std::filesystem::path p(relative);
+    return p.is_absolute() ? p : spec_dir / p;
+  };
+  // (A sweep's base document may be incomplete until its --vary values are in: read what is.)
+  std::vector<std::pair<std::string, std::filesystem::path>> files;
+  if (resolved_spec.contains("model") && resolved_spec["model"].is_string())
+    files.emplace_back("model", resolve(resolved_spec["model"].get<std::string>()));
+  if (resolved_spec.contains("reference") && resolved_spec["reference"].is_object()) {
+    const auto& ref = resolved_spec["reference"];
+    if (ref.contains("gait_csv") && ref["gait_csv"].is_string())
+      files.emplace_back("gait_csv", resolve(ref["gait_csv"].get<std::string>()));
+  }
+  return files;
+}
+
+}  // namespace
+
+std::vector<std::filesystem::path> input_file_paths(const nlohmann::json& resolved_spec,
+                                                    const std::filesystem::path& spec_dir) {
+  std::vector<std::filesystem::path> paths;
+  for (const auto& [key, path] : spec_input_files(resolved_spec, spec_dir)) paths.push_back(path);
+  return paths;
+}
+
 nlohmann::json input_file_hashes(const nlohmann::json& resolved_spec,
                                  const std::filesystem::path& spec_dir) {
-  auto file_hash = [&](const std::string& relative) {
-    const std::filesystem::path p(relative);
-    return sha256_file_hex(p.is_absolute() ? p : spec_dir / p);
-  };
-  nlohmann::json inputs = {{"model", file_hash(resolved_spec.at("model").get<std::string>())}};
-  const auto& ref = resolved_spec.at("reference");
-  if (ref.contains("gait_csv")) inputs["gait_csv"] = file_hash(ref["gait_csv"].get<std::string>());
+  nlohmann::json inputs = nlohmann::json::object();
+  for (const auto& [key, path] : spec_input_files(resolved_spec, spec_dir))
+    inputs[key] = sha256_file_hex(path);
   return inputs;
 }
 

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "campaign/aggregate.hpp"
 
@@ -23,6 +24,10 @@ campaign::Aggregate write_campaign_reports(const std::filesystem::path& dir,
                                            const campaign::AggregateInput& input,
                                            const CampaignTiming& timing, nlohmann::json manifest,
                                            const std::string& junit_file);
+
+// The files a resolved spec reads (the model, the gait CSV if any), resolved against spec_dir.
+std::vector<std::filesystem::path> input_file_paths(const nlohmann::json& resolved_spec,
+                                                    const std::filesystem::path& spec_dir);
 
 // SHA-256 of the files a resolved spec reads (the model and the gait CSV, paths relative to
 // spec_dir): what a spec's own hash does not pin.

@@ -16,6 +16,7 @@ std::string number(double x) {
 }
 
 std::string describe(const CheckOutcome& c) {
+  if (!c.text.empty()) return c.text;
   return c.metric + " = " + number(c.value) + " (required " + c.comparison + " " + number(c.bound) +
          ")";
 }
@@ -57,6 +58,14 @@ std::string xml_escape(const std::string& s) {
     }
   }
   return out;
+}
+
+CheckOutcome run_status_outcome(const std::string& status, const std::string& reason) {
+  const bool ok = status == "ok";
+  CheckOutcome o{"run completed", "/status", ok ? 0.0 : 1.0, "==", 0.0, ok, "", ""};
+  o.text = "status = " + status + (reason.empty() ? "" : ": " + reason);
+  if (!ok) o.message = o.text;
+  return o;
 }
 
 std::string junit_xml(const std::string& suite_name, const std::vector<CheckOutcome>& checks,

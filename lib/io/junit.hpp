@@ -14,7 +14,12 @@ struct CheckOutcome {
   double bound = 0;
   bool passed = false;
   std::string message;  // why it failed; a default is derived from the numbers if empty
+  std::string text;     // what the report shows; derived from the numbers if empty
 };
+
+// The run's own outcome as a test case ("run completed"): it fails with the run's status and
+// reason, so a CI report of a run that failed is never green for want of failed checks.
+CheckOutcome run_status_outcome(const std::string& status, const std::string& reason);
 
 // A complete document: <testsuites> holding one <testsuite name=suite_name>.
 std::string junit_xml(const std::string& suite_name, const std::vector<CheckOutcome>& checks,

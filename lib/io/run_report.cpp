@@ -145,8 +145,12 @@ std::vector<CheckOutcome> evaluate_checks(nlohmann::json& summary,
     const nlohmann::json& v = summary.at(nlohmann::json::json_pointer(c.metric));
     const double value = v.is_number() ? v.get<double>() : NAN;
     auto add = [&](const char* cmp, double bound, bool passed) {
-      CheckOutcome o{c.name, c.metric, value, cmp, bound, passed, ""};
-      if (!v.is_number()) o.message = "the metric has no value (the run failed)";
+      CheckOutcome o{c.name, c.metric, value, cmp, bound, passed, "", ""};
+      if (!v.is_number())
+        o.message = summary.value("status", "") != "ok"
+                        ? "the metric has no value (the run failed)"
+                        : "the metric has no value in this run (for an impedance fit: not "
+                          "identifiable, see its \"identifiable\" and \"samples\")";
       out.push_back(o);
       list.push_back({{"name", c.name},
                       {"metric", c.metric},
@@ -189,6 +193,7 @@ nlohmann::json manifest_json(const spec::LoadedSpec& spec, const sim::RunResult&
   nlohmann::json m;
   m["rpbc_manifest"] = "1";
   m["spec_file"] = spec.path.string();
+  m["set"] = spec.overrides;
   m["resolved_spec"] = spec.resolved;
   m["resolved_spec_sha256"] = sha256_hex(spec.resolved.dump());
   // What the spec's hash does not pin: the contents of the files it reads.

@@ -6,13 +6,30 @@
 #include <set>
 
 #include "io/atomic_file.hpp"
+#include "io/campaign_report.hpp"
 #include "io/json_output.hpp"
 #include "io/provenance.hpp"
 #include "io/sha256.hpp"
+#include "spec/error.hpp"
 #include "spec/overrides.hpp"
 #include "sweep/sweep_runner.hpp"
 
 namespace rpbc::io {
+
+namespace {
+
+// The files the base spec reads; null where one cannot be read (a --vary may name another
+// model file at every point: each point's manifest has its own inputs).
+nlohmann::json base_input_hashes(const nlohmann::json& resolved_base,
+                                 const std::filesystem::path& spec_dir) {
+  try {
+    return input_file_hashes(resolved_base, spec_dir);
+  } catch (const UserError&) {
+    return nullptr;
+  }
+}
+
+}  // namespace
 namespace {
 
 void append_field(std::string& out, const std::string& s) {
@@ -107,20 +124,23 @@ void write_sweep_reports(const std::filesystem::path& out_dir, const SweepRun& r
   write_file_atomically(out_dir / "sweep.csv", csv);
   files["sweep.csv"] = {{"sha256", sha256_hex(csv)}};
 
-  nlohmann::json manifest = {{"rpbc_manifest", "1"},
-                             {"kind", "sweep"},
-                             {"spec_file", request.spec_file.string()},
-                             {"set", request.sets},
-                             {"resolved_base_spec", run.resolved_base},
-                             {"axes", sweep::axes_json(request.axes)},
-                             {"point_count", results.size()},
-                             {"points", points},
-                             {"mode", request.campaign() ? "montecarlo" : "simulate"},
-                             {"provenance", provenance()},
-                             {"started_utc", run.started_utc},
-                             {"wall_time_s", run.wall_time_s},
-                             {"threads", run.threads},
-                             {"files", files}};
+  nlohmann::json manifest = {
+      {"rpbc_manifest", "1"},
+      {"kind", "sweep"},
+      {"spec_file", request.spec_file.string()},
+      {"set", request.sets},
+      {"resolved_base_spec", run.resolved_base},
+      {"resolved_base_spec_sha256", sha256_hex(run.resolved_base.dump())},
+      {"inputs_sha256", base_input_hashes(run.resolved_base, request.spec_file.parent_path())},
+      {"axes", sweep::axes_json(request.axes)},
+      {"point_count", results.size()},
+      {"points", points},
+      {"mode", request.campaign() ? "montecarlo" : "simulate"},
+      {"provenance", provenance()},
+      {"started_utc", run.started_utc},
+      {"wall_time_s", run.wall_time_s},
+      {"threads", run.threads},
+      {"files", files}};
   if (request.campaign()) {
     manifest["samples"] = request.samples;
     manifest["seed"] =

@@ -198,7 +198,12 @@ void MetricsAccumulator::finish(const Experiment& e, RunResult& result) const {
                             kind == control::ControllerKind::Passivity;
     fit.identifiable = has_target && fit.samples >= 10 && fit_yty_[c] > 0 &&
                        eig.eigenvalues().minCoeff() > 1e-10 * eig.eigenvalues().maxCoeff();
-    if (fit.identifiable) {
+    if (!fit.identifiable) {
+      // Nothing was fitted: no number (null in summary.json), so a check on it fails and a
+      // campaign's statistics leave the sample out, rather than count a 0 as a perfect fit.
+      fit.fit_residual_rms = NAN;
+      for (int k = 0; k < 3; ++k) fit.attained[k] = fit.relative_error[k] = NAN;
+    } else {
       const Eigen::Vector3d xs = As.ldlt().solve(scale.asDiagonal().inverse() * fit_Aty_[c]);
       const Eigen::Vector3d x = scale.asDiagonal().inverse() * xs;
       const double sse =

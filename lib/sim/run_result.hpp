@@ -40,11 +40,14 @@ struct ImpedanceFit {
   std::string joint;
   std::string phase;             // empty without a schedule
   double target[3] = {0, 0, 0};  // I, b, k
+  // NaN after a run that could not fit them (identifiable false); 0 in a skeleton result.
   double attained[3] = {0, 0, 0};
   double relative_error[3] = {0, 0, 0};
   double fit_residual_rms = 0;  // N·m
   int samples = 0;
-  bool identifiable = false;  // false when T_I never excited the joint
+  // False for a law without a target impedance, fewer than 10 samples after the start
+  // transient, or a T_I that never excited the joint.
+  bool identifiable = false;
 };
 
 struct RunResult {

@@ -529,6 +529,7 @@ LoadedSpec load_experiment(const std::filesystem::path& path,
     validate_against_schema(doc, "spec", path.string());
     LoadedSpec out = build_experiment(doc, path.string(), path.parent_path());
     out.path = path;
+    out.overrides = overrides;
     return out;
   } catch (const UserError& e) {
     throw with_override_hint(misnamed_joint_error(doc, path, e), overrides);

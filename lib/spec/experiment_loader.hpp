@@ -31,6 +31,7 @@ struct LoadedSpec {
   sim::Experiment experiment;
   nlohmann::json resolved;  // the spec with --set overrides and all defaults applied
   std::filesystem::path path;
+  std::vector<std::string> overrides;  // the --set arguments applied to the file, in order
   std::vector<Check> checks;
   PlantInfo plant;
   std::vector<std::string> warnings;

@@ -1,0 +1,222 @@
+// What the reports say must be what happened: a JUnit report never replaces an input or an
+// output of its run and fails when the run failed; a forced run leaves no older run's files; an
+// impedance that was never fitted has no number; every manifest pins the files it read; and
+// errors keep the promised format.
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli_support.hpp"
+#include "io/sha256.hpp"
+#include "test_support.hpp"
+
+using namespace rpbc::test;
+namespace fs = std::filesystem;
+
+namespace {
+const std::string kShort = " --set /duration_s=0.1 --set /output/impedance_fit_start_s=0.05";
+
+std::string q(const fs::path& p) {
+  return shell_quote(p.string());
+}
+std::string paper_low() {
+  return q(source_path("experiments/paper_low_impedance.json"));
+}
+
+// A copy of the paper's spec with its own copies of the model and gait data beside it, so a
+// guard that failed would damage the copies, not the repository's files.
+fs::path spec_with_own_inputs(const fs::path& base) {
+  fs::remove_all(base);
+  fs::create_directories(base / "models");
+  fs::create_directories(base / "data");
+  fs::copy_file(source_path("experiments/paper_low_impedance.json"), base / "spec.json");
+  fs::copy_file(source_path("experiments/models/prosthesis_test_robot.json"),
+                base / "models" / "prosthesis_test_robot.json");
+  fs::copy_file(source_path("experiments/data/winter_stride.csv"),
+                base / "data" / "winter_stride.csv");
+  return base / "spec.json";
+}
+}  // namespace
+
+TEST_CASE("a JUnit report never replaces a file the run reads or writes, and fails before the run",
+          "[cli][reports]") {
+  const fs::path base = cli_temp_dir() / "reports_junit";
+  const fs::path spec = spec_with_own_inputs(base);
+  const fs::path model = base / "models" / "prosthesis_test_robot.json";
+  const fs::path gait = base / "data" / "winter_stride.csv";
+  const std::string model_text = read_all(model), gait_text = read_all(gait);
+  const fs::path out = base / "out";
+  struct Case {
+    std::string command;
+    fs::path junit;
+    std::string expect;
+  } cases[] = {
+      {"simulate", model, "is an input of this run"},
+      {"simulate", gait, "is an input of this run"},
+      {"montecarlo", model, "is an input of this run"},
+      {"simulate", out / "summary.json", "is summary.json, an output of this run"},
+      {"simulate", out / "timeseries.csv", "is timeseries.csv, an output of this run"},
+      {"simulate", out / "manifest.json", "is manifest.json, an output of this run"},
+      {"montecarlo", out / "samples.csv", "is samples.csv, an output of this run"},
+      {"simulate", out, "is the --out directory"},
+  };
+  for (const auto& c : cases) {
+    const std::string extra = c.command == "montecarlo" ? " --samples 2 --progress none" : "";
+    const Run r = run_rpbc(c.command + " " + q(spec) + kShort + extra + " --quiet --force --out " +
+                           q(out) + " --junit " + q(c.junit));
+    INFO(c.command << " --junit " << c.junit << " -> " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Catch::Contains("--junit") && Catch::Contains(c.expect));
+    CHECK_FALSE(fs::exists(out));  // refused before any work
+  }
+  CHECK(read_all(model) == model_text);
+  CHECK(read_all(gait) == gait_text);
+}
+
+TEST_CASE("the JUnit report of a run that failed fails, with its reason", "[cli][reports]") {
+  const fs::path base = cli_temp_dir() / "reports_failed_run";
+  fs::remove_all(base);
+  // The paper's gains sampled at 1 kHz diverge within milliseconds.
+  const Run r = run_rpbc("simulate " + paper_low() +
+                         " --set /duration_s=0.2 --set /controller/digital/enabled=true"
+                         " --set /controller/digital/sample_rate_hz=1000 --quiet --out " +
+                         q(base / "out") + " --junit " + q(base / "junit.xml"));
+  REQUIRE(r.exit_code == 3);
+  const std::string x = read_all(base / "junit.xml");
+  CHECK_THAT(x, Catch::Contains("tests=\"1\" failures=\"1\""));
+  CHECK_THAT(x, Catch::Contains("<testcase name=\"run completed\""));
+  CHECK_THAT(x, Catch::Contains("status = failed: diverged"));
+  // A run that completes passes that case.
+  const Run ok = run_rpbc("simulate " + paper_low() + kShort + " --quiet --out " + q(base / "ok") +
+                          " --junit " + q(base / "ok.xml"));
+  REQUIRE(ok.exit_code == 0);
+  CHECK_THAT(read_all(base / "ok.xml"), Catch::Contains("tests=\"1\" failures=\"0\""));
+  CHECK_THAT(read_all(base / "ok.xml"), Catch::Contains("status = ok"));
+}
+
+TEST_CASE("a forced simulate leaves no file of an older run beside its own", "[cli][reports]") {
+  const fs::path base = cli_temp_dir() / "reports_stale";
+  fs::remove_all(base);
+  const std::string run = "simulate " + paper_low() + kShort + " --quiet --out " + q(base);
+  REQUIRE(run_rpbc(run).exit_code == 0);
+  REQUIRE(fs::exists(base / "timeseries.csv"));
+  // Without --force the older time series counts as results, also when not written again.
+  const Run refused = run_rpbc(run + " --set /output/timeseries=false");
+  CHECK(refused.exit_code == 2);
+  CHECK_THAT(refused.err, Catch::Contains("timeseries.csv") && Catch::Contains("--force"));
+  REQUIRE(run_rpbc(run + " --set /output/timeseries=false --force").exit_code == 0);
+  CHECK_FALSE(fs::exists(base / "timeseries.csv"));
+  const auto manifest = nlohmann::json::parse(read_all(base / "manifest.json"));
+  CHECK_FALSE(manifest["files"].contains("timeseries.csv"));
+}
+
+TEST_CASE("an impedance that could not be fitted has no number, and a check on it fails",
+          "[cli][reports]") {
+  const fs::path base = cli_temp_dir() / "reports_fit";
+  fs::remove_all(base);
+  const std::string check =
+      " --set '/checks=[{\"metric\": \"/impedance/knee/relative_error/I\", \"max\": 0.5}]'";
+  // Computed torque has no target impedance; the paper's law with the window past the run's
+  // end has no samples to fit.
+  for (const std::string& set : {std::string(" --set /controller/type=computed_torque"),
+                                 std::string(" --set /output/impedance_fit_start_s=0.2")}) {
+    const fs::path out = base / std::to_string(set.size());
+    const Run r = run_rpbc("simulate " + paper_low() + " --set /duration_s=0.1" + set + check +
+                           " --quiet --out " + q(out));
+    INFO(set << ": " << r.err);
+    CHECK(r.exit_code == 3);
+    const auto s = nlohmann::json::parse(read_all(out / "summary.json"));
+    const auto& knee = s["impedance"]["knee"];
+    CHECK(knee["identifiable"] == false);
+    for (const char* field : {"I", "b", "k"}) {
+      CHECK(knee["attained"][field].is_null());
+      CHECK(knee["relative_error"][field].is_null());
+      CHECK(knee["target"][field].is_number());
+    }
+    CHECK(knee["fit_residual_rms"].is_null());
+    CHECK(s["checks"][0]["passed"] == false);
+  }
+  // Fitted, it is a number the check compares.
+  const Run fitted = run_rpbc("simulate " + paper_low() + " --set /duration_s=0.5" +
+                              " --set /output/impedance_fit_start_s=0.1" + check +
+                              " --quiet --out " + q(base / "fitted"));
+  CHECK(fitted.exit_code == 0);
+  const auto s = nlohmann::json::parse(read_all(base / "fitted" / "summary.json"));
+  CHECK(s["impedance"]["knee"]["relative_error"]["I"].is_number());
+}
+
+TEST_CASE("optimize and sweep manifests pin the resolved spec and the files it reads",
+          "[cli][reports]") {
+  const fs::path base = cli_temp_dir() / "reports_manifests";
+  fs::remove_all(base);
+  const std::string model_hash =
+      rpbc::io::sha256_file_hex(source_path("experiments/models/prosthesis_test_robot.json"));
+  const Run opt = run_rpbc("optimize " + q(source_path("experiments/optimize_balanced.json")) +
+                           kShort + " --max-evaluations 3 --quiet --out " + q(base / "opt"));
+  REQUIRE(opt.exit_code == 0);
+  const auto om = nlohmann::json::parse(read_all(base / "opt" / "manifest.json"));
+  CHECK(om["inputs_sha256"]["model"] == model_hash);
+  CHECK(om["resolved_spec_sha256"].get<std::string>().size() == 64);
+  CHECK(om["set"].size() == 3);  // the two of kShort and --max-evaluations
+  // The evaluations add up: every row was simulated or read from the cache.
+  const auto os = nlohmann::json::parse(read_all(base / "opt" / "summary.json"));
+  const auto& ev = os["evaluations"];
+  CHECK(ev["total"].get<long>() == ev["simulated"].get<long>() + ev["from_cache"].get<long>());
+
+  const Run sweep = run_rpbc("sweep " + paper_low() + kShort +
+                             " --vary /controller/K/knee=200,230 --progress none --quiet --out " +
+                             q(base / "sweep"));
+  REQUIRE(sweep.exit_code == 0);
+  const auto sm = nlohmann::json::parse(read_all(base / "sweep" / "manifest.json"));
+  CHECK(sm["inputs_sha256"]["model"] == model_hash);
+  CHECK(sm["resolved_base_spec_sha256"].get<std::string>().size() == 64);
+
+  const Run sim =
+      run_rpbc("simulate " + paper_low() + kShort + " --quiet --out " + q(base / "sim"));
+  REQUIRE(sim.exit_code == 0);
+  const auto m = nlohmann::json::parse(read_all(base / "sim" / "manifest.json"));
+  CHECK(m["set"] == nlohmann::json({"/duration_s=0.1", "/output/impedance_fit_start_s=0.05"}));
+}
+
+TEST_CASE("a sweep refuses a --set inside a block that --vary replaces", "[cli][reports]") {
+  const Run r = run_rpbc("sweep " + paper_low() + kShort +
+                         " --vary '/controller/robust={\"epsilon\":50},{\"epsilon\":60}'"
+                         " --set /controller/robust/epsilon=10 --dry-run");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("/controller/robust/epsilon lies inside /controller/robust"));
+}
+
+TEST_CASE("errors keep their promised form: JSON under --progress jsonl, the unknown command",
+          "[cli][reports]") {
+  const fs::path base = cli_temp_dir() / "reports_errors";
+  fs::remove_all(base);
+  const Run bad =
+      run_rpbc("montecarlo " + paper_low() +
+               " --samples 2 --set /duration_s=-1 --progress jsonl --out " + q(base / "mc"));
+  CHECK(bad.exit_code == 2);
+  std::istringstream lines(bad.err);
+  std::string line;
+  int errors = 0;
+  while (std::getline(lines, line)) {
+    INFO(line);
+    const auto j = nlohmann::json::parse(line);  // throws on a line that is not JSON
+    if (j["event"] == "error") {
+      ++errors;
+      CHECK(j["exit_code"] == 2);
+      CHECK_THAT(j["message"].get<std::string>(), Catch::Contains("/duration_s"));
+    }
+  }
+  CHECK(errors == 1);
+  CHECK_FALSE(fs::exists(base / "mc"));
+
+  const Run unknown = run_rpbc("simulat " + paper_low());
+  CHECK(unknown.exit_code == 2);
+  CHECK_THAT(unknown.err, Catch::Contains("unknown command \"simulat\"") &&
+                              Catch::Contains("did you mean \"simulate\"?"));
+
+  const Run nan =
+      run_rpbc("model " + q(source_path("experiments/models/prosthesis_test_robot.json")) +
+               " --q 0,0,0,nan");
+  CHECK(nan.exit_code == 2);
+  CHECK_THAT(nan.err, Catch::Contains("/q/3") && Catch::Contains("not a finite number"));
+}
