@@ -71,8 +71,9 @@ void print_result(const campaign::Aggregate& agg, const fs::path& out) {
     std::cout << ')';
   }
   const auto& t = s["timing"];
-  std::cout << ", " << t["samples_per_second"].get<double>() << " samples/s on " << t["threads"]
-            << " threads\n";
+  const int threads = t["threads"].get<int>();
+  std::cout << ", " << t["samples_per_second"].get<double>() << " samples/s on " << threads
+            << (threads == 1 ? " thread\n" : " threads\n");
   const auto& metrics = s["metrics"];
   if (metrics.contains("contacts"))
     for (auto it = metrics["contacts"].begin(); it != metrics["contacts"].end(); ++it) {
@@ -240,7 +241,9 @@ void add_montecarlo_command(CLI::App& root, Context& ctx) {
   auto o = std::make_shared<MonteCarloOptions>();
   CLI::App* sub = root.add_subcommand(
       "montecarlo", "Run a Monte Carlo campaign over the spec's parameter uncertainty");
-  sub->add_option("spec", o->spec_file, "Experiment spec (JSON) with a /campaign block")
+  sub->add_option(
+         "spec", o->spec_file,
+         "Experiment spec (JSON); its /campaign block (or the defaults) sets the uncertainty")
       ->required();
   sub->add_option("--samples", o->samples, "Number of samples (sets /campaign/samples)")
       ->check(CLI::Range(1L, 10000000L));

@@ -214,6 +214,16 @@ TEST_CASE("errors keep their promised form: JSON under --progress jsonl, the unk
   CHECK_THAT(unknown.err, Catch::Contains("unknown command \"simulat\"") &&
                               Catch::Contains("did you mean \"simulate\"?"));
 
+  // A --set value obeys the files' rules; a pattern's violation says the rule in words.
+  const Run dup = run_rpbc("validate " + paper_low() +
+                           " --set '/controller/K={\"hip\":1,\"hip\":255,\"thigh\":155,"
+                           "\"knee\":230,\"ankle\":300}'");
+  CHECK(dup.exit_code == 2);
+  CHECK_THAT(dup.err, Catch::Contains("/controller/K/hip: duplicate key \"hip\""));
+  const Run name = run_rpbc("validate " + paper_low() + " --set '/name=\"a/b\"'");
+  CHECK(name.exit_code == 2);
+  CHECK_THAT(name.err, Catch::Contains("/name") && Catch::Contains("no / or \\"));
+
   const Run nan =
       run_rpbc("model " + q(source_path("experiments/models/prosthesis_test_robot.json")) +
                " --q 0,0,0,nan");

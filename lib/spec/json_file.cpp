@@ -171,6 +171,24 @@ json parse_json_text(std::string_view text, const std::string& file_label) {
   return doc;
 }
 
+std::string first_duplicate_key(std::string_view text) {
+  const std::string label;
+  PathTracker tracker(label);
+  try {
+    const json parsed_value = json::parse(
+        text.begin(), text.end(),
+        [&tracker](int depth, json::parse_event_t event, json& parsed) {
+          return tracker.on_event(depth, event, parsed);
+        },
+        /*allow_exceptions=*/true, /*ignore_comments=*/false);
+    (void)parsed_value;  // only the keys matter
+  } catch (const UserError& e) {
+    if (e.message().rfind("duplicate key", 0) == 0) return e.pointer();
+  } catch (const json::exception&) {
+  }
+  return "";
+}
+
 json load_json_file(const std::filesystem::path& path, std::size_t max_bytes) {
   const std::string label = path.string();
   std::error_code ec;

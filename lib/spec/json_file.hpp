@@ -21,4 +21,8 @@ nlohmann::json load_json_file(const std::filesystem::path& path,
 // Parses text with the same rules; file_label names the source in error messages.
 nlohmann::json parse_json_text(std::string_view text, const std::string& file_label);
 
+// The JSON pointer (within text) of the first key repeated in one of its objects, or "" when
+// there is none (or text is not JSON): a --set value obeys the files' rule.
+std::string first_duplicate_key(std::string_view text);
+
 }  // namespace rpbc::spec

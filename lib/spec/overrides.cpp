@@ -1,6 +1,7 @@
 #include "spec/overrides.hpp"
 
 #include "spec/error.hpp"
+#include "spec/json_file.hpp"
 
 namespace rpbc::spec {
 namespace {
@@ -25,7 +26,16 @@ void apply_one(json& doc, const std::string& assignment, const std::string& file
     throw UserError(file_label, pointer_text, "invalid JSON pointer",
                     "'~' must be written ~0 and a '/' inside a key ~1");
   }
-  const json value = parse_override_value(assignment.substr(eq + 1));
+  const std::string value_text = assignment.substr(eq + 1);
+  const json value = parse_override_value(value_text);
+  if (value.is_structured()) {
+    // As in a file, a key given twice is a mistake, not "the last one wins".
+    const std::string repeated = first_duplicate_key(value_text);
+    if (!repeated.empty())
+      throw UserError(file_label, pointer_text + repeated,
+                      "duplicate key \"" + json::json_pointer(repeated).back() + "\" in the value",
+                      "each key may appear only once in an object");
+  }
   const json::json_pointer parent_ptr = pointer.parent_pointer();
   const std::string parent_text = parent_ptr.to_string();
   if (!doc.contains(parent_ptr)) {

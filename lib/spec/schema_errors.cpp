@@ -222,8 +222,11 @@ std::optional<Violation> check_string(const SchemaList& schemas, const std::stri
   for (const json* s : schemas) {
     auto p = s->find("pattern");
     if (p != s->end() && p->is_string() && !pattern_matches(p->get<std::string>(), text)) {
-      return Violation{
-          pointer, "string " + json(text).dump() + " does not match the pattern " + p->dump(), {}};
+      // A regular expression says little to a reader: the field's description says it in words.
+      const auto d = s->find("description");
+      return Violation{pointer,
+                       "string " + json(text).dump() + " does not match the pattern " + p->dump(),
+                       d != s->end() && d->is_string() ? d->get<std::string>() : std::string()};
     }
   }
   return std::nullopt;
