@@ -69,12 +69,14 @@ void check_report_path(const std::string& option, bool given, const std::string&
   std::error_code ec;
   const fs::path file(path);
   // Compared as absolute, normalised paths: out_dir and the report may not exist yet.
+  // (weakly_canonical keeps the trailing "/" of a path that does not exist yet: drop it.)
   const auto canonical = [](const fs::path& p) {
     std::error_code e;
-    return fs::weakly_canonical(fs::absolute(p, e), e);
+    fs::path c = fs::weakly_canonical(fs::absolute(p, e), e);
+    return c.has_filename() ? c : c.parent_path();
   };
   const fs::path file_abs = canonical(file), out_abs = canonical(out_dir);
-  if (fs::is_directory(file, ec) || file_abs == out_abs)
+  if (fs::is_directory(file, ec) || file_abs == out_abs || !file.has_filename())
     throw UserError(path, option, file_abs == out_abs ? "is the --out directory" : "is a directory",
                     "give a file name, e.g. " + (fs::path(path) / "junit.xml").string());
   for (const fs::path& in : inputs) {

@@ -17,6 +17,7 @@
 #include "io/atomic_file.hpp"
 #include "io/campaign_report.hpp"
 #include "io/json_output.hpp"
+#include "io/junit.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
 #include "progress.hpp"
@@ -146,6 +147,9 @@ int run_montecarlo(const MonteCarloOptions& o) {
                       "this directory holds a different campaign (spec, seed, samples or shard)",
                       "use another --out, or --force to start over");
     const campaign::Aggregate agg = campaign::aggregate_samples(agg_in);
+    if (!o.junit_file.empty())  // the report asked for, of the finished campaign
+      io::write_file_atomically(
+          o.junit_file, io::junit_xml(agg_in.name, agg.outcomes, old.value("wall_time_s", 0.0)));
     if (!o.quiet) std::cout << "campaign already complete in " << out.string() << '\n';
     return exit_code_of(agg);
   }

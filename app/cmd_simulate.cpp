@@ -73,13 +73,12 @@ int run_simulate(const SimulateOptions& o) {
   const std::filesystem::path out = o.out_dir.empty()
                                         ? std::filesystem::path("results") / default_name
                                         : std::filesystem::path(o.out_dir);
-  // Every file simulate may write: a forced run removes the ones it will not write this time
-  // (a time series turned off), so nothing beside the new summary is from an older run.
+  // Every file simulate may write: a forced run removes, once its own are written, the ones it
+  // did not write this time (a time series turned off), so nothing beside the new summary is
+  // from an older run, and an interrupted run leaves the older results whole.
   const std::vector<std::string> files{"summary.json", "manifest.json", "timeseries.csv"};
   check_report_path("--junit", o.junit_given, o.junit_file, o.force, out, spec_inputs(spec), files);
   io::prepare_output_dir(out, o.force, files);
-  if (o.force)
-    for (const auto& f : files) std::filesystem::remove(out / f);
   for (const auto& w : spec.warnings) std::cerr << "rpbc: warning: " << w << '\n';
   if (o.sample >= 0 && !spec.has_campaign_perturbation)
     std::cerr << "rpbc: warning: " << kNoCampaignPerturbation << '\n';
@@ -124,6 +123,13 @@ int run_simulate(const SimulateOptions& o) {
   // A replay ran sample i's plant, not the resolved spec's: say which.
   if (draw) manifest["sample"] = summary["sample"];
   io::write_file_atomically(out / "manifest.json", io::dump_json(manifest));
+  if (!spec.write_timeseries) {
+    std::error_code ec;
+    std::filesystem::remove(out / "timeseries.csv", ec);
+    if (ec)
+      throw UserError((out / "timeseries.csv").string(), "",
+                      "cannot remove an older run's time series: " + ec.message());
+  }
   if (!o.junit_file.empty()) {
     // The checks, and the run itself: a failed run fails the report even with no check.
     std::vector<io::CheckOutcome> cases = outcomes;

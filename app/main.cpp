@@ -38,7 +38,8 @@ void report_error(bool jsonl, const char* kind, const std::string& text, int exi
                                  std::string(kind) == "error" ? "error" : "internal_error"},
                                 {"message", text},
                                 {"exit_code", exit_code}}
-                     .dump()
+                     // A file name or argument need not be UTF-8: replace what is not.
+                     .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
               << '\n';
   else
     std::cerr << "rpbc: " << kind << ": " << rpbc::cli::one_line(text) << '\n';
@@ -70,8 +71,9 @@ int main(int argc, char** argv) {
       std::vector<std::string> commands;
       for (const CLI::App* sub : app.get_subcommands({})) commands.push_back(sub->get_name());
       if (std::find(commands.begin(), commands.end(), argv[1]) == commands.end())
-        throw rpbc::UserError("", "", std::string("unknown command \"") + argv[1] + "\"",
-                              rpbc::spec::name_hint(argv[1], commands, "commands"));
+        throw rpbc::UserError(
+            "", "", std::string("unknown command \"") + argv[1] + "\"",
+            rpbc::spec::name_hint(argv[1], commands, "commands") + "; rpbc --help");
     }
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

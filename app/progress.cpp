@@ -22,7 +22,10 @@ ProgressMode parse_progress_mode(const std::string& text) {
 
 void report_note(ProgressMode mode, const std::string& kind, const std::string& text) {
   if (mode == ProgressMode::Jsonl) {
-    std::cerr << nlohmann::json{{"event", kind}, {"message", text}}.dump() << '\n';
+    // A file name quoted in the text need not be UTF-8: replace what is not.
+    std::cerr << nlohmann::json{{"event", kind}, {"message", text}}.dump(
+                     -1, ' ', false, nlohmann::json::error_handler_t::replace)
+              << '\n';
   } else if (kind == "warning") {
     std::cerr << "rpbc: warning: " << text << '\n';
   } else {

@@ -59,6 +59,9 @@ TEST_CASE("a JUnit report never replaces a file the run reads or writes, and fai
       {"simulate", out / "manifest.json", "is manifest.json, an output of this run"},
       {"montecarlo", out / "samples.csv", "is samples.csv, an output of this run"},
       {"simulate", out, "is the --out directory"},
+      {"simulate", out.string() + "/", "is the --out directory"},
+      {"simulate", out / "..." / ".." / "", "is the --out directory"},
+      {"montecarlo", out.string() + "/.", "is the --out directory"},
   };
   for (const auto& c : cases) {
     const std::string extra = c.command == "montecarlo" ? " --samples 2 --progress none" : "";
@@ -84,6 +87,20 @@ TEST_CASE("the JUnit report of a run that failed fails, with its reason", "[cli]
   REQUIRE(r.exit_code == 3);
   const std::string x = read_all(base / "junit.xml");
   CHECK_THAT(x, Catch::Contains("tests=\"1\" failures=\"1\""));
+  // Nor does a check pass on the numbers of the stretch before the failure.
+  const Run checked =
+      run_rpbc("simulate " + paper_low() +
+               " --set /duration_s=0.2 --set /controller/digital/enabled=true"
+               " --set /controller/digital/sample_rate_hz=1000 --set '/checks=[{\"metric\": "
+               "\"/contacts/toe/peak_normal_force_N\", \"max\": 1e9}]' --quiet --out " +
+               q(base / "checked") + " --junit " + q(base / "checked.xml"));
+  CHECK(checked.exit_code == 3);
+  const auto cs = nlohmann::json::parse(read_all(base / "checked" / "summary.json"));
+  CHECK(cs["checks"][0]["passed"] == false);
+  CHECK(cs["checks"][0]["value"].is_number());
+  CHECK_THAT(read_all(base / "checked.xml"),
+             Catch::Contains("tests=\"2\" failures=\"2\"") &&
+                 Catch::Contains("the run failed (diverged): the metric covers only t &lt;= "));
   CHECK_THAT(x, Catch::Contains("<testcase name=\"run completed\""));
   CHECK_THAT(x, Catch::Contains("status = failed: diverged"));
   // A run that completes passes that case.
@@ -118,9 +135,10 @@ TEST_CASE("an impedance that could not be fitted has no number, and a check on i
       " --set '/checks=[{\"metric\": \"/impedance/knee/relative_error/I\", \"max\": 0.5}]'";
   // Computed torque has no target impedance; the paper's law with the window past the run's
   // end has no samples to fit.
+  int run = 0;
   for (const std::string& set : {std::string(" --set /controller/type=computed_torque"),
                                  std::string(" --set /output/impedance_fit_start_s=0.2")}) {
-    const fs::path out = base / std::to_string(set.size());
+    const fs::path out = base / std::to_string(run++);
     const Run r = run_rpbc("simulate " + paper_low() + " --set /duration_s=0.1" + set + check +
                            " --quiet --out " + q(out));
     INFO(set << ": " << r.err);
@@ -209,6 +227,11 @@ TEST_CASE("errors keep their promised form: JSON under --progress jsonl, the unk
   CHECK(errors == 1);
   CHECK_FALSE(fs::exists(base / "mc"));
 
+  // A file name that is not UTF-8 is still said in JSON.
+  const Run bytes = run_rpbc("montecarlo \"$(printf '\\377').json\" --progress jsonl");
+  CHECK(bytes.exit_code == 2);
+  CHECK(nlohmann::json::parse(bytes.err)["event"] == "error");
+
   const Run unknown = run_rpbc("simulat " + paper_low());
   CHECK(unknown.exit_code == 2);
   CHECK_THAT(unknown.err, Catch::Contains("unknown command \"simulat\"") &&
@@ -229,4 +252,26 @@ TEST_CASE("errors keep their promised form: JSON under --progress jsonl, the unk
                " --q 0,0,0,nan");
   CHECK(nan.exit_code == 2);
   CHECK_THAT(nan.err, Catch::Contains("/q/3") && Catch::Contains("not a finite number"));
+}
+
+TEST_CASE(
+    "a campaign check on an impedance no sample fitted says so, and a resume of the finished "
+    "campaign still writes its report",
+    "[cli][reports]") {
+  const fs::path base = cli_temp_dir() / "reports_campaign";
+  fs::remove_all(base);
+  const std::string mc =
+      "montecarlo " + paper_low() + kShort +
+      " --samples 2 --progress none --quiet --set /controller/type=computed_torque"
+      " --set '/checks=[{\"metric\": \"/impedance/knee/relative_error/I\", \"max\": 1}]' --out " +
+      q(base / "mc");
+  const Run r = run_rpbc(mc + " --junit " + q(base / "j.xml"));
+  CHECK(r.exit_code == 3);
+  const std::string x = read_all(base / "j.xml");
+  CHECK_THAT(x, Catch::Contains("no sample has one"));
+  CHECK_THAT(x, !Catch::Contains("the run failed"));
+  fs::remove(base / "j.xml");
+  const Run again = run_rpbc(mc + " --resume --junit " + q(base / "j.xml"));
+  CHECK(again.exit_code == 3);
+  CHECK(read_all(base / "j.xml") == x);
 }

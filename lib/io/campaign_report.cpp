@@ -7,6 +7,7 @@
 #include "io/json_output.hpp"
 #include "io/provenance.hpp"
 #include "io/sha256.hpp"
+#include "spec/error.hpp"
 
 namespace rpbc::io {
 
@@ -68,10 +69,16 @@ std::vector<std::filesystem::path> input_file_paths(const nlohmann::json& resolv
 }
 
 nlohmann::json input_file_hashes(const nlohmann::json& resolved_spec,
-                                 const std::filesystem::path& spec_dir) {
+                                 const std::filesystem::path& spec_dir, bool null_if_unreadable) {
   nlohmann::json inputs = nlohmann::json::object();
-  for (const auto& [key, path] : spec_input_files(resolved_spec, spec_dir))
-    inputs[key] = sha256_file_hex(path);
+  for (const auto& [key, path] : spec_input_files(resolved_spec, spec_dir)) {
+    try {
+      inputs[key] = sha256_file_hex(path);
+    } catch (const UserError&) {
+      if (!null_if_unreadable) throw;
+      inputs[key] = nullptr;
+    }
+  }
   return inputs;
 }
 

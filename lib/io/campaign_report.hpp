@@ -31,8 +31,10 @@ std::vector<std::filesystem::path> input_file_paths(const nlohmann::json& resolv
 
 // SHA-256 of the files a resolved spec reads (the model and the gait CSV, paths relative to
 // spec_dir): what a spec's own hash does not pin.
+// With null_if_unreadable, a file that cannot be read gets null instead of a UserError.
 nlohmann::json input_file_hashes(const nlohmann::json& resolved_spec,
-                                 const std::filesystem::path& spec_dir);
+                                 const std::filesystem::path& spec_dir,
+                                 bool null_if_unreadable = false);
 
 // The campaign's identity: equal identities mean the same samples. It holds the resolved
 // spec's hash, the contents' hashes of the files it reads (model, gait CSV: a path says

@@ -144,10 +144,23 @@ std::vector<CheckOutcome> evaluate_checks(nlohmann::json& summary,
   for (const auto& c : checks) {
     const nlohmann::json& v = summary.at(nlohmann::json::json_pointer(c.metric));
     const double value = v.is_number() ? v.get<double>() : NAN;
-    auto add = [&](const char* cmp, double bound, bool passed) {
+    // A run that failed has metrics of the stretch before it failed only: no check on it
+    // passes, whatever the number (a campaign's summary, without a status, is of its samples).
+    const bool run_failed = summary.contains("status") && summary["status"] != "ok";
+    auto add = [&](const char* cmp, double bound, bool within) {
+      const bool passed = within && !run_failed;
       CheckOutcome o{c.name, c.metric, value, cmp, bound, passed, "", ""};
-      if (!v.is_number())
-        o.message = summary.value("status", "") != "ok"
+      if (run_failed && v.is_number())
+        o.message =
+            "the run failed (" + summary.value("failure", std::string()) +
+            "): the metric covers only t <= " +
+            (summary["end_time_s"].is_number() ? summary["end_time_s"].dump() : std::string("?")) +
+            " s";
+      else if (!v.is_number())
+        o.message = !summary.contains("status")
+                        ? "the metric has no value: no sample has one (see its \"count\"; for "
+                          "an impedance fit, the samples' \"identifiable\")"
+                    : summary["status"] != "ok"
                         ? "the metric has no value (the run failed)"
                         : "the metric has no value in this run (for an impedance fit: not "
                           "identifiable, see its \"identifiable\" and \"samples\")";

@@ -10,26 +10,11 @@
 #include "io/json_output.hpp"
 #include "io/provenance.hpp"
 #include "io/sha256.hpp"
-#include "spec/error.hpp"
 #include "spec/overrides.hpp"
 #include "sweep/sweep_runner.hpp"
 
 namespace rpbc::io {
 
-namespace {
-
-// The files the base spec reads; null where one cannot be read (a --vary may name another
-// model file at every point: each point's manifest has its own inputs).
-nlohmann::json base_input_hashes(const nlohmann::json& resolved_base,
-                                 const std::filesystem::path& spec_dir) {
-  try {
-    return input_file_hashes(resolved_base, spec_dir);
-  } catch (const UserError&) {
-    return nullptr;
-  }
-}
-
-}  // namespace
 namespace {
 
 void append_field(std::string& out, const std::string& s) {
@@ -131,7 +116,10 @@ void write_sweep_reports(const std::filesystem::path& out_dir, const SweepRun& r
       {"set", request.sets},
       {"resolved_base_spec", run.resolved_base},
       {"resolved_base_spec_sha256", sha256_hex(run.resolved_base.dump())},
-      {"inputs_sha256", base_input_hashes(run.resolved_base, request.spec_file.parent_path())},
+      // The base spec's files; null for one it cannot read (a --vary may name another at
+      // every point).
+      {"inputs_sha256",
+       input_file_hashes(run.resolved_base, request.spec_file.parent_path(), true)},
       {"axes", sweep::axes_json(request.axes)},
       {"point_count", results.size()},
       {"points", points},
