@@ -272,7 +272,7 @@ int run_optimize(const OptimizeOptions& o) {
       {"rpbc_manifest", "1"},
       {"command", "optimize"},
       {"spec", spec.path.string()},
-      {"set", sets},
+      {"set", spec.overrides},
       {"resolved_spec", spec.resolved},
       {"resolved_spec_sha256", io::sha256_hex(spec.resolved.dump())},
       {"inputs_sha256", io::input_file_hashes(spec.resolved, spec.path.parent_path())},

@@ -141,36 +141,34 @@ std::vector<CheckOutcome> evaluate_checks(nlohmann::json& summary,
                                           const std::vector<spec::Check>& checks) {
   std::vector<CheckOutcome> out;
   nlohmann::json list = nlohmann::json::array();
+  // A run that failed has metrics of the stretch before it failed only: no check on it
+  // passes, whatever the number. A campaign's summary (no status) is of its samples.
+  const bool campaign = !summary.contains("status");
+  const bool run_failed = !campaign && summary["status"] != "ok";
+  const std::string until = summary.contains("end_time_s") && summary["end_time_s"].is_number()
+                                ? summary["end_time_s"].dump()
+                                : std::string("?");
   for (const auto& c : checks) {
     const nlohmann::json& v = summary.at(nlohmann::json::json_pointer(c.metric));
     const double value = v.is_number() ? v.get<double>() : NAN;
-    // A run that failed has metrics of the stretch before it failed only: no check on it
-    // passes, whatever the number (a campaign's summary, without a status, is of its samples).
-    const bool run_failed = summary.contains("status") && summary["status"] != "ok";
     auto add = [&](const char* cmp, double bound, bool within) {
-      const bool passed = within && !run_failed;
-      CheckOutcome o{c.name, c.metric, value, cmp, bound, passed, "", ""};
-      if (run_failed && v.is_number())
-        o.message =
-            "the run failed (" + summary.value("failure", std::string()) +
-            "): the metric covers only t <= " +
-            (summary["end_time_s"].is_number() ? summary["end_time_s"].dump() : std::string("?")) +
-            " s";
+      CheckOutcome o{c.name, c.metric, value, cmp, bound, within && !run_failed, "", ""};
+      if (run_failed)
+        o.message = v.is_number() ? "the run failed (" + summary.value("failure", std::string()) +
+                                        "): the metric covers only t <= " + until + " s"
+                                  : "the metric has no value (the run failed)";
       else if (!v.is_number())
-        o.message = !summary.contains("status")
-                        ? "the metric has no value: no sample has one (see its \"count\"; for "
-                          "an impedance fit, the samples' \"identifiable\")"
-                    : summary["status"] != "ok"
-                        ? "the metric has no value (the run failed)"
-                        : "the metric has no value in this run (for an impedance fit: not "
-                          "identifiable, see its \"identifiable\" and \"samples\")";
+        o.message = campaign ? "the metric has no value: no sample has one (see its \"count\"; "
+                               "for an impedance fit, the samples' \"identifiable\")"
+                             : "the metric has no value in this run (for an impedance fit: not "
+                               "identifiable, see its \"identifiable\" and \"samples\")";
       out.push_back(o);
       list.push_back({{"name", c.name},
                       {"metric", c.metric},
                       {"value", finite_or_null(value)},
                       {"comparison", cmp},
                       {"bound", bound},
-                      {"passed", passed}});
+                      {"passed", o.passed}});
     };
     if (c.has_max) add("<=", c.max, v.is_number() && value <= c.max);
     if (c.has_min) add(">=", c.min, v.is_number() && value >= c.min);

@@ -22,6 +22,8 @@ std::string describe_limit(std::size_t bytes) {
   return std::to_string(bytes) + " bytes";
 }
 
+constexpr const char* kDuplicateKey = "duplicate key \"";
+
 const char* type_name(const json& v) {
   return v.is_number() ? "number" : v.type_name();
 }
@@ -53,8 +55,7 @@ class PathTracker {
         Frame& f = frames_.back();
         const auto& key = parsed.get_ref<const std::string&>();
         if (!f.keys.insert(key).second) {
-          throw UserError(file_, pointer_append(parent_pointer(), key),
-                          "duplicate key \"" + key + "\"",
+          throw UserError(file_, pointer_append(parent_pointer(), key), kDuplicateKey + key + "\"",
                           "each key may appear only once in an object");
         }
         f.key = key;
@@ -109,6 +110,18 @@ class PathTracker {
   std::vector<Frame> frames_;
 };
 
+// Parses text with duplicate keys and excessive depth refused (UserError naming file_label and
+// the pointer); nlohmann's own exceptions for malformed text pass through.
+json parse_tracked(std::string_view text, const std::string& file_label) {
+  PathTracker tracker(file_label);
+  return json::parse(
+      text.begin(), text.end(),
+      [&tracker](int depth, json::parse_event_t event, json& parsed) {
+        return tracker.on_event(depth, event, parsed);
+      },
+      /*allow_exceptions=*/true, /*ignore_comments=*/false);
+}
+
 // nlohmann reports a 1-based byte count; turn it into a 1-based line and column.
 std::pair<std::size_t, std::size_t> line_column(std::string_view text, std::size_t byte) {
   const std::size_t pos = std::min(byte == 0 ? 0 : byte - 1, text.size());
@@ -131,15 +144,9 @@ std::string parse_error_detail(const std::string& what) {
 }  // namespace
 
 json parse_json_text(std::string_view text, const std::string& file_label) {
-  PathTracker tracker(file_label);
   json doc;
   try {
-    doc = json::parse(
-        text.begin(), text.end(),
-        [&tracker](int depth, json::parse_event_t event, json& parsed) {
-          return tracker.on_event(depth, event, parsed);
-        },
-        /*allow_exceptions=*/true, /*ignore_comments=*/false);
+    doc = parse_tracked(text, file_label);
   } catch (const json::parse_error& e) {
     const auto [line, column] = line_column(text, e.byte);
     throw UserError(file_label, "",
@@ -172,18 +179,10 @@ json parse_json_text(std::string_view text, const std::string& file_label) {
 }
 
 std::string first_duplicate_key(std::string_view text) {
-  const std::string label;
-  PathTracker tracker(label);
   try {
-    const json parsed_value = json::parse(
-        text.begin(), text.end(),
-        [&tracker](int depth, json::parse_event_t event, json& parsed) {
-          return tracker.on_event(depth, event, parsed);
-        },
-        /*allow_exceptions=*/true, /*ignore_comments=*/false);
-    (void)parsed_value;  // only the keys matter
+    (void)parse_tracked(text, "");  // only the keys matter
   } catch (const UserError& e) {
-    if (e.message().rfind("duplicate key", 0) == 0) return e.pointer();
+    if (e.message().rfind(kDuplicateKey, 0) == 0) return e.pointer();
   } catch (const json::exception&) {
   }
   return "";
