@@ -1,6 +1,7 @@
 // `rpbc merge OUT DIR…`: combines the shard directories of one campaign (`rpbc montecarlo
 // --shard K/N`) into the exact result of the single run. Refuses shards of different specs,
 // seeds or sample counts, missing or duplicate shards, and unfinished ones.
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -194,8 +195,9 @@ int run_merge(const MergeOptions& o) {
   in.campaign_checks =
       spec::parse_checks(resolved["campaign"]["checks"], label, "/campaign/checks");
   io::CampaignTiming timing;
-  nlohmann::json sources = nlohmann::json::array();
+  nlohmann::json sources = nlohmann::json::array(), shard_sets = nlohmann::json::array();
   for (const auto& [k, s] : shards) {
+    shard_sets.push_back(s.manifest.contains("set") ? s.manifest["set"] : nlohmann::json());
     timing.wall_time_s += s.summary["timing"]["wall_time_s"].get<double>();
     timing.samples_computed += s.summary["timing"]["samples_computed"].get<long>();
     timing.threads = std::max(timing.threads, s.summary["timing"]["threads"].get<int>());
@@ -211,11 +213,18 @@ int run_merge(const MergeOptions& o) {
                              {"campaign", identity},
                              {"merged_from", sources},
                              {"started_utc", io::utc_timestamp_now()}};
+  // The shards' --set lists (the same resolved spec may come from different ones): one list
+  // when they agree, else each shard's, in shard order.
+  if (std::all_of(shard_sets.begin(), shard_sets.end(),
+                  [&](const nlohmann::json& v) { return v == shard_sets[0]; }))
+    manifest["set"] = shard_sets[0];
+  else
+    manifest["shard_sets"] = shard_sets;
   const campaign::Aggregate agg =
       io::write_campaign_reports(out, in, timing, manifest, o.junit_file);
   if (!o.quiet)
-    std::cout << "merged " << count << " shards: " << agg.completed << " samples, " << agg.failed
-              << " failed; reports in " << out.string() << '\n';
+    std::cout << "merged " << count << (count == 1 ? " shard: " : " shards: ") << agg.completed
+              << " samples, " << agg.failed << " failed; reports in " << out.string() << '\n';
   for (const auto& c : agg.outcomes)
     if (!c.passed) return kExitCheckFailed;
   return kExitOk;

@@ -188,6 +188,7 @@ int run_montecarlo(const MonteCarloOptions& o) {
   if (!spec.has_campaign_perturbation)
     report_note(progress_mode, "warning", kNoCampaignPerturbation);
 
+  long failed_on_disk = 0;  // of the samples a resume keeps: the progress counts them too
   io::AppendLog log = [&] {
     if (!reopen) {
       io::write_file_atomically(out / kPartialIdentity, io::dump_json(identity));
@@ -196,10 +197,12 @@ int run_montecarlo(const MonteCarloOptions& o) {
     campaign::SampleRecord r;
     return io::AppendLog::reopen(out / kPartial, header, [&](std::string_view line, long kept) {
       // A row is kept only if it is the next sample of this campaign, seed included.
-      return campaign::parse_sample_row(line, plan.layout, r).empty() &&
-             r.index == range.first + kept && r.index < range.end &&
-             r.seed == campaign::RandomStream::sample_seed(plan.seed,
-                                                           static_cast<std::uint64_t>(r.index));
+      const bool keep = campaign::parse_sample_row(line, plan.layout, r).empty() &&
+                        r.index == range.first + kept && r.index < range.end &&
+                        r.seed == campaign::RandomStream::sample_seed(
+                                      plan.seed, static_cast<std::uint64_t>(r.index));
+      if (keep && r.status != "ok") ++failed_on_disk;
+      return keep;
     });
   }();
   const long resumed_from = range.first + log.lines();
@@ -209,7 +212,7 @@ int run_montecarlo(const MonteCarloOptions& o) {
                     std::to_string(log.lines()) + " already done)");
 
   InterruptGuard interrupt;
-  ProgressReporter progress(progress_mode, range.end - range.first, log.lines());
+  ProgressReporter progress(progress_mode, range.end - range.first, log.lines(), failed_on_disk);
   campaign::RunOptions ro;
   ro.threads = threads;
   ro.stop = interrupt.flag();

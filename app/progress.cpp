@@ -33,8 +33,8 @@ void report_note(ProgressMode mode, const std::string& kind, const std::string& 
   }
 }
 
-ProgressReporter::ProgressReporter(ProgressMode mode, long total, long done)
-    : mode_(mode), total_(total), done_(done), done_at_start_(done) {
+ProgressReporter::ProgressReporter(ProgressMode mode, long total, long done, long failed)
+    : mode_(mode), total_(total), done_(done), failed_(failed), done_at_start_(done) {
   if (mode_ == ProgressMode::Auto)
     mode_ = isatty(STDERR_FILENO) && std::getenv("CI") == nullptr ? ProgressMode::Bar
                                                                   : ProgressMode::None;

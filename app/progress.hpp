@@ -17,15 +17,16 @@ void report_note(ProgressMode mode, const std::string& kind, const std::string& 
 
 class ProgressReporter {
  public:
-  // `total` samples in this run's range, `done` of them already on disk (a resume).
-  ProgressReporter(ProgressMode mode, long total, long done);
+  // `total` samples in this run's range, `done` of them already on disk (a resume), `failed`
+  // of those failed: the counts are of the whole range, not of this run alone.
+  ProgressReporter(ProgressMode mode, long total, long done, long failed = 0);
   void sample_done(bool failed);
   void finish();
 
  private:
   void emit(bool final);
   ProgressMode mode_;
-  long total_, done_, failed_ = 0, done_at_start_;
+  long total_, done_, failed_, done_at_start_;
   std::chrono::steady_clock::time_point start_, last_;
   bool drew_ = false;
 };

@@ -51,4 +51,27 @@ TEST_CASE("malformed sample rows are reported, not misread", "[campaign]") {
   CHECK(parse_sample_row("1,2,ok,,,0,0.1,1,0.5,1e", layout, r) != "");    // number
   CHECK(parse_sample_row("1,2,ok,,,0,0.1,1,0.5,1", layout, r) == "");
   CHECK_THROWS(parse_samples_header("a,b,c"));
+  // within_rho is empty exactly when plant_relative_norm is (a plant never drawn).
+  CHECK(parse_sample_row("1,2,failed,non_physical_plant,m < 0,0,,,,", layout, r) == "");
+  CHECK_FALSE(r.within_rho);
+  CHECK(parse_sample_row("1,2,failed,non_physical_plant,m < 0,0,,0,,", layout, r) != "");
+  CHECK(parse_sample_row("1,2,ok,,,0,0.1,,0.5,1", layout, r) != "");
+}
+
+TEST_CASE("a plant never drawn has an empty within_rho cell", "[campaign]") {
+  SamplesLayout layout{{"f"}, {"/m"}};
+  SampleRecord r;
+  r.index = 3;
+  r.seed = 9;
+  r.status = "failed";
+  r.failure = "non_physical_plant";
+  r.reason = "negative mass";
+  r.plant_relative_norm = NAN;
+  r.factors = {0.5};
+  r.metrics = {NAN};
+  const std::string line = format_sample_row(r);
+  CHECK(line == "3,9,failed,non_physical_plant,negative mass,0,,,0.5,\n");
+  SampleRecord back;
+  CHECK(parse_sample_row(line.substr(0, line.size() - 1), layout, back) == "");
+  CHECK(std::isnan(back.plant_relative_norm));
 }

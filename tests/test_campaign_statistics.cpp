@@ -49,6 +49,14 @@ TEST_CASE("describe gives moments, extremes with their samples, and the CVaR tai
   CHECK(r.cvar95 == Approx(40.0).epsilon(1e-15));
   CHECK(r.p95 == Approx(39.0).epsilon(1e-15));  // h = 0.95·40 = 38 → the 39th value
   CHECK(describe({}, {}).count == 0);
+  // One value has a mean and extremes but no spread: the standard deviation is NaN (null in
+  // summary.json), not 0.
+  const MetricStatistics one = describe({2.5}, {7});
+  CHECK(one.count == 1);
+  CHECK(one.mean == 2.5);
+  CHECK(one.p95 == 2.5);
+  CHECK(std::isnan(one.std));
+  CHECK(describe({2.5, 3.5}, {7, 8}).std == Approx(std::sqrt(0.5)).epsilon(1e-15));
 }
 
 TEST_CASE("an exact linear metric has R² = 1 and SRC β_k = a_k σ_k / σ_y", "[campaign]") {

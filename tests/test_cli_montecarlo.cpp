@@ -1,6 +1,7 @@
 // `rpbc montecarlo` and `rpbc merge` end to end: the same bytes for any thread count, any
 // sharding and after an interruption; replayed samples; failures and checks in exit codes.
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "campaign/samples_file.hpp"
 #include "cli_support.hpp"
@@ -17,6 +18,14 @@ std::string campaign_args(int samples) {
          " --samples " + std::to_string(samples) +
          " --seed 11 --set /duration_s=0.4 --set /output/impedance_fit_start_s=0.2 --progress none";
 }
+
+// Physical parameters ×(1 + 0.5 ξ), ξ normal, no redraws: some draws have a negative mass
+// or second moment, which the physical model rejects (non_physical_plant).
+constexpr const char* kSomeDrawsNonPhysical =
+    " --set /campaign/perturbation/model=physical"
+    " --set /campaign/perturbation/distribution=gaussian"
+    " --set /campaign/perturbation/relative=0.5"
+    " --set /campaign/perturbation/max_redraws=0";
 
 std::string out_arg(const fs::path& dir) {
   return " --out " + shell_quote(dir.string());
@@ -101,6 +110,18 @@ TEST_CASE("two shards merged equal the single run, and merge refuses foreign sha
   INFO(merged.err);
   REQUIRE(merged.exit_code == 0);
   require_same_results(base / "single", base / "merged");
+  CHECK_THAT(merged.out, Catch::Contains("merged 2 shards: 9 samples"));
+  // The shards' common --set list is the merged campaign's.
+  const auto merged_manifest = nlohmann::json::parse(read_all(base / "merged" / "manifest.json"));
+  const auto s1_manifest = nlohmann::json::parse(read_all(base / "s1" / "manifest.json"));
+  CHECK(s1_manifest["set"].size() == 4);  // --samples, --seed and the two --set
+  CHECK(merged_manifest["set"] == s1_manifest["set"]);
+  CHECK_FALSE(merged_manifest.contains("shard_sets"));
+  REQUIRE(run_rpbc(campaign_args(3) + " --shard 1/1" + out_arg(base / "only")).exit_code == 0);
+  const Run one = run_rpbc("merge " + shell_quote((base / "one").string()) + " " +
+                           shell_quote((base / "only").string()));
+  CHECK(one.exit_code == 0);
+  CHECK_THAT(one.out, Catch::Contains("merged 1 shard: 3 samples"));
 
   // Shards of another seed, a missing shard, a duplicate: refused with exit 2.
   REQUIRE(
@@ -250,15 +271,8 @@ TEST_CASE("failed samples are counted by reason while the others complete, exit 
           "[cli][montecarlo]") {
   const fs::path base = cli_temp_dir() / "mc_failures";
   fs::remove_all(base);
-  // Physical parameters ×(1 + 0.5 ξ), ξ normal, no redraws: some draws have a negative mass
-  // or second moment, which the physical model rejects.
-  const Run r =
-      run_rpbc(campaign_args(12) +
-               " --set /campaign/perturbation/model=physical"
-               " --set /campaign/perturbation/distribution=gaussian"
-               " --set /campaign/perturbation/relative=0.5"
-               " --set /campaign/perturbation/max_redraws=0" +
-               out_arg(base / "mc") + " --junit " + shell_quote((base / "junit.xml").string()));
+  const Run r = run_rpbc(campaign_args(12) + kSomeDrawsNonPhysical + out_arg(base / "mc") +
+                         " --junit " + shell_quote((base / "junit.xml").string()));
   CHECK(r.exit_code == 3);
   const auto s = nlohmann::json::parse(read_all(base / "mc" / "summary.json"));
   const long failed = s["failed"];
@@ -269,6 +283,52 @@ TEST_CASE("failed samples are counted by reason while the others complete, exit 
   CHECK(s["metrics"]["contacts"]["toe"]["peak_normal_force_N"]["count"] == 12 - failed);
   CHECK_THAT(read_all(base / "junit.xml"), Catch::Contains("all samples succeeded"));
   CHECK_THAT(read_all(base / "junit.xml"), Catch::Contains("<failure"));
+  // A plant that was never drawn has no distance to ρ: its within_rho cell is empty.
+  std::istringstream rows(read_all(base / "mc" / "samples.csv"));
+  std::string line;
+  long non_physical = 0;
+  while (std::getline(rows, line)) {
+    if (line.find(",non_physical_plant,") == std::string::npos) continue;
+    ++non_physical;
+    CAPTURE(line);
+    std::vector<std::string> cells;
+    std::string cell;
+    for (std::istringstream in(line); std::getline(in, cell, ',');) cells.push_back(cell);
+    REQUIRE(cells.size() > 7);
+    CHECK(cells[6].empty());  // plant_relative_norm
+    CHECK(cells[7].empty());  // within_rho
+  }
+  CHECK(non_physical == failed);
+}
+
+TEST_CASE("a resumed campaign's progress counts the failures already on disk",
+          "[cli][montecarlo]") {
+  const fs::path base = cli_temp_dir() / "mc_resume_failures";
+  fs::remove_all(base);
+  fs::create_directories(base);
+  std::string args = campaign_args(150) + kSomeDrawsNonPhysical + " --threads 1";
+  const fs::path dir = base / "mc";
+  run_and_signal(args + out_arg(dir), dir, 20, "INT");
+  REQUIRE(fs::exists(dir / "samples.csv.partial"));
+  const std::string partial = read_all(dir / "samples.csv.partial");
+  long failed_before = 0;
+  for (std::size_t at = 0; (at = partial.find(",failed,", at)) != std::string::npos; ++at)
+    ++failed_before;
+  REQUIRE(failed_before > 0);  // the test is of failures on disk
+  args.replace(args.find("--progress none"), 15, "--progress jsonl");
+  const Run resumed = run_rpbc(args + " --resume" + out_arg(dir));
+  REQUIRE(resumed.exit_code == 3);
+  nlohmann::json last;
+  std::istringstream lines(resumed.err);
+  for (std::string line; std::getline(lines, line);) {
+    const auto event = nlohmann::json::parse(line);  // every line is JSON
+    if (event["event"] == "progress") last = event;
+  }
+  REQUIRE(last.is_object());
+  const auto s = nlohmann::json::parse(read_all(dir / "summary.json"));
+  CHECK(last["done"] == 150);
+  CHECK(last["failed"] == s["failed"]);
+  CHECK(s["failed"].get<long>() > failed_before);
 }
 
 TEST_CASE("campaign checks bound the aggregates and the spec's checks every sample",

@@ -2,6 +2,7 @@
 // the same history, an interrupted run resumed equals the uninterrupted one, a Pareto front is
 // non-dominated.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <csignal>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -62,7 +63,7 @@ std::vector<std::vector<double>> csv_columns_with_prefix(const fs::path& p,
     std::vector<double> row;
     for (int c = 0; std::getline(r, cell, ','); ++c)
       if (std::find(picked.begin(), picked.end(), c) != picked.end())
-        row.push_back(std::stod(cell));
+        row.push_back(cell.empty() ? NAN : std::stod(cell));  // empty: no value
     rows.push_back(row);
   }
   return rows;

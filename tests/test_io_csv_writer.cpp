@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "io/csv_cells.hpp"
 #include "io/csv_writer.hpp"
 
 using rpbc::io::CsvWriter;
@@ -96,4 +97,32 @@ TEST_CASE("io: CSV header quotes names containing separators", "[io]") {
   std::ostringstream out;
   CsvWriter csv(out, {"q[0]", "a,b", "say \"hi\""});
   CHECK(out.str() == "q[0],\"a,b\",\"say \"\"hi\"\"\"\n");
+}
+
+TEST_CASE("io: report cells are shortest round-trip numbers, NaN an empty cell", "[io]") {
+  using rpbc::io::number_cell;
+  using rpbc::io::shortest_number;
+  using rpbc::io::text_cell;
+  std::mt19937_64 rng(7);
+  for (int i = 0; i < 2000; ++i) {
+    double x;
+    const std::uint64_t b = rng();
+    std::memcpy(&x, &b, sizeof x);
+    if (!std::isfinite(x)) continue;
+    const std::string s = shortest_number(x);
+    CHECK(bits(std::strtod(s.c_str(), nullptr)) == bits(x));
+    CHECK(number_cell(x) == s);
+  }
+  CHECK(shortest_number(2500.0004) == "2500.0004");  // not "2500", as six digits would say
+  CHECK(shortest_number(-std::numeric_limits<double>::quiet_NaN()) == "nan");
+  CHECK(shortest_number(-INFINITY) == "-inf");
+  CHECK(number_cell(NAN).empty());
+  std::string row = "a,";
+  rpbc::io::append_number_cell(row, NAN);
+  rpbc::io::append_number_cell(row, 0.1);
+  CHECK(row == "a,0.1");
+  CHECK(text_cell("plain") == "plain");
+  CHECK(text_cell("a,b") == "\"a,b\"");
+  CHECK(text_cell("say \"hi\"") == "\"say \"\"hi\"\"\"");
+  CHECK(text_cell("two\nlines") == "\"two lines\"");
 }

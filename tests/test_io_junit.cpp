@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "io/junit.hpp"
+#include "sweep/check_reason.hpp"
 
 using rpbc::io::CheckOutcome;
 using rpbc::io::junit_xml;
@@ -50,4 +51,15 @@ TEST_CASE("io: junit XML with no checks is a valid empty suite", "[io]") {
   const std::string x = junit_xml("empty", {}, 0);
   CHECK(count(x, "tests=\"0\" failures=\"0\"") == 2);
   CHECK(count(x, "<testcase ") == 0);
+}
+
+TEST_CASE("io: a sweep's check reason quotes the numbers compared in full", "[io]") {
+  const std::vector<CheckOutcome> checks = {
+      {"toe", "/contacts/toe/peak_normal_force_N", 2500.0004, "<=", 2500, false, "", ""},
+      {"hip", "/joints/hip/peak_square_error", 1e-6, "<=", 1e-5, true, "", ""},
+      {"knee", "/joints/knee/rms_error", 0.1 + 0.2, "<=", 0.3, false, "", ""},
+  };
+  CHECK(rpbc::sweep::failed_checks_reason(checks) ==
+        "check toe: 2500.0004 <= 2500 failed; check knee: 0.30000000000000004 <= 0.3 failed");
+  CHECK(rpbc::sweep::failed_checks_reason({checks[1]}).empty());
 }

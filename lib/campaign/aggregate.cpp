@@ -1,6 +1,5 @@
 #include "campaign/aggregate.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -8,6 +7,7 @@
 #include "campaign/samples_file.hpp"
 #include "campaign/sensitivity.hpp"
 #include "campaign/statistics.hpp"
+#include "io/csv_cells.hpp"
 #include "io/json_output.hpp"
 #include "io/run_report.hpp"
 #include "spec/error.hpp"
@@ -87,33 +87,20 @@ nlohmann::json statistics_json(const MetricStatistics& s) {
           {"max_sample", any ? nlohmann::json(s.max_sample) : nlohmann::json(nullptr)}};
 }
 
-std::string csv_number(double x) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, r.ptr);
-}
-
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
-
 std::string sensitivity_csv(const SamplesLayout& layout,
                             const std::vector<MetricSensitivity>& results) {
   std::string out = "metric,rank,factor,src,correlation,r_squared,samples,note\n";
   for (const auto& s : results) {
-    const std::string metric = csv_field(layout.metrics[s.metric].substr(1));
+    const std::string metric = io::text_cell(layout.metrics[s.metric].substr(1));
     if (!s.note.empty()) {
-      out += metric + ",,,,,," + std::to_string(s.samples) + "," + csv_field(s.note) + "\n";
+      out += metric + ",,,,,," + std::to_string(s.samples) + "," + io::text_cell(s.note) + "\n";
       continue;
     }
     int rank = 1;
     for (const auto& f : s.factors) {
-      out += metric + "," + std::to_string(rank++) + "," + csv_field(layout.factors[f.factor]) +
-             "," + csv_number(f.src) + "," + csv_number(f.correlation) + "," +
-             csv_number(s.r_squared) + "," + std::to_string(s.samples) + ",\n";
+      out += metric + "," + std::to_string(rank++) + "," + io::text_cell(layout.factors[f.factor]) +
+             "," + io::number_cell(f.src) + "," + io::number_cell(f.correlation) + "," +
+             io::number_cell(s.r_squared) + "," + std::to_string(s.samples) + ",\n";
     }
   }
   return out;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "io/csv_cells.hpp"
+
 namespace rpbc::campaign {
 
 namespace {
@@ -22,13 +24,6 @@ void append_field(std::string& out, std::string_view s) {
     out += c;
   }
   out += '"';
-}
-
-void append_number(std::string& out, double x) {
-  if (std::isnan(x)) return;  // missing: an empty cell
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x);
-  out.append(buf, r.ptr);
 }
 
 template <class Int>
@@ -91,16 +86,17 @@ std::string format_sample_row(const SampleRecord& r) {
   out += ',';
   append_integer(out, r.redraws);
   out += ',';
-  append_number(out, r.plant_relative_norm);
+  io::append_number_cell(out, r.plant_relative_norm);
   out += ',';
-  out += r.within_rho ? '1' : '0';
+  // A plant that was never drawn (non_physical_plant) has no distance to compare with ρ.
+  if (!std::isnan(r.plant_relative_norm)) out += r.within_rho ? '1' : '0';
   for (double x : r.factors) {
     out += ',';
-    append_number(out, x);
+    io::append_number_cell(out, x);
   }
   for (double x : r.metrics) {
     out += ',';
-    append_number(out, x);
+    io::append_number_cell(out, x);
   }
   return out + '\n';
 }
@@ -143,7 +139,8 @@ std::string parse_sample_row(std::string_view line, const SamplesLayout& layout,
   if (r.status != "ok" && r.status != "failed") return "unknown status \"" + r.status + "\"";
   if (!parse_integer(f[5], r.redraws)) return "redraws is not an integer";
   if (!parse_double(f[6], r.plant_relative_norm)) return "plant_relative_norm is not a number";
-  if (f[7] != "0" && f[7] != "1") return "within_rho is not 0 or 1";
+  if (std::isnan(r.plant_relative_norm) ? !f[7].empty() : f[7] != "0" && f[7] != "1")
+    return "within_rho is not 0 or 1 (empty exactly when plant_relative_norm is)";
   r.within_rho = f[7] == "1";
   r.factors.resize(layout.factors.size());
   r.metrics.resize(layout.metrics.size());

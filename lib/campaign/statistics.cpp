@@ -29,7 +29,8 @@ MetricStatistics describe(const std::vector<double>& values, const std::vector<l
   s.mean = sum / static_cast<double>(n);
   double ss = 0;
   for (double v : values) ss += (v - s.mean) * (v - s.mean);
-  s.std = n > 1 ? std::sqrt(ss / static_cast<double>(n - 1)) : 0.0;
+  // One value has no spread to estimate: not 0, which would read as "no variation".
+  s.std = n > 1 ? std::sqrt(ss / static_cast<double>(n - 1)) : NAN;
   s.min = values[imin], s.max = values[imax];
   s.min_sample = indices[imin], s.max_sample = indices[imax];
   std::vector<double> sorted = values;

@@ -6,7 +6,8 @@ namespace rpbc::campaign {
 
 struct MetricStatistics {
   long count = 0;
-  double mean = 0, std = 0, min = 0, max = 0;
+  double mean = 0, min = 0, max = 0;
+  double std = 0;  // the sample standard deviation (n − 1); NaN (null) for one value
   double p5 = 0, p50 = 0, p95 = 0;  // linear interpolation of order statistics (NumPy default)
   double cvar95 = 0;  // mean of the ⌈0.05·n⌉ largest values: the upper tail beyond the p95
   long min_sample = -1, max_sample = -1;  // sample index of the smallest and largest value

@@ -1,24 +1,17 @@
 #include "io/junit.hpp"
 
-#include <charconv>
 #include <cmath>
+
+#include "io/csv_cells.hpp"
 
 namespace rpbc::io {
 
 namespace {
 
-// Shortest round-trip form, like the CSV files, so reports show exactly the numbers compared.
-std::string number(double x) {
-  if (std::isnan(x)) return "nan";
-  char buf[32];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, end);
-}
-
 std::string describe(const CheckOutcome& c) {
   if (!c.text.empty()) return c.text;
-  return c.metric + " = " + number(c.value) + " (required " + c.comparison + " " + number(c.bound) +
-         ")";
+  return c.metric + " = " + shortest_number(c.value) + " (required " + c.comparison + " " +
+         shortest_number(c.bound) + ")";
 }
 
 }  // namespace
@@ -75,7 +68,7 @@ std::string junit_xml(const std::string& suite_name, const std::vector<CheckOutc
   const std::string name = xml_escape(suite_name);
   const std::string counts = " tests=\"" + std::to_string(checks.size()) + "\" failures=\"" +
                              std::to_string(failures) + "\" errors=\"0\" time=\"" +
-                             number(wall_time_s) + "\"";
+                             shortest_number(wall_time_s) + "\"";
 
   std::string x = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   x += "<testsuites name=\"" + name + "\"" + counts + ">\n";

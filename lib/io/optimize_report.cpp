@@ -1,37 +1,14 @@
 #include "io/optimize_report.hpp"
 
-#include <cstdio>
+#include <cmath>
 #include <sstream>
 
+#include "io/csv_cells.hpp"
 #include "io/json_output.hpp"
 
 namespace rpbc::io {
 
 namespace {
-
-// Shortest round-trip text of a double: history.csv is read back by people and scripts, and
-// best.json must reproduce the values bit for bit.
-std::string number(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[32];
-  for (int precision = 15; precision <= 17; ++precision) {
-    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
-
-std::string csv_text(std::string s) {
-  bool quote = s.find_first_of(",\"\n\r") != std::string::npos;
-  if (!quote) return s;
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += (c == '\n' || c == '\r') ? ' ' : c;
-  }
-  return out + "\"";
-}
 
 nlohmann::json json_number(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nullptr;
@@ -56,12 +33,13 @@ std::string history_csv(const optimize::OptimizationPlan& plan,
   for (std::size_t i = 0; i < cols.size(); ++i) os << (i ? "," : "") << cols[i];
   os << '\n';
   for (const auto& r : rows) {
-    os << r.evaluation << ',' << r.run << ',' << r.status << ',' << csv_text(r.reason) << ','
-       << number(r.objective) << ',' << (r.feasible ? 1 : 0) << ',' << number(r.scored.objective);
-    for (double v : r.scored.terms) os << ',' << number(v);
-    for (double v : r.scored.constraints) os << ',' << number(v);
-    for (double v : r.scored.pareto) os << ',' << number(v);
-    for (double v : r.values) os << ',' << number(v);
+    os << r.evaluation << ',' << r.run << ',' << r.status << ',' << text_cell(r.reason) << ','
+       << number_cell(r.objective) << ',' << (r.feasible ? 1 : 0) << ','
+       << number_cell(r.scored.objective);
+    for (double v : r.scored.terms) os << ',' << number_cell(v);
+    for (double v : r.scored.constraints) os << ',' << number_cell(v);
+    for (double v : r.scored.pareto) os << ',' << number_cell(v);
+    for (double v : r.values) os << ',' << number_cell(v);
     os << '\n';
   }
   return os.str();
@@ -114,8 +92,8 @@ std::string pareto_csv(const optimize::OptimizationPlan& plan, const optimize::P
   for (std::size_t i = 0; i < r.front.size(); ++i) {
     const auto& p = r.front[i];
     os << i << ',' << (static_cast<int>(i) == r.knee ? 1 : 0) << ',' << p.evaluation;
-    for (double v : p.f) os << ',' << number(v);
-    for (double v : p.values) os << ',' << number(v);
+    for (double v : p.f) os << ',' << number_cell(v);
+    for (double v : p.values) os << ',' << number_cell(v);
     os << '\n';
   }
   return os.str();

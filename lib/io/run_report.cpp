@@ -158,8 +158,9 @@ std::vector<CheckOutcome> evaluate_checks(nlohmann::json& summary,
                                         "): the metric covers only t <= " + until + " s"
                                   : "the metric has no value (the run failed)";
       else if (!v.is_number())
-        o.message = campaign ? "the metric has no value: no sample has one (see its \"count\"; "
-                               "for an impedance fit, the samples' \"identifiable\")"
+        o.message = campaign ? "the metric has no value: no sample has one, or for a standard "
+                               "deviation only one has (see its \"count\"; for an impedance "
+                               "fit, the samples' \"identifiable\")"
                              : "the metric has no value in this run (for an impedance fit: not "
                                "identifiable, see its \"identifiable\" and \"samples\")";
       out.push_back(o);

@@ -1,12 +1,12 @@
 #include "io/sweep_report.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <map>
 #include <set>
 
 #include "io/atomic_file.hpp"
 #include "io/campaign_report.hpp"
+#include "io/csv_cells.hpp"
 #include "io/json_output.hpp"
 #include "io/provenance.hpp"
 #include "io/sha256.hpp"
@@ -25,13 +25,6 @@ void append_field(std::string& out, const std::string& s) {
   out += '"';
   for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
   out += '"';
-}
-
-void append_number(std::string& out, double x) {
-  if (std::isnan(x)) return;  // no value: an empty cell, as in samples.csv
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x);
-  out.append(buf, r.ptr);
 }
 
 std::string cell_value(const std::string& typed) {
@@ -72,7 +65,7 @@ std::string sweep_csv(const std::vector<sweep::SweepAxis>& axes,
     for (std::size_t j = 0; j < r.columns.size(); ++j) values.emplace(r.columns[j], r.values[j]);
     for (const auto& m : metrics) {
       out += ',';
-      if (const auto it = values.find(m); it != values.end()) append_number(out, it->second);
+      if (const auto it = values.find(m); it != values.end()) append_number_cell(out, it->second);
     }
     out += '\n';
   }
