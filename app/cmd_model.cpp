@@ -177,8 +177,14 @@ void add_model_command(CLI::App& root, Context& ctx) {
   sub->add_option("--v", o->v, "Reference velocity v of Y(q, qd, v, a) (default: qd)")
       ->delimiter(',');
   sub->add_option("--a", o->a, "Reference acceleration a (default: 0)")->delimiter(',');
+  // The state comes from one place: a file and flags together would silently mix the two.
   sub->add_option("--state", o->state_file,
-                  "JSON file {\"q\": [...], \"qd\": [...], \"v\": [...], \"a\": [...]}");
+                  "JSON file {\"q\": [...], \"qd\": [...], \"v\": [...], \"a\": [...]} "
+                  "(instead of --q, --qd, --v, --a)")
+      ->excludes("--q")
+      ->excludes("--qd")
+      ->excludes("--v")
+      ->excludes("--a");
   sub->callback([o, &ctx] { ctx.exit_code = run_model(*o); });
 }
 

@@ -3,6 +3,7 @@
 // optionally as a Pareto front (--pareto). Every simulated evaluation is appended to
 // evaluations.partial.jsonl as it finishes, so --resume replays them instead of simulating
 // again; history.csv, summary.json, best.json (and pareto.csv) are written atomically at the end.
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -20,6 +21,7 @@
 #include "io/provenance.hpp"
 #include "io/sha256.hpp"
 #include "optimize/pareto_sweep.hpp"
+#include "spec/json_file.hpp"
 #include "spec/optimize_loader.hpp"
 
 namespace rpbc::cli {
@@ -67,8 +69,17 @@ std::string first_line(const fs::path& p) {
 
 int run_optimize(const OptimizeOptions& o) {
   std::vector<std::string> sets = o.sets;
-  if (o.max_evaluations > 0)
+  if (o.max_evaluations > 0) {
+    // The flag sets a field of the spec's /optimize block; without one, say that, rather than
+    // "missing key variables" in a block the flag's override created.
+    const bool set_by_user = std::any_of(sets.begin(), sets.end(), [](const std::string& a) {
+      return a.rfind("/optimize=", 0) == 0 || a.rfind("/optimize/", 0) == 0;
+    });
+    if (!set_by_user && !spec::load_json_file(o.spec_file).contains("optimize"))
+      throw UserError(o.spec_file, "", "no /optimize block",
+                      "--max-evaluations sets that block's max_evaluations; see docs/optimize.md");
     sets.push_back("/optimize/max_evaluations=" + std::to_string(o.max_evaluations));
+  }
   const spec::LoadedSpec spec = spec::load_experiment(o.spec_file, sets);
   optimize::OptimizationPlan plan = spec::build_optimization(spec);
   if (o.pareto && !plan.pareto)

@@ -186,6 +186,21 @@ TEST_CASE("a Pareto front is non-dominated, with its hypervolume and one knee", 
   CHECK(fs::exists(dir / "history.csv"));
 }
 
+TEST_CASE("a spec without /optimize is refused as such, with --max-evaluations too",
+          "[cli][optimize]") {
+  const std::string spec =
+      shell_quote((fs::path(RPBC_SOURCE_DIR) / "experiments/paper_low_impedance.json").string());
+  const fs::path dir = cli_temp_dir() / "opt_no_block";
+  for (const char* flag : {"", " --max-evaluations 5"}) {
+    CAPTURE(flag);
+    const Run r = run_rpbc("optimize " + spec + flag + out_arg(dir));
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Catch::Contains("no /optimize block"));
+    CHECK_THAT(r.err, !Catch::Contains("the value comes from"));
+    CHECK_FALSE(fs::exists(dir));
+  }
+}
+
 TEST_CASE("optimize --evaluate scores the spec's own schedule", "[cli][optimize]") {
   const fs::path dir = cli_temp_dir() / "opt_evaluate";
   fs::remove_all(dir);

@@ -1,4 +1,5 @@
 // `rpbc simulate` end to end: reports, checks and exit codes, JUnit, refusing to overwrite.
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
@@ -105,6 +106,17 @@ TEST_CASE("rpbc model prints the dynamics terms of a state", "[cli]") {
   const Run bad =
       run_rpbc("model " + shell_quote(model_path("planar_2link").string()) + " --q 0.3");
   CHECK(bad.exit_code == 2);
+  // The state from a file, the same numbers; with a flag beside it, refused (never mixed).
+  const fs::path state = cli_temp_dir() / "model_state.json";
+  std::ofstream(state) << R"({"q": [0.3, -0.2], "qd": [1, 2]})";
+  const Run from_file = run_rpbc("model " + shell_quote(model_path("planar_2link").string()) +
+                                 " --state " + shell_quote(state.string()));
+  REQUIRE(from_file.exit_code == 0);
+  CHECK(nlohmann::json::parse(from_file.out)["M"] == j["M"]);
+  const Run mixed = run_rpbc("model " + shell_quote(model_path("planar_2link").string()) +
+                             " --state " + shell_quote(state.string()) + " --q 1,2");
+  CHECK(mixed.exit_code == 2);
+  CHECK_THAT(mixed.err, Catch::Contains("--state") && Catch::Contains("--q"));
 }
 
 TEST_CASE("a digital controller reports its control steps and the law's cost per step", "[cli]") {
