@@ -85,7 +85,7 @@ void print_result(const campaign::Aggregate& agg, const fs::path& out) {
                   << ")\n";
     }
   for (const auto& c : agg.outcomes)
-    std::cout << "  check " << c.name << ": " << c.value << ' ' << c.comparison << ' ' << c.bound
+    std::cout << "  check " << c.name << ": " << io::check_comparison(c)
               << (c.passed ? " passed" : " FAILED") << '\n';
   std::cout << "  reports in " << out.string() << '\n';
 }

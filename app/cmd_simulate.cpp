@@ -11,6 +11,7 @@
 #include "io/atomic_file.hpp"
 #include "io/csv_writer.hpp"
 #include "io/json_output.hpp"
+#include "io/junit.hpp"
 #include "io/optimize_report.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
@@ -108,7 +109,8 @@ int run_simulate(const SimulateOptions& o) {
     summary["sample"] = {{"index", o.sample},
                          {"seed", draw->seed},
                          {"master_seed", loaded_campaign->plan.seed},
-                         {"within_rho", record.within_rho}};
+                         {"within_rho", draw->physical ? nlohmann::json(record.within_rho)
+                                                       : nlohmann::json(nullptr)}};
   }
   // A spec with an /optimize block (e.g. rpbc optimize's best.json): the run's objective J,
   // computed as rpbc optimize computes it for one plant.
@@ -153,7 +155,7 @@ int run_simulate(const SimulateOptions& o) {
       std::cout << "  " << c.name << ": peak normal force " << c.peak_normal_force_N << " N, "
                 << c.touchdowns << " touchdowns\n";
     for (const auto& c : outcomes)
-      std::cout << "  check " << c.name << ": " << c.value << ' ' << c.comparison << ' ' << c.bound
+      std::cout << "  check " << c.name << ": " << io::check_comparison(c)
                 << (c.passed ? " passed" : " FAILED") << '\n';
     std::cout << "  reports in " << out.string() << '\n';
   }

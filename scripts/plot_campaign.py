@@ -39,6 +39,11 @@ def numbers(cells):
     return [float(c) for c in cells if c not in ("", "nan")]
 
 
+def number(cell):
+    """A float; an empty cell (no value) reads as NaN."""
+    return float(cell) if cell not in ("", "nan") else math.nan
+
+
 def plot_forces(cols, summary, out):
     points = sorted({k.split("/")[1] for k in cols if k.startswith("contacts/")})
     if not points:
@@ -91,10 +96,10 @@ def plot_sensitivity(path, summary, out, top=6):
     fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.6), squeeze=False)
     for ax, (m, ranked) in zip(axes[0], panels):
         names = [r["factor"] for r in ranked][::-1]
-        src = [float(r["src"]) for r in ranked][::-1]
+        src = [number(r["src"]) for r in ranked][::-1]
         ax.barh(names, src, color=["#c44e52" if s > 0 else "#4c72b0" for s in src])
         ax.axvline(0, color="k", linewidth=0.5)
-        ax.set_title(f"{m}\nR² = {float(ranked[0]['r_squared']):.2f}", fontsize=9)
+        ax.set_title(f"{m}\nR² = {number(ranked[0]['r_squared']):.2f}", fontsize=9)
         ax.set_xlabel("standardised regression coefficient")
         ax.tick_params(axis="y", labelsize=7)
     fig.tight_layout()

@@ -54,7 +54,10 @@ TEST_CASE("malformed sample rows are reported, not misread", "[campaign]") {
   // within_rho is empty exactly when plant_relative_norm is (a plant never drawn).
   CHECK(parse_sample_row("1,2,failed,non_physical_plant,m < 0,0,,,,", layout, r) == "");
   CHECK_FALSE(r.within_rho);
-  CHECK(parse_sample_row("1,2,failed,non_physical_plant,m < 0,0,,0,,", layout, r) != "");
+  CHECK(parse_sample_row("1,2,failed,non_physical_plant,m < 0,0,,1,,", layout, r) != "");
+  // An earlier version's 0 there reads the same, so its shards still merge.
+  CHECK(parse_sample_row("1,2,failed,non_physical_plant,m < 0,0,,0,,", layout, r) == "");
+  CHECK_FALSE(r.within_rho);
   CHECK(parse_sample_row("1,2,ok,,,0,0.1,,0.5,1", layout, r) != "");
 }
 

@@ -117,6 +117,18 @@ TEST_CASE("two shards merged equal the single run, and merge refuses foreign sha
   CHECK(s1_manifest["set"].size() == 4);  // --samples, --seed and the two --set
   CHECK(merged_manifest["set"] == s1_manifest["set"]);
   CHECK_FALSE(merged_manifest.contains("shard_sets"));
+  // The same resolved spec from another --set list: each shard's list, in shard order.
+  REQUIRE(run_rpbc(campaign_args(9) + " --shard 2/2 --set /duration_s=0.40" + out_arg(base / "s2b"))
+              .exit_code == 0);
+  REQUIRE(run_rpbc("merge " + shell_quote((base / "mixed").string()) + " " +
+                   shell_quote((base / "s1").string()) + " " + shell_quote((base / "s2b").string()))
+              .exit_code == 0);
+  require_same_results(base / "single", base / "mixed");
+  const auto mixed_manifest = nlohmann::json::parse(read_all(base / "mixed" / "manifest.json"));
+  CHECK_FALSE(mixed_manifest.contains("set"));
+  REQUIRE(mixed_manifest["shard_sets"].size() == 2);
+  CHECK(mixed_manifest["shard_sets"][0] == s1_manifest["set"]);
+  CHECK(mixed_manifest["shard_sets"][1].size() == 5);
   REQUIRE(run_rpbc(campaign_args(3) + " --shard 1/1" + out_arg(base / "only")).exit_code == 0);
   const Run one = run_rpbc("merge " + shell_quote((base / "one").string()) + " " +
                            shell_quote((base / "only").string()));
@@ -299,6 +311,25 @@ TEST_CASE("failed samples are counted by reason while the others complete, exit 
     CHECK(cells[7].empty());  // within_rho
   }
   CHECK(non_physical == failed);
+  // Replayed, such a sample fails the same way and has no distance to ρ either.
+  long index = -1;
+  {
+    std::istringstream again(read_all(base / "mc" / "samples.csv"));
+    while (index < 0 && std::getline(again, line))
+      if (line.find(",non_physical_plant,") != std::string::npos)
+        index = std::stol(line.substr(0, line.find(',')));
+  }
+  REQUIRE(index >= 0);
+  const std::string spec =
+      shell_quote(source_path("experiments/paper_low_impedance.json").string());
+  const Run replay = run_rpbc("simulate " + spec + " --sample " + std::to_string(index) +
+                              " --seed 11 --set /duration_s=0.4 --quiet" + kSomeDrawsNonPhysical +
+                              out_arg(base / "replay"));
+  CHECK(replay.exit_code == 3);
+  const auto rs = nlohmann::json::parse(read_all(base / "replay" / "summary.json"));
+  CHECK(rs["failure"] == "non_physical_plant");
+  CHECK(rs["sample"]["within_rho"].is_null());
+  CHECK(rs["plant"]["relative_norm"].is_null());
 }
 
 TEST_CASE("a resumed campaign's progress counts the failures already on disk",

@@ -186,6 +186,34 @@ TEST_CASE("a Pareto front is non-dominated, with its hypervolume and one knee", 
   CHECK(fs::exists(dir / "history.csv"));
 }
 
+TEST_CASE("history.csv leaves a failed evaluation's terms empty and quotes a name with a comma",
+          "[cli][optimize]") {
+  const fs::path dir = cli_temp_dir() / "opt_cells";
+  fs::remove_all(dir);
+  // Eight solver steps per output sample: every evaluation fails, with no term values.
+  const Run r = run_rpbc(balanced_args(2,
+                                       "--set /integrator/max_steps_per_output=8 --set "
+                                       "'/optimize/objective/terms/0/name=\"force, toe\"'") +
+                         out_arg(dir));
+  CHECK(r.exit_code == 3);
+  const std::string history = read_all(dir / "history.csv");
+  CHECK(history.rfind("evaluation,run,status,reason,objective,feasible,J,\"term/force, toe\",",
+                      0) == 0);
+  CHECK(history.find("nan") == std::string::npos);
+  std::istringstream rows(history);
+  std::string line;
+  std::getline(rows, line);
+  long failed_rows = 0;
+  while (std::getline(rows, line)) {
+    CAPTURE(line);
+    CHECK(line.find(",failed,") != std::string::npos);
+    // objective, feasible, J, then the three terms: empty cells.
+    CHECK(line.find(",0,100,,,,") != std::string::npos);
+    ++failed_rows;
+  }
+  CHECK(failed_rows == 3);
+}
+
 TEST_CASE("a spec without /optimize is refused as such, with --max-evaluations too",
           "[cli][optimize]") {
   const std::string spec =

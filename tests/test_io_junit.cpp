@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -62,4 +63,9 @@ TEST_CASE("io: a sweep's check reason quotes the numbers compared in full", "[io
   CHECK(rpbc::sweep::failed_checks_reason(checks) ==
         "check toe: 2500.0004 <= 2500 failed; check knee: 0.30000000000000004 <= 0.3 failed");
   CHECK(rpbc::sweep::failed_checks_reason({checks[1]}).empty());
+  // A metric without a value (a campaign's std over one sample) says so, not "nan".
+  const CheckOutcome none{"sd", "/metrics/x/std", NAN, "<=", 5, false, "", ""};
+  CHECK(rpbc::io::check_comparison(none) == "no value (required <= 5)");
+  CHECK(rpbc::sweep::failed_checks_reason({none}) == "check sd: no value (required <= 5) failed");
+  CHECK(rpbc::io::check_comparison(checks[0]) == "2500.0004 <= 2500");
 }

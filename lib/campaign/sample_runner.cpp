@@ -41,7 +41,9 @@ spec::PlantInfo sample_plant_info(const CampaignPlan& plan, const SampleDraw& dr
   info.seed = draw.seed;
   info.redraws = draw.redraws;
   const ParamVector& theta0 = plan.base.controller.theta0;
-  info.relative_norm = (draw.plant.theta - theta0).norm() / theta0.norm();
+  // A plant never drawn (non_physical_plant) has no distance: NaN, null in summary.json.
+  info.relative_norm =
+      draw.physical ? (draw.plant.theta - theta0).norm() / theta0.norm() : std::nan("");
   return info;
 }
 

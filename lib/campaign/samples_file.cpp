@@ -139,8 +139,10 @@ std::string parse_sample_row(std::string_view line, const SamplesLayout& layout,
   if (r.status != "ok" && r.status != "failed") return "unknown status \"" + r.status + "\"";
   if (!parse_integer(f[5], r.redraws)) return "redraws is not an integer";
   if (!parse_double(f[6], r.plant_relative_norm)) return "plant_relative_norm is not a number";
-  if (std::isnan(r.plant_relative_norm) ? !f[7].empty() : f[7] != "0" && f[7] != "1")
-    return "within_rho is not 0 or 1 (empty exactly when plant_relative_norm is)";
+  // Without a distance within_rho is empty; earlier versions wrote 0 there, which reads the
+  // same, so their shards still merge.
+  if (std::isnan(r.plant_relative_norm) ? !f[7].empty() && f[7] != "0" : f[7] != "0" && f[7] != "1")
+    return "within_rho is not 0 or 1, or, without a plant_relative_norm, empty";
   r.within_rho = f[7] == "1";
   r.factors.resize(layout.factors.size());
   r.metrics.resize(layout.metrics.size());

@@ -16,6 +16,12 @@ std::string describe(const CheckOutcome& c) {
 
 }  // namespace
 
+std::string check_comparison(const CheckOutcome& c) {
+  if (std::isnan(c.value))
+    return "no value (required " + c.comparison + " " + shortest_number(c.bound) + ")";
+  return shortest_number(c.value) + " " + c.comparison + " " + shortest_number(c.bound);
+}
+
 std::string xml_escape(const std::string& s) {
   std::string out;
   out.reserve(s.size());

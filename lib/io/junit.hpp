@@ -21,6 +21,10 @@ struct CheckOutcome {
 // reason, so a CI report of a run that failed is never green for want of failed checks.
 CheckOutcome run_status_outcome(const std::string& status, const std::string& reason);
 
+// The comparison a check made, for consoles and reasons: "2500.0004 <= 2500" in the shortest
+// round-trip form of both numbers (never rounded to equal), or "no value (required <= 5)".
+std::string check_comparison(const CheckOutcome& c);
+
 // A complete document: <testsuites> holding one <testsuite name=suite_name>.
 std::string junit_xml(const std::string& suite_name, const std::vector<CheckOutcome>& checks,
                       double wall_time_s);

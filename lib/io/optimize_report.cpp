@@ -30,7 +30,8 @@ std::string history_csv(const optimize::OptimizationPlan& plan,
                         const std::vector<optimize::HistoryRow>& rows) {
   std::ostringstream os;
   const auto cols = history_columns(plan);
-  for (std::size_t i = 0; i < cols.size(); ++i) os << (i ? "," : "") << cols[i];
+  // Term and variable names are the user's: a comma in one is quoted.
+  for (std::size_t i = 0; i < cols.size(); ++i) os << (i ? "," : "") << text_cell(cols[i]);
   os << '\n';
   for (const auto& r : rows) {
     os << r.evaluation << ',' << r.run << ',' << r.status << ',' << text_cell(r.reason) << ','
@@ -86,8 +87,8 @@ bool parse_evaluation_line(std::string_view line, const optimize::OptimizationPl
 std::string pareto_csv(const optimize::OptimizationPlan& plan, const optimize::ParetoResult& r) {
   std::ostringstream os;
   os << "point,knee,evaluation";
-  for (const auto& t : plan.pareto->objectives) os << ",f/" << t.name;
-  for (const auto& v : plan.decision.variables) os << ",x/" << v.name;
+  for (const auto& t : plan.pareto->objectives) os << ',' << text_cell("f/" + t.name);
+  for (const auto& v : plan.decision.variables) os << ',' << text_cell("x/" + v.name);
   os << '\n';
   for (std::size_t i = 0; i < r.front.size(); ++i) {
     const auto& p = r.front[i];

@@ -2,8 +2,6 @@
 
 #include <sstream>
 
-#include "io/csv_cells.hpp"
-
 namespace rpbc::sweep {
 
 std::string failed_checks_reason(const std::vector<io::CheckOutcome>& outcomes) {
@@ -11,8 +9,8 @@ std::string failed_checks_reason(const std::vector<io::CheckOutcome>& outcomes) 
   bool first = true;
   for (const auto& c : outcomes) {
     if (c.passed) continue;
-    out << (first ? "" : "; ") << "check " << c.name << ": " << io::shortest_number(c.value) << ' '
-        << c.comparison << ' ' << io::shortest_number(c.bound) << " failed";
+    out << (first ? "" : "; ") << "check " << c.name << ": " << io::check_comparison(c)
+        << " failed";
     first = false;
   }
   return out.str();
