@@ -13,19 +13,6 @@ namespace {
 constexpr std::size_t kFixed = std::size(kSampleFixedColumns);
 constexpr const char* kFactorPrefix = "perturbation/";
 
-void append_field(std::string& out, std::string_view s) {
-  if (s.find_first_of(",\"\r\n") == std::string_view::npos) {
-    out += s;
-    return;
-  }
-  out += '"';
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  out += '"';
-}
-
 template <class Int>
 void append_integer(std::string& out, Int x) {
   char buf[24];
@@ -66,7 +53,7 @@ std::string SamplesLayout::header_line() const {
   const auto h = header();
   for (std::size_t i = 0; i < h.size(); ++i) {
     if (i > 0) out += ',';
-    append_field(out, h[i]);
+    io::append_text_cell(out, h[i]);
   }
   return out + '\n';
 }
@@ -78,11 +65,11 @@ std::string format_sample_row(const SampleRecord& r) {
   out += ',';
   append_integer(out, r.seed);
   out += ',';
-  append_field(out, r.status);
+  io::append_text_cell(out, r.status);
   out += ',';
-  append_field(out, r.failure);
+  io::append_text_cell(out, r.failure);
   out += ',';
-  append_field(out, r.reason);
+  io::append_text_cell(out, r.reason);
   out += ',';
   append_integer(out, r.redraws);
   out += ',';

@@ -2,6 +2,7 @@
 // The cells of rpbc's CSV reports (samples.csv, sensitivity.csv, sweep.csv, history.csv,
 // pareto.csv) and the numbers quoted in their messages: one format for all of them.
 #include <string>
+#include <string_view>
 
 namespace rpbc::io {
 
@@ -15,6 +16,7 @@ std::string number_cell(double x);
 
 // A text cell: quoted (RFC 4180, "" for ") when it holds a comma, a quote or a line break; a
 // line break becomes a space so that every row is one line.
-std::string text_cell(const std::string& s);
+void append_text_cell(std::string& out, std::string_view s);
+std::string text_cell(std::string_view s);
 
 }  // namespace rpbc::io

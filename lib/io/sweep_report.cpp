@@ -17,16 +17,6 @@ namespace rpbc::io {
 
 namespace {
 
-void append_field(std::string& out, const std::string& s) {
-  if (s.find_first_of(",\"\r\n") == std::string::npos) {
-    out += s;
-    return;
-  }
-  out += '"';
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  out += '"';
-}
-
 std::string cell_value(const std::string& typed) {
   const nlohmann::json v = spec::parse_override_value(typed);
   return v.is_string() ? v.get<std::string>() : typed;
@@ -47,18 +37,18 @@ std::string sweep_csv(const std::vector<sweep::SweepAxis>& axes,
                       const std::vector<sweep::PointResult>& results, bool campaign) {
   const std::vector<std::string> metrics = sweep_metric_columns(results);
   std::string out = "point";
-  for (const auto& a : axes) append_field(out += ',', a.pointer);
+  for (const auto& a : axes) append_text_cell(out += ',', a.pointer);
   out += campaign ? ",status,reason,samples_ok,samples_failed" : ",status,reason";
-  for (const auto& m : metrics) append_field(out += ',', m);
+  for (const auto& m : metrics) append_text_cell(out += ',', m);
   out += '\n';
   for (std::size_t i = 0; i < results.size(); ++i) {
     const auto& r = results[i];
     out += std::to_string(i);
     const auto coords = sweep::point_coordinates(axes, static_cast<long>(i));
     for (std::size_t k = 0; k < axes.size(); ++k)
-      append_field(out += ',', cell_value(axes[k].values[coords[k]]));
-    append_field(out += ',', r.status);
-    append_field(out += ',', r.reason);
+      append_text_cell(out += ',', cell_value(axes[k].values[coords[k]]));
+    append_text_cell(out += ',', r.status);
+    append_text_cell(out += ',', r.reason);
     if (campaign)
       out += ',' + std::to_string(r.samples_ok) + ',' + std::to_string(r.samples_failed);
     std::map<std::string, double> values;
