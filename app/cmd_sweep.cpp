@@ -2,6 +2,7 @@
 // spec fields, one `rpbc simulate` (or, with --samples, one `rpbc montecarlo`) per point.
 // Every point is validated before any runs; sweep.csv, points/<i>/ and manifest.json are
 // written atomically (lib/io/sweep_report.hpp). Exit 3 when a point or a check failed.
+// --resume continues an interrupted sweep: the points it finished are read back, not rerun.
 #include <algorithm>
 #include <chrono>
 #include <iostream>
@@ -10,10 +11,13 @@
 
 #include "commands.hpp"
 #include "interrupt.hpp"
+#include "io/atomic_file.hpp"
+#include "io/json_output.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
 #include "io/sweep_report.hpp"
 #include "progress.hpp"
+#include "spec/json_file.hpp"
 #include "sweep/sweep_runner.hpp"
 
 namespace rpbc::cli {
@@ -26,8 +30,28 @@ struct SweepOptions {
   std::vector<std::string> sets, vary;
   long samples = 0;  // 0: single runs
   int threads = 0;   // 0: every hardware thread
-  bool force = false, quiet = false, dry_run = false;
+  bool force = false, quiet = false, dry_run = false, resume = false;
 };
+
+int exit_code_of(const std::vector<sweep::PointResult>& results) {
+  for (const auto& r : results)
+    if (r.status != "ok") return kExitCheckFailed;
+  return kExitOk;
+}
+
+void print_outcome(const std::string& name, const std::vector<sweep::PointResult>& results,
+                   double wall_time_s, int threads, const fs::path& out) {
+  long failed = 0;
+  for (const auto& r : results) failed += r.status == "ok" ? 0 : 1;
+  std::cout << name << ": " << static_cast<long>(results.size()) - failed << " of "
+            << results.size() << " points ok, " << wall_time_s << " s on " << threads
+            << " threads\n";
+  for (std::size_t i = 0; i < results.size(); ++i)
+    if (results[i].status != "ok")
+      std::cout << "  point " << i << ": " << results[i].status << " (" << results[i].reason
+                << ")\n";
+  std::cout << "  table in " << (out / "sweep.csv").string() << '\n';
+}
 
 void print_grid(const sweep::SweepRequest& request, const std::vector<sweep::SweepPoint>& points) {
   std::cout << points.front().spec.experiment.name << ": " << points.size() << " point"
@@ -81,48 +105,94 @@ int run_sweep(const SweepOptions& o) {
   const fs::path out =
       o.out_dir.empty() ? fs::path("results") / (name + "_sweep") : fs::path(o.out_dir);
   const auto outputs = io::sweep_output_names();
-  io::prepare_output_dir(out, o.force, outputs);
-  // A forced restart must not leave an earlier sweep's points beside the new ones.
-  if (o.force)
-    for (const auto& f : outputs) fs::remove_all(out / f);
-  for (const auto& w : points.front().spec.warnings) report_note(progress_mode, "warning", w);
-
   io::SweepRun run{&request, sweep::resolved_base_spec(request), io::utc_timestamp_now(), 0,
                    threads};
+  const nlohmann::json identity = io::sweep_identity(run, points.size());
+  const fs::path partial = out / io::kSweepPartialIdentity;
+  // What is already in the directory decides between a fresh start and a resume; nobody else
+  // may be changing it meanwhile.
+  if (fs::is_directory(out)) io::lock_output_dir(out);
+  if (o.resume && fs::exists(out / "manifest.json") && !fs::exists(partial)) {
+    const nlohmann::json old = spec::load_json_file(out / "manifest.json");
+    if (old.value("kind", "") != "sweep")
+      throw UserError((out / "manifest.json").string(), "",
+                      "this directory holds the results of another command, not a sweep",
+                      "use another --out");
+    if (io::sweep_identity_of_manifest(old) != identity)
+      throw UserError((out / "manifest.json").string(), "",
+                      "this directory holds a different sweep (spec, axes, samples or seed)",
+                      "use another --out, or --force to start over");
+    const auto finished = sweep::finished_points(points, request.campaign(), out);
+    std::vector<sweep::PointResult> results;
+    for (const auto& f : finished) {
+      if (!f)
+        throw UserError(out.string(), "", "the finished sweep here is missing a point's results",
+                        "start over with --force");
+      results.push_back(*f);
+    }
+    if (!o.quiet) std::cout << "sweep already complete in " << out.string() << '\n';
+    return exit_code_of(results);
+  }
+  std::vector<std::optional<sweep::PointResult>> finished;
+  if (fs::exists(partial)) {
+    if (!o.resume && !o.force)
+      throw UserError(
+          out.string(), "",
+          "an interrupted sweep is here (" + std::string(io::kSweepPartialIdentity) + ")",
+          "continue it with the same command and --resume, or start over with --force");
+    if (o.resume) {
+      if (spec::load_json_file(partial) != identity)
+        throw UserError(partial.string(), "",
+                        "the interrupted sweep here is a different one (spec, axes, samples or "
+                        "seed)",
+                        "resume with the same command and options, or use --force");
+      finished = sweep::finished_points(points, request.campaign(), out);
+    }
+  }
+  const bool resuming = o.resume && fs::exists(partial);
+  if (!resuming) {
+    io::prepare_output_dir(out, o.force, outputs);
+    // A forced restart must not leave an earlier sweep's points beside the new ones.
+    if (o.force)
+      for (const auto& f : outputs) fs::remove_all(out / f);
+    io::write_file_atomically(partial, io::dump_json(identity));
+  }
+  for (const auto& w : points.front().spec.warnings) report_note(progress_mode, "warning", w);
+
+  long done_before = 0, failed_before = 0, points_before = 0;
+  for (const auto& f : finished) {
+    if (!f) continue;
+    ++points_before;
+    done_before += request.campaign() ? o.samples : 1;
+    failed_before += f->samples_failed;
+  }
+  if (resuming && !o.quiet)
+    report_note(progress_mode, "resuming",
+                "resuming: " + std::to_string(points_before) + " of " +
+                    std::to_string(points.size()) + " points already finished");
   InterruptGuard interrupt;
   const long total = static_cast<long>(points.size()) * (request.campaign() ? o.samples : 1);
-  ProgressReporter progress(progress_mode, total, 0);
+  ProgressReporter progress(progress_mode, total, done_before, failed_before);
   sweep::SweepRunOptions ro;
   ro.threads = threads;
   ro.stop = interrupt.flag();
   ro.done = [&](bool failed) { progress.sample_done(failed); };
+  if (resuming) ro.finished = &finished;
   const auto start = std::chrono::steady_clock::now();
   const sweep::SweepOutcome outcome = sweep::run_sweep(points, request.campaign(), out, ro);
   progress.finish();
   run.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (outcome.interrupted) {
     const int sig = interrupt.signal_number();
-    report_note(
-        progress_mode, "interrupted",
-        "sweep interrupted; no sweep.csv written" +
-            (request.campaign() ? " (finished points are in " + (out / "points").string() + ")"
-                                : std::string()));
+    report_note(progress_mode, "interrupted",
+                "sweep interrupted; no sweep.csv written (the finished points are in " +
+                    (out / "points").string() + "); continue with the same command and --resume");
     return 128 + (sig > 0 ? sig : 2);
   }
   io::write_sweep_reports(out, run, outcome.results);
-
-  long failed = 0;
-  for (const auto& r : outcome.results) failed += r.status == "ok" ? 0 : 1;
-  if (!o.quiet) {
-    std::cout << name << ": " << outcome.results.size() - failed << " of " << outcome.results.size()
-              << " points ok, " << run.wall_time_s << " s on " << threads << " threads\n";
-    for (std::size_t i = 0; i < outcome.results.size(); ++i)
-      if (outcome.results[i].status != "ok")
-        std::cout << "  point " << i << ": " << outcome.results[i].status << " ("
-                  << outcome.results[i].reason << ")\n";
-    std::cout << "  table in " << (out / "sweep.csv").string() << '\n';
-  }
-  return failed == 0 ? kExitOk : kExitCheckFailed;
+  fs::remove(partial);
+  if (!o.quiet) print_outcome(name, outcome.results, run.wall_time_s, threads, out);
+  return exit_code_of(outcome.results);
 }
 
 }  // namespace
@@ -148,7 +218,13 @@ void add_sweep_command(CLI::App& root, Context& ctx) {
   sub->add_option("--out", o->out_dir, "Output directory (default: results/<name>_sweep)");
   sub->add_option("--progress", o->progress, "auto, bar, jsonl (stderr) or none");
   sub->add_flag("--dry-run", o->dry_run, "Validate every point, print the grid and stop");
-  sub->add_flag("--force", o->force, "Overwrite results already in the output directory");
+  CLI::Option* force =
+      sub->add_flag("--force", o->force, "Overwrite results already in the output directory");
+  sub->add_flag("--resume", o->resume,
+                "Continue an interrupted sweep in --out: its finished points are kept, the "
+                "others run")
+      ->excludes(force)
+      ->excludes("--dry-run");
   sub->add_flag("--quiet", o->quiet, "Print nothing but warnings and errors");
   add_set_option(*sub, o->sets);
   sub->callback([o, &ctx] { ctx.exit_code = run_sweep(*o); });

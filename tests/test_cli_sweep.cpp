@@ -1,8 +1,10 @@
 // `rpbc sweep` end to end: every row is what a separate `rpbc simulate` (or `rpbc montecarlo`)
 // with the same --set gives, the same bytes for any thread count, user errors before any
-// work, --dry-run, and the spec's checks per point.
+// work, --dry-run, the spec's checks per point, and --resume.
 #include <algorithm>
 #include <charconv>
+#include <cstdlib>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "campaign/samples_file.hpp"
@@ -269,4 +271,105 @@ TEST_CASE("sweep: the spec's checks apply at each point, and a failed one is exi
   const auto s = nlohmann::json::parse(read_all(out / "points" / "1" / "summary.json"));
   CHECK(s["checks"][0]["passed"] == false);
   CHECK(r.out.find("point 1: check_failed") != std::string::npos);
+}
+
+namespace {
+
+// The identity an interrupted sweep leaves in sweep.partial.json: the keys of its manifest that
+// name the sweep (io::sweep_identity_of_manifest).
+void leave_partial_identity(const fs::path& whole, const fs::path& dir) {
+  const auto manifest = nlohmann::json::parse(read_all(whole / "manifest.json"));
+  nlohmann::json id = nlohmann::json::object();
+  for (const char* key : {"mode", "resolved_base_spec_sha256", "inputs_sha256", "axes",
+                          "point_count", "samples", "seed"})
+    if (manifest.contains(key)) id[key] = manifest[key];
+  std::ofstream(dir / "sweep.partial.json") << id.dump();
+}
+
+}  // namespace
+
+TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[cli][sweep]") {
+  const fs::path base = cli_temp_dir() / "sweep_resume";
+  fs::remove_all(base);
+  fs::create_directories(base);
+
+  SECTION("single runs, SIGINT after the first point") {
+    // Eight 5 s paper runs on one thread: the signal comes while the first points are done.
+    const std::string args = "sweep " + shell_quote(kPaper) +
+                             " --vary /controller/impedance/knee/b=1,2,3,4,5,6,7,8 --threads 1"
+                             " --progress none";
+    REQUIRE(run_rpbc(args + " --quiet" + out_arg(base / "whole")).exit_code == 0);
+    const fs::path dir = base / "interrupted";
+    const std::string script =
+        shell_quote(RPBC_BINARY) + " " + args + out_arg(dir) + " >/dev/null 2>" +
+        shell_quote(dir.string() + ".err") + " & pid=$!; for i in $(seq 1 4000); do [ -e " +
+        shell_quote((dir / "points" / "0" / "summary.json").string()) +
+        " ] && break; sleep 0.005; done; kill -INT $pid; wait $pid; echo $? > " +
+        shell_quote(dir.string() + ".rc");
+    REQUIRE(std::system(("bash -c " + shell_quote(script) + " 2>/dev/null").c_str()) == 0);
+    REQUIRE(read_all(dir.string() + ".rc") == "130\n");
+    CHECK_THAT(read_all(dir.string() + ".err"), Catch::Contains("--resume"));
+    REQUIRE_FALSE(fs::exists(dir / "sweep.csv"));
+    REQUIRE(fs::exists(dir / "sweep.partial.json"));
+    // Without --resume the directory is refused; with it the sweep finishes.
+    const Run refused = run_rpbc(args + out_arg(dir));
+    CHECK(refused.exit_code == 2);
+    CHECK_THAT(refused.err, Catch::Contains("interrupted sweep"));
+    const Run resumed = run_rpbc(args + " --resume" + out_arg(dir));
+    INFO(resumed.err);
+    REQUIRE(resumed.exit_code == 0);
+    CHECK_THAT(resumed.err,
+               Catch::Contains("points already finished") && !Catch::Contains("resuming: 0 of"));
+    CHECK(read_all(dir / "sweep.csv") == read_all(base / "whole" / "sweep.csv"));
+    CHECK_FALSE(fs::exists(dir / "sweep.partial.json"));
+    // Resuming a finished sweep runs nothing and succeeds.
+    const Run again = run_rpbc(args + " --resume" + out_arg(dir));
+    CHECK(again.exit_code == 0);
+    CHECK_THAT(again.out, Catch::Contains("already complete"));
+  }
+  SECTION("campaigns: finished points are read back, an unfinished one starts over") {
+    const std::string args = sweep_planar(" --samples 5 --seed 3 --threads 2");
+    const Run whole = run_rpbc(args + out_arg(base / "whole"));
+    REQUIRE((whole.exit_code == 0 || whole.exit_code == 3));
+    const fs::path dir = base / "killed";
+    fs::copy(base / "whole", dir, fs::copy_options::recursive);
+    // As a kill leaves it: no reports; point 1 ran without its manifest (and left a
+    // temporary file), points 2 and 3 never started.
+    for (const char* f : {"sweep.csv", "manifest.json"}) fs::remove(dir / f);
+    fs::remove(dir / "points" / "1" / "manifest.json");
+    std::ofstream(dir / "points" / "1" / "samples.csv.tmp") << "partial";
+    fs::remove_all(dir / "points" / "2");
+    fs::remove_all(dir / "points" / "3");
+    leave_partial_identity(base / "whole", dir);
+    const Run resumed = run_rpbc(args + " --resume" + out_arg(dir));
+    INFO(resumed.err);
+    REQUIRE(resumed.exit_code == whole.exit_code);
+    CHECK_THAT(resumed.err, Catch::Contains("resuming: 1 of 4 points already finished"));
+    CHECK(read_all(dir / "sweep.csv") == read_all(base / "whole" / "sweep.csv"));
+    for (int i = 0; i < 4; ++i) {
+      const fs::path p = fs::path("points") / std::to_string(i);
+      CHECK(read_all(dir / p / "samples.csv") == read_all(base / "whole" / p / "samples.csv"));
+      CHECK(summary_without_timing(dir / p) == summary_without_timing(base / "whole" / p));
+    }
+    CHECK_FALSE(fs::exists(dir / "points" / "1" / "samples.csv.tmp"));
+  }
+  SECTION("a different sweep is not resumed") {
+    const Run whole = run_rpbc(sweep_planar(" --quiet" + out_arg(base / "whole")));
+    REQUIRE((whole.exit_code == 0 || whole.exit_code == 3));
+    const fs::path dir = base / "other";
+    fs::copy(base / "whole", dir, fs::copy_options::recursive);
+    for (const char* f : {"sweep.csv", "manifest.json"}) fs::remove(dir / f);
+    leave_partial_identity(base / "whole", dir);
+    const std::string other = "sweep " + shell_quote(kPlanar) + kPlanarSets +
+                              " --vary /controller/K/shoulder=40,61"
+                              " --vary /controller/Lambda/elbow=15,25 --progress none --resume";
+    const Run wrong = run_rpbc(other + out_arg(dir));
+    CHECK(wrong.exit_code == 2);
+    CHECK_THAT(wrong.err, Catch::Contains("different one"));
+    // Nor is a finished one by another command line.
+    const Run finished = run_rpbc(other + out_arg(base / "whole"));
+    CHECK(finished.exit_code == 2);
+    CHECK_THAT(finished.err, Catch::Contains("different sweep"));
+    CHECK(run_rpbc(sweep_planar(" --resume --force" + out_arg(dir))).exit_code == 2);
+  }
 }

@@ -63,7 +63,33 @@ std::string sweep_csv(const std::vector<sweep::SweepAxis>& axes,
 }
 
 std::vector<std::string> sweep_output_names() {
-  return {"sweep.csv", "manifest.json", "points"};
+  return {"sweep.csv", "manifest.json", "points", kSweepPartialIdentity};
+}
+
+nlohmann::json sweep_identity(const SweepRun& run, std::size_t point_count) {
+  const sweep::SweepRequest& request = *run.request;
+  nlohmann::json id = {{"mode", request.campaign() ? "montecarlo" : "simulate"},
+                       {"resolved_base_spec_sha256", sha256_hex(run.resolved_base.dump())},
+                       // The base spec's files; null for one it cannot read (a --vary may name
+                       // another at every point).
+                       {"inputs_sha256", input_file_hashes(run.resolved_base,
+                                                           request.spec_file.parent_path(), true)},
+                       {"axes", sweep::axes_json(request.axes)},
+                       {"point_count", point_count}};
+  if (request.campaign()) {
+    id["samples"] = request.samples;
+    id["seed"] =
+        request.seed.empty() ? nlohmann::json(nullptr) : spec::parse_override_value(request.seed);
+  }
+  return id;
+}
+
+nlohmann::json sweep_identity_of_manifest(const nlohmann::json& manifest) {
+  nlohmann::json id = nlohmann::json::object();
+  for (const char* key : {"mode", "resolved_base_spec_sha256", "inputs_sha256", "axes",
+                          "point_count", "samples", "seed"})
+    if (manifest.contains(key)) id[key] = manifest[key];
+  return id;
 }
 
 void write_sweep_reports(const std::filesystem::path& out_dir, const SweepRun& run,
@@ -92,31 +118,18 @@ void write_sweep_reports(const std::filesystem::path& out_dir, const SweepRun& r
   write_file_atomically(out_dir / "sweep.csv", csv);
   files["sweep.csv"] = {{"sha256", sha256_hex(csv)}};
 
-  nlohmann::json manifest = {
-      {"rpbc_manifest", "1"},
-      {"kind", "sweep"},
-      {"spec_file", request.spec_file.string()},
-      {"set", request.sets},
-      {"resolved_base_spec", run.resolved_base},
-      {"resolved_base_spec_sha256", sha256_hex(run.resolved_base.dump())},
-      // The base spec's files; null for one it cannot read (a --vary may name another at
-      // every point).
-      {"inputs_sha256",
-       input_file_hashes(run.resolved_base, request.spec_file.parent_path(), true)},
-      {"axes", sweep::axes_json(request.axes)},
-      {"point_count", results.size()},
-      {"points", points},
-      {"mode", request.campaign() ? "montecarlo" : "simulate"},
-      {"provenance", provenance()},
-      {"started_utc", run.started_utc},
-      {"wall_time_s", run.wall_time_s},
-      {"threads", run.threads},
-      {"files", files}};
-  if (request.campaign()) {
-    manifest["samples"] = request.samples;
-    manifest["seed"] =
-        request.seed.empty() ? nlohmann::json(nullptr) : spec::parse_override_value(request.seed);
-  }
+  nlohmann::json manifest = {{"rpbc_manifest", "1"},
+                             {"kind", "sweep"},
+                             {"spec_file", request.spec_file.string()},
+                             {"set", request.sets},
+                             {"resolved_base_spec", run.resolved_base},
+                             {"points", points},
+                             {"provenance", provenance()},
+                             {"started_utc", run.started_utc},
+                             {"wall_time_s", run.wall_time_s},
+                             {"threads", run.threads},
+                             {"files", files}};
+  manifest.update(sweep_identity(run, results.size()));
   write_file_atomically(out_dir / "manifest.json", dump_json(manifest));
 }
 

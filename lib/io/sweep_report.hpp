@@ -34,6 +34,16 @@ struct SweepRun {
 void write_sweep_reports(const std::filesystem::path& out_dir, const SweepRun& run,
                          const std::vector<sweep::PointResult>& results);
 
+// What makes two sweeps the same (so that one may resume the other): the mode, the resolved
+// base spec's SHA-256 and those of its input files, the axes, the point count and, for
+// campaigns, --samples and --seed. manifest.json carries these same keys.
+nlohmann::json sweep_identity(const SweepRun& run, std::size_t point_count);
+// The identity keys of a finished sweep's manifest.json.
+nlohmann::json sweep_identity_of_manifest(const nlohmann::json& manifest);
+
+// An interrupted sweep's identity, written when it starts and removed when its reports are.
+inline constexpr const char* kSweepPartialIdentity = "sweep.partial.json";
+
 // The files a sweep writes into its output directory (for prepare_output_dir and --force).
 std::vector<std::string> sweep_output_names();
 

@@ -58,8 +58,13 @@ PointResult run_campaign_point(const SweepPoint& point, const std::filesystem::p
   const campaign::Aggregate agg = io::write_campaign_reports(
       dir, in, {wall, plan.samples, options.threads}, std::move(manifest), "");
 
+  return campaign_point_result(point, agg);
+}
+
+PointResult campaign_point_result(const SweepPoint& point, const campaign::Aggregate& agg) {
+  PointResult out;
   const nlohmann::json& metrics = agg.summary.at("metrics");
-  for (const auto& m : plan.layout.metrics) {
+  for (const auto& m : point.campaign->plan.layout.metrics) {
     const nlohmann::json& stats = metrics.at(nlohmann::json::json_pointer(m));
     for (const char* s : kCampaignStatistics) {
       out.columns.push_back(m.substr(1) + "." + s);
@@ -83,6 +88,15 @@ PointResult run_campaign_point(const SweepPoint& point, const std::filesystem::p
   }
   out.summary = agg.summary;
   return out;
+}
+
+std::optional<PointResult> finished_campaign_point(const SweepPoint& point,
+                                                   const std::filesystem::path& dir) {
+  if (!std::filesystem::exists(dir / "manifest.json")) return std::nullopt;
+  const campaign::SampleRange range{0, point.campaign->plan.samples};
+  return campaign_point_result(
+      point, campaign::aggregate_samples(
+                 spec::aggregate_input(point.spec, *point.campaign, dir / "samples.csv", range)));
 }
 
 }  // namespace rpbc::sweep

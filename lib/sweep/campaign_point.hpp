@@ -6,7 +6,9 @@
 #include <atomic>
 #include <filesystem>
 #include <functional>
+#include <optional>
 
+#include "campaign/aggregate.hpp"
 #include "sweep/point_result.hpp"
 #include "sweep/sweep_points.hpp"
 
@@ -25,5 +27,14 @@ struct CampaignPointOptions {
 // Writes into `dir` (created); a cancelled result leaves no samples.csv there.
 PointResult run_campaign_point(const SweepPoint& point, const std::filesystem::path& dir,
                                const CampaignPointOptions& options);
+
+// The point's row from its campaign's aggregate: the statistics, the sample counts, and the
+// status (failed samples first, then the checks). run_campaign_point ends here too.
+PointResult campaign_point_result(const SweepPoint& point, const campaign::Aggregate& aggregate);
+
+// A point an interrupted sweep finished (its manifest.json, written last, is in `dir`): the
+// aggregate of its samples.csv, or nothing if the point is not finished.
+std::optional<PointResult> finished_campaign_point(const SweepPoint& point,
+                                                   const std::filesystem::path& dir);
 
 }  // namespace rpbc::sweep

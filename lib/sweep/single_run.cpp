@@ -7,6 +7,7 @@
 #include "io/optimize_report.hpp"
 #include "io/run_report.hpp"
 #include "sim/simulate.hpp"
+#include "spec/json_file.hpp"
 #include "sweep/check_reason.hpp"
 
 namespace rpbc::sweep {
@@ -25,22 +26,35 @@ PointResult run_single_point(const SweepPoint& point, const std::atomic<bool>* c
   // A spec with an /optimize block: J as `rpbc simulate` reports it (cmd_simulate.cpp).
   if (spec.resolved.contains("optimize"))
     summary["objective"] = io::run_objective_json(point.objective, experiment, result, summary);
-  const auto outcomes = io::evaluate_checks(summary, spec.checks);
+  return single_point_result(point, std::move(summary));
+}
 
-  const auto pointers = campaign::metric_pointers(experiment);
+PointResult single_point_result(const SweepPoint& point, nlohmann::json summary) {
+  PointResult out;
+  // Re-evaluating the checks of a summary read back rewrites its "checks" with the same list.
+  const auto outcomes = io::evaluate_checks(summary, point.spec.checks);
+  const auto pointers = campaign::metric_pointers(point.spec.experiment);
   campaign::metric_values(summary, pointers, out.values);
   for (const auto& p : pointers) out.columns.push_back(p.substr(1));  // as samples.csv names it
-  if (!result.ok) {
+  const bool ok = summary.at("status") == "ok";
+  if (!ok) {
     out.status = "failed";
-    out.reason = result.reason;
+    out.reason = summary.at("reason").get<std::string>();
   } else if (const std::string failed = failed_checks_reason(outcomes); !failed.empty()) {
     out.status = "check_failed";
     out.reason = failed;
   }
-  out.samples_ok = result.ok ? 1 : 0;
-  out.samples_failed = result.ok ? 0 : 1;
+  out.samples_ok = ok ? 1 : 0;
+  out.samples_failed = ok ? 0 : 1;
   out.summary = std::move(summary);
   return out;
+}
+
+std::optional<PointResult> finished_single_point(const SweepPoint& point,
+                                                 const std::filesystem::path& dir) {
+  const std::filesystem::path file = dir / "summary.json";
+  if (!std::filesystem::exists(file)) return std::nullopt;
+  return single_point_result(point, spec::load_json_file(file));
 }
 
 }  // namespace rpbc::sweep

@@ -2,6 +2,9 @@
 // One sweep point as `rpbc simulate` runs it (without the time series): the same summary.json,
 // objective and checks, and the summary's metrics flattened as samples.csv flattens them.
 #include <atomic>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
 
 #include "sweep/point_result.hpp"
 #include "sweep/sweep_points.hpp"
@@ -9,5 +12,14 @@
 namespace rpbc::sweep {
 
 PointResult run_single_point(const SweepPoint& point, const std::atomic<bool>* cancel = nullptr);
+
+// The point's result from its summary.json (as run_single_point made it): status, reason,
+// checks and the flattened metrics. run_single_point ends here too, so a result read back from
+// disk is the one the run gave.
+PointResult single_point_result(const SweepPoint& point, nlohmann::json summary);
+
+// A point an interrupted sweep finished: from `dir`/summary.json, or nothing if it is not there.
+std::optional<PointResult> finished_single_point(const SweepPoint& point,
+                                                 const std::filesystem::path& dir);
 
 }  // namespace rpbc::sweep

@@ -4,6 +4,8 @@
 #include <mutex>
 #include <thread>
 
+#include "io/atomic_file.hpp"
+#include "io/json_output.hpp"
 #include "sweep/campaign_point.hpp"
 #include "sweep/single_run.hpp"
 
@@ -19,7 +21,13 @@ bool stopped(const std::atomic<bool>* stop) {
   return stop && stop->load(std::memory_order_relaxed);
 }
 
+const std::optional<PointResult>* finished_result(const SweepRunOptions& options, std::size_t i) {
+  if (!options.finished || i >= options.finished->size() || !(*options.finished)[i]) return nullptr;
+  return &(*options.finished)[i];
+}
+
 SweepOutcome run_single_points(const std::vector<SweepPoint>& points,
+                               const std::filesystem::path& out_dir,
                                const SweepRunOptions& options) {
   SweepOutcome out;
   out.results.resize(points.size());
@@ -30,6 +38,10 @@ SweepOutcome run_single_points(const std::vector<SweepPoint>& points,
       if (stopped(options.stop)) return;
       const std::size_t i = next.fetch_add(1);
       if (i >= points.size()) return;
+      if (const auto* done = finished_result(options, i)) {
+        out.results[i] = **done;
+        continue;
+      }
       PointResult r;
       try {
         r = run_single_point(points[i], options.stop);
@@ -37,6 +49,11 @@ SweepOutcome run_single_points(const std::vector<SweepPoint>& points,
         // As in a campaign: one run's internal error is that point's failure, not the sweep's.
         r.status = "failed";
         r.reason = std::string("internal error: ") + e.what();
+      }
+      if (!r.cancelled && !r.summary.is_null()) {  // on disk as it finishes, for a resume
+        const std::filesystem::path dir = point_dir(out_dir, points[i].index);
+        std::filesystem::create_directories(dir);
+        io::write_file_atomically(dir / "summary.json", io::dump_json(r.summary));
       }
       std::lock_guard lock(mutex);
       if (options.done && !r.cancelled) options.done(r.status != "ok");
@@ -55,16 +72,36 @@ SweepOutcome run_single_points(const std::vector<SweepPoint>& points,
 
 }  // namespace
 
+std::vector<std::optional<PointResult>> finished_points(const std::vector<SweepPoint>& points,
+                                                        bool campaign,
+                                                        const std::filesystem::path& out_dir) {
+  std::vector<std::optional<PointResult>> out;
+  out.reserve(points.size());
+  for (const auto& p : points) {
+    const std::filesystem::path dir = point_dir(out_dir, p.index);
+    out.push_back(campaign ? finished_campaign_point(p, dir) : finished_single_point(p, dir));
+  }
+  return out;
+}
+
 SweepOutcome run_sweep(const std::vector<SweepPoint>& points, bool campaign,
                        const std::filesystem::path& out_dir, const SweepRunOptions& options) {
-  if (!campaign) return run_single_points(points, options);
+  if (!campaign) return run_single_points(points, out_dir, options);
   SweepOutcome out;
   CampaignPointOptions co{options.threads, options.stop, options.done};
-  for (const auto& p : points) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const SweepPoint& p = points[i];
+    if (const auto* done = finished_result(options, i)) {
+      out.results.push_back(**done);
+      continue;
+    }
     if (stopped(options.stop)) {
       out.interrupted = true;
       break;
     }
+    // What a killed run of this point left (a samples.csv without its reports, temporary
+    // files) goes: the point starts over.
+    if (options.finished) std::filesystem::remove_all(point_dir(out_dir, p.index));
     PointResult r = run_campaign_point(p, point_dir(out_dir, p.index), co);
     if (r.cancelled) {
       out.interrupted = true;

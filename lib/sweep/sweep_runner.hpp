@@ -5,6 +5,7 @@
 #include <atomic>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "sweep/point_result.hpp"
@@ -18,6 +19,9 @@ struct SweepRunOptions {
   // Progress, called from one thread at a time: per finished point for single runs, per
   // finished sample for campaigns.
   std::function<void(bool failed)> done;
+  // A resume: the points an interrupted sweep finished (finished_points), which are not run
+  // again; null or shorter than the grid: none.
+  const std::vector<std::optional<PointResult>>* finished = nullptr;
 };
 
 struct SweepOutcome {
@@ -28,7 +32,15 @@ struct SweepOutcome {
 // The directory of point `index` inside a sweep's output directory: points/<index>.
 std::filesystem::path point_dir(const std::filesystem::path& out_dir, long index);
 
-// Campaign points write their files into point_dir(out_dir, i) as they finish.
+// The points whose results an interrupted sweep left in out_dir: a single run's
+// points/<i>/summary.json, a campaign point's complete directory (manifest.json is written last).
+std::vector<std::optional<PointResult>> finished_points(const std::vector<SweepPoint>& points,
+                                                        bool campaign,
+                                                        const std::filesystem::path& out_dir);
+
+// Every point writes its files into point_dir(out_dir, i) as it finishes (a single run its
+// summary.json), so that an interrupted sweep can be resumed. A campaign point that is not
+// finished starts over, in an emptied directory.
 SweepOutcome run_sweep(const std::vector<SweepPoint>& points, bool campaign,
                        const std::filesystem::path& out_dir, const SweepRunOptions& options);
 
