@@ -449,6 +449,9 @@ TEST_CASE("minimize rejects x0 outside the bounds, lower >= upper and non-finite
     return message_of([&] { minimize(o, lo, hi, x0, 0, f); });
   };
   CHECK(fails({0, 0}, {1, 1}, {0.5, 1.5}).find("x0[1]") != std::string::npos);
+  // The numbers in full: a point just outside a bound does not print as the bound.
+  CHECK(fails({0, 0}, {1, 1}, {0.5, 1.0000001}).find("x0[1] = 1.0000001 is outside [0, 1]") !=
+        std::string::npos);
   CHECK(fails({0, 1}, {1, 1}, {0.5, 1}).find("lower[1] must be < upper[1]") != std::string::npos);
   CHECK(fails({2, 0}, {1, 1}, {1.5, 0.5}).find("lower[0] must be < upper[0]") != std::string::npos);
   CHECK(fails({std::nan(""), 0}, {1, 1}, {0.5, 0.5}).find("finite") != std::string::npos);

@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <bit>
-#include <cstdio>
 #include <deque>
 #include <exception>
 #include <limits>
 #include <nlopt.hpp>
 #include <stdexcept>
 
+#include "io/csv_cells.hpp"
 #include "spec/name_hint.hpp"
 
 namespace rpbc::optimize {
@@ -40,10 +40,10 @@ std::string index_label(std::size_t i) {
   return s;
 }
 
+// In full (the shortest text that reads back as v): x0 = 1.0000001 outside [0, 1] must not
+// read "1 is outside [0, 1]".
 std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
+  return io::shortest_number(v);
 }
 
 void check_algorithm(const std::string& field, const std::string& name) {
