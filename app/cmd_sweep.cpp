@@ -122,17 +122,21 @@ int run_sweep(const SweepOptions& o) {
       throw UserError((out / "manifest.json").string(), "",
                       "this directory holds a different sweep (spec, axes, samples or seed)",
                       "use another --out, or --force to start over");
-    const auto finished = sweep::finished_points(points, request.campaign(), out);
-    std::vector<sweep::PointResult> results;
-    for (const auto& f : finished) {
-      if (!f)
-        throw UserError(out.string(), "", "the finished sweep here is missing a point's results",
-                        "start over with --force");
-      results.push_back(*f);
-    }
     if (!o.quiet) std::cout << "sweep already complete in " << out.string() << '\n';
-    return exit_code_of(results);
+    // As the finished sweep exited: 3 if a point was not ok.
+    for (const auto& p : old.at("points"))
+      if (p.at("status") != "ok") return kExitCheckFailed;
+    return kExitOk;
   }
+  // --resume continues a sweep, so the directory must hold one (or nothing yet): another
+  // command's interrupted run there (a campaign's, an optimisation's) is not to be written over.
+  std::error_code ec;
+  if (o.resume && fs::is_directory(out, ec) && !fs::is_empty(out, ec) && !fs::exists(partial) &&
+      !fs::exists(out / "manifest.json"))
+    throw UserError(out.string(), "",
+                    "not a sweep directory: it holds no " + std::string(io::kSweepPartialIdentity) +
+                        " or manifest.json",
+                    "use another --out, or drop --resume");
   std::vector<std::optional<sweep::PointResult>> finished;
   if (fs::exists(partial)) {
     if (!o.resume && !o.force)
@@ -164,7 +168,9 @@ int run_sweep(const SweepOptions& o) {
     if (!f) continue;
     ++points_before;
     done_before += request.campaign() ? o.samples : 1;
-    failed_before += f->samples_failed;
+    // As the run counts them: a single run per point (a failed check counts), samples for a
+    // campaign.
+    failed_before += request.campaign() ? f->samples_failed : (f->status != "ok" ? 1 : 0);
   }
   if (resuming && !o.quiet)
     report_note(progress_mode, "resuming",

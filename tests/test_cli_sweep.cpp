@@ -353,6 +353,53 @@ TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[
     }
     CHECK_FALSE(fs::exists(dir / "points" / "1" / "samples.csv.tmp"));
   }
+  SECTION("the progress of a resume counts the finished points' failures") {
+    // Every point fails its check: the last progress line says 4 of 4 failed, resumed or not.
+    const std::string args =
+        "sweep " + shell_quote(kPlanar) + kPlanarSets + kPlanarAxes +
+        " --set '/checks=[{\"metric\": \"/end_time_s\", \"max\": 0}]' --progress jsonl";
+    const Run whole = run_rpbc(args + out_arg(base / "whole"));
+    REQUIRE(whole.exit_code == 3);
+    const std::string last = "\"done\":4,\"total\":4,\"failed\":4";
+    CHECK_THAT(whole.err, Catch::Contains(last));
+    const fs::path dir = base / "checks";
+    fs::copy(base / "whole", dir, fs::copy_options::recursive);
+    for (const char* f : {"sweep.csv", "manifest.json"}) fs::remove(dir / f);
+    fs::remove_all(dir / "points" / "3");
+    // A kill during a summary's write leaves its temporary file: it goes.
+    std::ofstream(dir / "points" / "0" / "summary.json.tmp.1.0") << "{";
+    leave_partial_identity(base / "whole", dir);
+    const Run resumed = run_rpbc(args + " --resume" + out_arg(dir));
+    REQUIRE(resumed.exit_code == 3);
+    CHECK_THAT(resumed.err, Catch::Contains(last));
+    CHECK(read_all(dir / "sweep.csv") == read_all(base / "whole" / "sweep.csv"));
+    CHECK_FALSE(fs::exists(dir / "points" / "0" / "summary.json.tmp.1.0"));
+    // A finished sweep resumed exits as it did.
+    CHECK(run_rpbc(args + " --resume" + out_arg(dir)).exit_code == 3);
+  }
+  SECTION("a point's directory that cannot be made is exit 2 on any thread count") {
+    const Run whole = run_rpbc(sweep_planar(" --quiet" + out_arg(base / "whole")));
+    REQUIRE((whole.exit_code == 0 || whole.exit_code == 3));
+    const fs::path dir = base / "blocked";
+    fs::create_directories(dir);
+    leave_partial_identity(base / "whole", dir);
+    std::ofstream(dir / "points") << "a file where the points' directory goes";
+    for (const char* threads : {" --threads 1", " --threads 2"}) {
+      const Run r = run_rpbc(sweep_planar(threads + std::string(" --resume") + out_arg(dir)));
+      INFO(r.err);
+      CHECK(r.exit_code == 2);
+      CHECK_THAT(r.err, Catch::Contains("cannot create the point's directory"));
+    }
+  }
+  SECTION("another command's directory is not resumed into") {
+    const fs::path dir = base / "campaign";
+    fs::create_directories(dir);
+    std::ofstream(dir / "campaign.partial.json") << "{}";
+    const Run r = run_rpbc(sweep_planar(" --resume" + out_arg(dir)));
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Catch::Contains("not a sweep directory"));
+    CHECK_FALSE(fs::exists(dir / "sweep.partial.json"));
+  }
   SECTION("a different sweep is not resumed") {
     const Run whole = run_rpbc(sweep_planar(" --quiet" + out_arg(base / "whole")));
     REQUIRE((whole.exit_code == 0 || whole.exit_code == 3));

@@ -120,3 +120,26 @@ TEST_CASE("sweep table: the union of metric columns, missing values empty", "[sw
   CHECK(io::sweep_csv({}, {results[0]}, true) ==
         "point,status,reason,samples_ok,samples_failed,m/a,m/b\n0,ok,,0,0,1.5,\n");
 }
+
+TEST_CASE("sweep reports: a point that ended without a summary writes none", "[sweep]") {
+  // An internal error ends a single run before its summary: the manifest lists the point as
+  // failed, points/<i>/summary.json is not written (a resume runs the point again), and no
+  // "null" file is left for a resume to choke on.
+  test::ScratchDir dir("sweep_no_summary");
+  sweep::SweepRequest request;
+  request.spec_file = dir.path / "spec.json";
+  request.axes = parse_axes({"/a=1,2"});
+  const io::SweepRun run{&request, nlohmann::json::object(), "2026-12-15T00:00:00Z", 0.0, 1};
+  std::vector<sweep::PointResult> results(2);
+  results[0].summary = {{"status", "ok"}};
+  results[1].status = "failed";
+  results[1].reason = "internal error: boom";
+  io::write_sweep_reports(dir.path, run, results);
+  CHECK(std::filesystem::exists(dir.path / "points" / "0" / "summary.json"));
+  CHECK_FALSE(std::filesystem::exists(dir.path / "points" / "1" / "summary.json"));
+  const auto manifest = nlohmann::json::parse(test::read_all_text(dir.path / "manifest.json"));
+  CHECK(manifest["files"].contains("points/0/summary.json"));
+  CHECK_FALSE(manifest["files"].contains("points/1/summary.json"));
+  CHECK(manifest["points"][1]["status"] == "failed");
+  CHECK(io::sweep_identity_of_manifest(manifest) == io::sweep_identity(run, 2));
+}

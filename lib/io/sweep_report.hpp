@@ -1,8 +1,9 @@
 #pragma once
 // The reports of a finished sweep: sweep.csv (tidy, one row per point: point, one column per
 // varied pointer, status, reason, for campaigns the sample counts, then the metrics in a fixed
-// order), points/<i>/summary.json for single runs (campaign points write theirs as they finish) and
-// manifest.json (base spec, axes, points, provenance, wall time), each written atomically,
+// order), points/<i>/summary.json for single runs (rewritten with the bytes the runner wrote as
+// each point finished; campaign points write their own directories) and manifest.json (base
+// spec, axes, points, provenance, wall time, the sweep's identity), each written atomically,
 // manifest.json last.
 #include <filesystem>
 #include <nlohmann/json.hpp>

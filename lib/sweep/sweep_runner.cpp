@@ -1,11 +1,15 @@
 #include "sweep/sweep_runner.hpp"
 
 #include <algorithm>
+#include <exception>
+#include <initializer_list>
 #include <mutex>
+#include <string_view>
 #include <thread>
 
 #include "io/atomic_file.hpp"
 #include "io/json_output.hpp"
+#include "spec/error.hpp"
 #include "sweep/campaign_point.hpp"
 #include "sweep/single_run.hpp"
 
@@ -16,6 +20,20 @@ std::filesystem::path point_dir(const std::filesystem::path& out_dir, long index
 }
 
 namespace {
+
+// The temporary files (<name>.tmp.<pid>.<n>, io::AtomicFile) that a kill left of the writes
+// of `names` in `dir`.
+void remove_temporaries(const std::filesystem::path& dir,
+                        std::initializer_list<std::string_view> names) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) return;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string file = entry.path().filename().string();
+    for (const std::string_view name : names)
+      if (file.starts_with(name) && file.compare(name.size(), 5, ".tmp.") == 0)
+        std::filesystem::remove(entry.path(), ec);
+  }
+}
 
 bool stopped(const std::atomic<bool>* stop) {
   return stop && stop->load(std::memory_order_relaxed);
@@ -33,14 +51,23 @@ SweepOutcome run_single_points(const std::vector<SweepPoint>& points,
   out.results.resize(points.size());
   std::atomic<std::size_t> next{0};
   std::mutex mutex;
+  std::exception_ptr write_error;
+  std::atomic<bool> halt{false};
   auto worker = [&] {
     for (;;) {
-      if (stopped(options.stop)) return;
+      if (stopped(options.stop) || halt) return;
       const std::size_t i = next.fetch_add(1);
       if (i >= points.size()) return;
       if (const auto* done = finished_result(options, i)) {
         out.results[i] = **done;
+        remove_temporaries(point_dir(out_dir, points[i].index), {"summary.json"});
         continue;
+      }
+      // What a killed run of this point left (a temporary summary) goes: it runs afresh.
+      // (Not a throw on this thread: if the directory cannot be cleared, making it fails below.)
+      if (options.finished) {
+        std::error_code ignored;
+        std::filesystem::remove_all(point_dir(out_dir, points[i].index), ignored);
       }
       PointResult r;
       try {
@@ -51,9 +78,22 @@ SweepOutcome run_single_points(const std::vector<SweepPoint>& points,
         r.reason = std::string("internal error: ") + e.what();
       }
       if (!r.cancelled && !r.summary.is_null()) {  // on disk as it finishes, for a resume
-        const std::filesystem::path dir = point_dir(out_dir, points[i].index);
-        std::filesystem::create_directories(dir);
-        io::write_file_atomically(dir / "summary.json", io::dump_json(r.summary));
+        try {
+          const std::filesystem::path dir = point_dir(out_dir, points[i].index);
+          std::error_code ec;
+          std::filesystem::create_directories(dir, ec);
+          if (ec)
+            throw UserError(dir.string(), "",
+                            "cannot create the point's directory: " + ec.message());
+          io::write_file_atomically(dir / "summary.json", io::dump_json(r.summary));
+        } catch (...) {
+          // The sweep's output, not the point, failed: stop, and report it on the caller's
+          // thread (an exception must not leave a worker).
+          std::lock_guard lock(mutex);
+          if (!write_error) write_error = std::current_exception();
+          halt = true;
+          return;
+        }
       }
       std::lock_guard lock(mutex);
       if (options.done && !r.cancelled) options.done(r.status != "ok");
@@ -65,6 +105,7 @@ SweepOutcome run_single_points(const std::vector<SweepPoint>& points,
   for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
+  if (write_error) std::rethrow_exception(write_error);
   out.interrupted = stopped(options.stop);
   for (const auto& r : out.results) out.interrupted = out.interrupted || r.cancelled;
   return out;
@@ -86,6 +127,8 @@ std::vector<std::optional<PointResult>> finished_points(const std::vector<SweepP
 
 SweepOutcome run_sweep(const std::vector<SweepPoint>& points, bool campaign,
                        const std::filesystem::path& out_dir, const SweepRunOptions& options) {
+  if (options.finished)
+    remove_temporaries(out_dir, {"sweep.csv", "manifest.json", "sweep.partial.json"});
   if (!campaign) return run_single_points(points, out_dir, options);
   SweepOutcome out;
   CampaignPointOptions co{options.threads, options.stop, options.done};
