@@ -11,6 +11,7 @@
 
 #include "campaign/campaign_runner.hpp"
 #include "campaign/random.hpp"
+#include "campaign/samples_log.hpp"
 #include "commands.hpp"
 #include "interrupt.hpp"
 #include "io/append_log.hpp"
@@ -38,7 +39,7 @@ struct MonteCarloOptions {
   bool force = false, resume = false, quiet = false, junit_given = false;
 };
 
-constexpr const char* kPartial = "samples.csv.partial";
+constexpr const char* kPartial = campaign::kSamplesPartial;
 constexpr const char* kPartialIdentity = "campaign.partial.json";
 
 std::pair<int, int> parse_shard(const std::string& text, long samples) {
@@ -188,23 +189,9 @@ int run_montecarlo(const MonteCarloOptions& o) {
   if (!spec.has_campaign_perturbation)
     report_note(progress_mode, "warning", kNoCampaignPerturbation);
 
-  long failed_on_disk = 0;  // of the samples a resume keeps: the progress counts them too
-  io::AppendLog log = [&] {
-    if (!reopen) {
-      io::write_file_atomically(out / kPartialIdentity, io::dump_json(identity));
-      return io::AppendLog::create(out / kPartial, header);
-    }
-    campaign::SampleRecord r;
-    return io::AppendLog::reopen(out / kPartial, header, [&](std::string_view line, long kept) {
-      // A row is kept only if it is the next sample of this campaign, seed included.
-      const bool keep = campaign::parse_sample_row(line, plan.layout, r).empty() &&
-                        r.index == range.first + kept && r.index < range.end &&
-                        r.seed == campaign::RandomStream::sample_seed(
-                                      plan.seed, static_cast<std::uint64_t>(r.index));
-      if (keep && r.status != "ok") ++failed_on_disk;
-      return keep;
-    });
-  }();
+  if (!reopen) io::write_file_atomically(out / kPartialIdentity, io::dump_json(identity));
+  // Of the samples a resume keeps, the failed ones: the progress counts them too.
+  auto [log, failed_on_disk] = campaign::open_samples_log(plan, range, out / kPartial, reopen);
   const long resumed_from = range.first + log.lines();
   if (reopen && !o.quiet)
     report_note(progress_mode, "resuming",

@@ -183,7 +183,16 @@ int run_sweep(const SweepOptions& o) {
   ro.threads = threads;
   ro.stop = interrupt.flag();
   ro.done = [&](bool failed) { progress.sample_done(failed); };
-  if (resuming) ro.finished = &finished;
+  if (resuming) {
+    ro.finished = &finished;
+    ro.samples_on_disk = [&](long point, long kept, long failed) {
+      progress.already_done(kept, failed);
+      if (!o.quiet && kept > 0)
+        report_note(progress_mode, "resuming",
+                    "point " + std::to_string(point) + ": resuming at sample " +
+                        std::to_string(kept) + " (" + std::to_string(kept) + " already done)");
+    };
+  }
   const auto start = std::chrono::steady_clock::now();
   const sweep::SweepOutcome outcome = sweep::run_sweep(points, request.campaign(), out, ro);
   progress.finish();

@@ -53,6 +53,12 @@ void ProgressReporter::sample_done(bool failed) {
   emit(false);
 }
 
+void ProgressReporter::already_done(long done, long failed) {
+  done_ += done;
+  failed_ += failed;
+  done_at_start_ += done;  // not in the rate
+}
+
 void ProgressReporter::finish() {
   if (mode_ == ProgressMode::Bar && drew_) std::fputc('\n', stderr);
 }

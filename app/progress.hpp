@@ -21,6 +21,8 @@ class ProgressReporter {
   // of those failed: the counts are of the whole range, not of this run alone.
   ProgressReporter(ProgressMode mode, long total, long done, long failed = 0);
   void sample_done(bool failed);
+  // Samples found on disk after the start (a resumed campaign point): done, not computed now.
+  void already_done(long done, long failed);
   void finish();
 
  private:

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "campaign/samples_file.hpp"
 #include "cli_support.hpp"
@@ -327,31 +328,74 @@ TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[
     CHECK(again.exit_code == 0);
     CHECK_THAT(again.out, Catch::Contains("already complete"));
   }
-  SECTION("campaigns: finished points are read back, an unfinished one starts over") {
+  SECTION("campaigns: finished points are read back, an unfinished one continues") {
     const std::string args = sweep_planar(" --samples 5 --seed 3 --threads 2");
     const Run whole = run_rpbc(args + out_arg(base / "whole"));
     REQUIRE((whole.exit_code == 0 || whole.exit_code == 3));
     const fs::path dir = base / "killed";
     fs::copy(base / "whole", dir, fs::copy_options::recursive);
-    // As a kill leaves it: no reports; point 1 ran without its manifest (and left a
-    // temporary file), points 2 and 3 never started.
+    // As kills leave it: no reports; point 1 has its samples.csv but was killed before its
+    // reports (leaving a temporary file), point 2 has two samples and half a row in its
+    // samples.csv.partial, point 3 never started.
     for (const char* f : {"sweep.csv", "manifest.json"}) fs::remove(dir / f);
-    fs::remove(dir / "points" / "1" / "manifest.json");
-    std::ofstream(dir / "points" / "1" / "samples.csv.tmp") << "partial";
-    fs::remove_all(dir / "points" / "2");
+    for (const char* f : {"manifest.json", "summary.json", "sensitivity.csv"})
+      fs::remove(dir / "points" / "1" / f);
+    std::ofstream(dir / "points" / "1" / "sensitivity.csv.tmp.1.0") << "partial";
+    {
+      std::istringstream rows(read_all(base / "whole" / "points" / "2" / "samples.csv"));
+      std::string line, kept;
+      for (int n = 0; n < 3 && std::getline(rows, line); ++n) kept += line + "\n";
+      fs::remove_all(dir / "points" / "2");
+      fs::create_directories(dir / "points" / "2");
+      std::ofstream(dir / "points" / "2" / "samples.csv.partial", std::ios::binary)
+          << kept << "2,123,ok,,";
+    }
     fs::remove_all(dir / "points" / "3");
     leave_partial_identity(base / "whole", dir);
     const Run resumed = run_rpbc(args + " --resume" + out_arg(dir));
     INFO(resumed.err);
     REQUIRE(resumed.exit_code == whole.exit_code);
     CHECK_THAT(resumed.err, Catch::Contains("resuming: 1 of 4 points already finished"));
+    CHECK_THAT(resumed.err, Catch::Contains("point 1: resuming at sample 5"));
+    CHECK_THAT(resumed.err, Catch::Contains("point 2: resuming at sample 2"));
     CHECK(read_all(dir / "sweep.csv") == read_all(base / "whole" / "sweep.csv"));
     for (int i = 0; i < 4; ++i) {
       const fs::path p = fs::path("points") / std::to_string(i);
       CHECK(read_all(dir / p / "samples.csv") == read_all(base / "whole" / p / "samples.csv"));
+      CHECK(read_all(dir / p / "sensitivity.csv") ==
+            read_all(base / "whole" / p / "sensitivity.csv"));
       CHECK(summary_without_timing(dir / p) == summary_without_timing(base / "whole" / p));
+      CHECK_FALSE(fs::exists(dir / p / "samples.csv.partial"));
     }
-    CHECK_FALSE(fs::exists(dir / "points" / "1" / "samples.csv.tmp"));
+    CHECK_FALSE(fs::exists(dir / "points" / "1" / "sensitivity.csv.tmp.1.0"));
+  }
+  SECTION("campaigns, SIGINT inside a point") {
+    // Two points of 30 paper-case samples on one thread: the signal comes inside point 0.
+    const std::string args = "sweep " + shell_quote(kPaper) +
+                             " --vary /controller/robust/epsilon=50,100 --samples 30 --seed 5"
+                             " --threads 1 --progress none";
+    REQUIRE(run_rpbc(args + " --quiet" + out_arg(base / "whole")).exit_code == 0);
+    const fs::path dir = base / "interrupted";
+    const fs::path partial = dir / "points" / "0" / "samples.csv.partial";
+    const std::string script =
+        shell_quote(RPBC_BINARY) + " " + args + out_arg(dir) + " >/dev/null 2>" +
+        shell_quote(dir.string() + ".err") + " & pid=$!; for i in $(seq 1 4000); do n=$(cat " +
+        shell_quote(partial.string()) +
+        " 2>/dev/null | wc -l); [ \"$n\" -gt 3 ] && break; sleep 0.005; done; kill -INT $pid;"
+        " wait $pid; echo $? > " +
+        shell_quote(dir.string() + ".rc");
+    REQUIRE(std::system(("bash -c " + shell_quote(script) + " 2>/dev/null").c_str()) == 0);
+    REQUIRE(read_all(dir.string() + ".rc") == "130\n");
+    REQUIRE(fs::exists(partial));
+    const Run resumed = run_rpbc(args + " --resume" + out_arg(dir));
+    INFO(resumed.err);
+    REQUIRE(resumed.exit_code == 0);
+    CHECK_THAT(resumed.err, Catch::Contains("point 0: resuming at sample"));
+    CHECK(read_all(dir / "sweep.csv") == read_all(base / "whole" / "sweep.csv"));
+    for (int i = 0; i < 2; ++i) {
+      const fs::path p = fs::path("points") / std::to_string(i);
+      CHECK(read_all(dir / p / "samples.csv") == read_all(base / "whole" / p / "samples.csv"));
+    }
   }
   SECTION("the progress of a resume counts the finished points' failures") {
     // Every point fails its check: the last progress line says 4 of 4 failed, resumed or not.

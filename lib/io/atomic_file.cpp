@@ -139,4 +139,16 @@ void write_file_atomically(const fs::path& target, std::string_view content) {
   file.commit();
 }
 
+void remove_temporaries(const std::filesystem::path& dir,
+                        std::initializer_list<std::string_view> names) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) return;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string file = entry.path().filename().string();
+    for (const std::string_view name : names)
+      if (file.starts_with(name) && file.compare(name.size(), 5, ".tmp.") == 0)
+        std::filesystem::remove(entry.path(), ec);
+  }
+}
+
 }  // namespace rpbc::io

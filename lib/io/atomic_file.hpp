@@ -3,6 +3,7 @@
 // and is renamed over it only once complete and fsynced, so an interrupted or failed run leaves
 // either the previous file or the new one, never a half-written one.
 #include <filesystem>
+#include <initializer_list>
 #include <memory>
 #include <ostream>
 #include <string_view>
@@ -36,5 +37,10 @@ class AtomicFile {
 };
 
 void write_file_atomically(const std::filesystem::path& target, std::string_view content);
+
+// Removes the temporary files (<name>.tmp.<pid>.<n>) that writes of `names` in `dir` leave when
+// the process is killed before their commit; for a resume, which rewrites those files.
+void remove_temporaries(const std::filesystem::path& dir,
+                        std::initializer_list<std::string_view> names);
 
 }  // namespace rpbc::io

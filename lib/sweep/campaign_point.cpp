@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "campaign/campaign_runner.hpp"
+#include "campaign/samples_log.hpp"
 #include "io/atomic_file.hpp"
 #include "io/campaign_report.hpp"
 #include "io/provenance.hpp"
@@ -20,6 +21,16 @@ PointResult run_campaign_point(const SweepPoint& point, const std::filesystem::p
   const campaign::SampleRange range{0, plan.samples};
   const std::string header = plan.layout.header_line();
   PointResult out;
+  const std::filesystem::path partial = dir / campaign::kSamplesPartial;
+  // A resume continues the point's samples.csv.partial; a point killed after samples.csv was
+  // complete but before its reports continues from that file (nothing is left to run).
+  bool reopen = options.resume && std::filesystem::exists(partial);
+  if (options.resume && !reopen && std::filesystem::exists(dir / "samples.csv")) {
+    std::filesystem::rename(dir / "samples.csv", partial);
+    reopen = true;
+  }
+  if (!reopen) std::filesystem::remove_all(dir);  // what an earlier run left goes
+  io::remove_temporaries(dir, {"samples.csv", "summary.json", "sensitivity.csv", "manifest.json"});
   std::filesystem::create_directories(dir);
   nlohmann::json manifest = {
       {"rpbc_manifest", "1"},
@@ -31,32 +42,30 @@ PointResult run_campaign_point(const SweepPoint& point, const std::filesystem::p
       {"sweep_point", {{"index", point.index}, {"vary", point.assignments}}},
       {"started_utc", io::utc_timestamp_now()}};
 
-  std::optional<io::AtomicFile> samples(std::in_place, dir / "samples.csv");
-  samples->stream() << header;
+  auto [log, failed_on_disk] = campaign::open_samples_log(plan, range, partial, reopen);
+  const long resumed_from = range.first + log.lines();
+  if (reopen && options.samples_on_disk) options.samples_on_disk(log.lines(), failed_on_disk);
   campaign::RunOptions ro;
   ro.threads = options.threads;
   ro.stop = options.stop;
   const auto start = std::chrono::steady_clock::now();
-  const campaign::RunOutcome outcome =
-      campaign::run_samples(plan, range.first, range.end, ro, [&](const campaign::SampleRecord& r) {
-        samples->stream() << campaign::format_sample_row(r);
+  const campaign::RunOutcome outcome = campaign::run_samples(
+      plan, resumed_from, range.end, ro, [&](const campaign::SampleRecord& r) {
+        log.append(campaign::format_sample_row(r));
         if (options.sample_done) options.sample_done(r.status != "ok");
       });
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (outcome.interrupted) {
-    out.cancelled = true;
-    samples.reset();  // its temporary file goes now, so that the empty directory can too
-    std::error_code ignored;
-    std::filesystem::remove(dir, ignored);
+    out.cancelled = true;  // the finished samples stay in samples.csv.partial, for a resume
     return out;
   }
-  samples->commit();
+  log.commit(dir / "samples.csv");
 
   const campaign::AggregateInput in =
       spec::aggregate_input(spec, loaded, dir / "samples.csv", range);
   const campaign::Aggregate agg = io::write_campaign_reports(
-      dir, in, {wall, plan.samples, options.threads}, std::move(manifest), "");
+      dir, in, {wall, outcome.next_index - resumed_from, options.threads}, std::move(manifest), "");
 
   return campaign_point_result(point, agg);
 }

@@ -22,9 +22,15 @@ struct CampaignPointOptions {
   int threads = 1;
   const std::atomic<bool>* stop = nullptr;
   std::function<void(bool failed)> sample_done;  // progress, from one thread at a time
+  // A resume: continue the samples.csv.partial in the point's directory (rpbc montecarlo
+  // --resume's rules), and report the samples kept there (and how many of them failed).
+  bool resume = false;
+  std::function<void(long kept, long failed)> samples_on_disk;
 };
 
-// Writes into `dir` (created); a cancelled result leaves no samples.csv there.
+// Writes into `dir`, which is emptied first unless a resume continues its samples; the
+// samples go to samples.csv.partial as they finish, renamed to samples.csv when all are done,
+// so a cancelled point leaves its finished samples for a resume.
 PointResult run_campaign_point(const SweepPoint& point, const std::filesystem::path& dir,
                                const CampaignPointOptions& options);
 

@@ -21,20 +21,6 @@ std::filesystem::path point_dir(const std::filesystem::path& out_dir, long index
 
 namespace {
 
-// The temporary files (<name>.tmp.<pid>.<n>, io::AtomicFile) that a kill left of the writes
-// of `names` in `dir`.
-void remove_temporaries(const std::filesystem::path& dir,
-                        std::initializer_list<std::string_view> names) {
-  std::error_code ec;
-  if (!std::filesystem::is_directory(dir, ec)) return;
-  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
-    const std::string file = entry.path().filename().string();
-    for (const std::string_view name : names)
-      if (file.starts_with(name) && file.compare(name.size(), 5, ".tmp.") == 0)
-        std::filesystem::remove(entry.path(), ec);
-  }
-}
-
 bool stopped(const std::atomic<bool>* stop) {
   return stop && stop->load(std::memory_order_relaxed);
 }
@@ -60,7 +46,7 @@ SweepOutcome run_single_points(const std::vector<SweepPoint>& points,
       if (i >= points.size()) return;
       if (const auto* done = finished_result(options, i)) {
         out.results[i] = **done;
-        remove_temporaries(point_dir(out_dir, points[i].index), {"summary.json"});
+        io::remove_temporaries(point_dir(out_dir, points[i].index), {"summary.json"});
         continue;
       }
       // What a killed run of this point left (a temporary summary) goes: it runs afresh.
@@ -128,10 +114,14 @@ std::vector<std::optional<PointResult>> finished_points(const std::vector<SweepP
 SweepOutcome run_sweep(const std::vector<SweepPoint>& points, bool campaign,
                        const std::filesystem::path& out_dir, const SweepRunOptions& options) {
   if (options.finished)
-    remove_temporaries(out_dir, {"sweep.csv", "manifest.json", "sweep.partial.json"});
+    io::remove_temporaries(out_dir, {"sweep.csv", "manifest.json", "sweep.partial.json"});
   if (!campaign) return run_single_points(points, out_dir, options);
   SweepOutcome out;
-  CampaignPointOptions co{options.threads, options.stop, options.done};
+  CampaignPointOptions co;
+  co.threads = options.threads;
+  co.stop = options.stop;
+  co.sample_done = options.done;
+  co.resume = options.finished != nullptr;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const SweepPoint& p = points[i];
     if (const auto* done = finished_result(options, i)) {
@@ -142,9 +132,11 @@ SweepOutcome run_sweep(const std::vector<SweepPoint>& points, bool campaign,
       out.interrupted = true;
       break;
     }
-    // What a killed run of this point left (a samples.csv without its reports, temporary
-    // files) goes: the point starts over.
-    if (options.finished) std::filesystem::remove_all(point_dir(out_dir, p.index));
+    // A resume continues the point's finished samples (run_campaign_point).
+    if (options.samples_on_disk)
+      co.samples_on_disk = [&](long kept, long failed) {
+        options.samples_on_disk(p.index, kept, failed);
+      };
     PointResult r = run_campaign_point(p, point_dir(out_dir, p.index), co);
     if (r.cancelled) {
       out.interrupted = true;

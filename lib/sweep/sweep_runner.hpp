@@ -22,6 +22,8 @@ struct SweepRunOptions {
   // A resume: the points an interrupted sweep finished (finished_points), which are not run
   // again; null or shorter than the grid: none.
   const std::vector<std::optional<PointResult>>* finished = nullptr;
+  // A resume of a campaign point part-way: its index, the samples kept and how many failed.
+  std::function<void(long point, long kept, long failed)> samples_on_disk;
 };
 
 struct SweepOutcome {
@@ -39,8 +41,9 @@ std::vector<std::optional<PointResult>> finished_points(const std::vector<SweepP
                                                         const std::filesystem::path& out_dir);
 
 // Every point writes its files into point_dir(out_dir, i) as it finishes (a single run its
-// summary.json), so that an interrupted sweep can be resumed. A campaign point that is not
-// finished starts over, in an emptied directory.
+// summary.json, a campaign point its samples one by one), so that an interrupted sweep can be
+// resumed: a single run that is not finished runs again, a campaign point continues its
+// samples.
 SweepOutcome run_sweep(const std::vector<SweepPoint>& points, bool campaign,
                        const std::filesystem::path& out_dir, const SweepRunOptions& options);
 
