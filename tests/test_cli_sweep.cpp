@@ -287,6 +287,18 @@ void leave_partial_identity(const fs::path& whole, const fs::path& dir) {
   std::ofstream(dir / "sweep.partial.json") << id.dump();
 }
 
+// Runs rpbc ARGS --out DIR in the background, sends SIGINT once the shell test `ready` holds
+// (polled every 5 ms), and returns its exit code; its stderr is in DIR.err.
+int interrupt_when(const std::string& args, const fs::path& dir, const std::string& ready) {
+  const std::string script = shell_quote(RPBC_BINARY) + " " + args + out_arg(dir) +
+                             " >/dev/null 2>" + shell_quote(dir.string() + ".err") +
+                             " & pid=$!; for i in $(seq 1 4000); do " + ready +
+                             " && break; sleep 0.005; done; kill -INT $pid; wait $pid; echo $? > " +
+                             shell_quote(dir.string() + ".rc");
+  REQUIRE(std::system(("bash -c " + shell_quote(script) + " 2>/dev/null").c_str()) == 0);
+  return std::stoi(read_all(dir.string() + ".rc"));
+}
+
 }  // namespace
 
 TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[cli][sweep]") {
@@ -301,14 +313,8 @@ TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[
                              " --progress none";
     REQUIRE(run_rpbc(args + " --quiet" + out_arg(base / "whole")).exit_code == 0);
     const fs::path dir = base / "interrupted";
-    const std::string script =
-        shell_quote(RPBC_BINARY) + " " + args + out_arg(dir) + " >/dev/null 2>" +
-        shell_quote(dir.string() + ".err") + " & pid=$!; for i in $(seq 1 4000); do [ -e " +
-        shell_quote((dir / "points" / "0" / "summary.json").string()) +
-        " ] && break; sleep 0.005; done; kill -INT $pid; wait $pid; echo $? > " +
-        shell_quote(dir.string() + ".rc");
-    REQUIRE(std::system(("bash -c " + shell_quote(script) + " 2>/dev/null").c_str()) == 0);
-    REQUIRE(read_all(dir.string() + ".rc") == "130\n");
+    const fs::path first = dir / "points" / "0" / "summary.json";
+    REQUIRE(interrupt_when(args, dir, "[ -e " + shell_quote(first.string()) + " ]") == 130);
     CHECK_THAT(read_all(dir.string() + ".err"), Catch::Contains("--resume"));
     REQUIRE_FALSE(fs::exists(dir / "sweep.csv"));
     REQUIRE(fs::exists(dir / "sweep.partial.json"));
@@ -377,15 +383,8 @@ TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[
     REQUIRE(run_rpbc(args + " --quiet" + out_arg(base / "whole")).exit_code == 0);
     const fs::path dir = base / "interrupted";
     const fs::path partial = dir / "points" / "0" / "samples.csv.partial";
-    const std::string script =
-        shell_quote(RPBC_BINARY) + " " + args + out_arg(dir) + " >/dev/null 2>" +
-        shell_quote(dir.string() + ".err") + " & pid=$!; for i in $(seq 1 4000); do n=$(cat " +
-        shell_quote(partial.string()) +
-        " 2>/dev/null | wc -l); [ \"$n\" -gt 3 ] && break; sleep 0.005; done; kill -INT $pid;"
-        " wait $pid; echo $? > " +
-        shell_quote(dir.string() + ".rc");
-    REQUIRE(std::system(("bash -c " + shell_quote(script) + " 2>/dev/null").c_str()) == 0);
-    REQUIRE(read_all(dir.string() + ".rc") == "130\n");
+    const std::string rows = "$(cat " + shell_quote(partial.string()) + " 2>/dev/null | wc -l)";
+    REQUIRE(interrupt_when(args, dir, "[ \"" + rows + "\" -gt 3 ]") == 130);
     REQUIRE(fs::exists(partial));
     const Run resumed = run_rpbc(args + " --resume" + out_arg(dir));
     INFO(resumed.err);
