@@ -192,6 +192,10 @@ int run_sweep(const SweepOptions& o) {
                     "point " + std::to_string(point) + ": resuming at sample " +
                         std::to_string(kept) + " (" + std::to_string(kept) + " already done)");
     };
+    ro.note = [&](long point, const std::string& text) {
+      if (!o.quiet)
+        report_note(progress_mode, "resuming", "point " + std::to_string(point) + ": " + text);
+    };
   }
   const auto start = std::chrono::steady_clock::now();
   const sweep::SweepOutcome outcome = sweep::run_sweep(points, request.campaign(), out, ro);

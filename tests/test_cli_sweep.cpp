@@ -357,7 +357,15 @@ TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[
           << kept << "2,123,ok,,";
     }
     fs::remove_all(dir / "points" / "3");
+    // A running campaign point's identity, as it writes it: its manifest's "campaign".
+    for (const char* i : {"1", "2"})
+      std::ofstream(dir / "points" / i / "campaign.partial.json")
+          << nlohmann::json::parse(read_all(base / "whole" / "points" / i / "manifest.json"))
+                 .at("campaign")
+                 .dump();
     leave_partial_identity(base / "whole", dir);
+    const fs::path saved = base / "killed_saved";
+    fs::copy(dir, saved, fs::copy_options::recursive);
     const Run resumed = run_rpbc(args + " --resume" + out_arg(dir));
     INFO(resumed.err);
     REQUIRE(resumed.exit_code == whole.exit_code);
@@ -374,6 +382,41 @@ TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[
       CHECK_FALSE(fs::exists(dir / p / "samples.csv.partial"));
     }
     CHECK_FALSE(fs::exists(dir / "points" / "1" / "sensitivity.csv.tmp.1.0"));
+    CHECK_FALSE(fs::exists(dir / "points" / "2" / "campaign.partial.json"));
+
+    // Samples of another campaign (a file that only a --vary names changed, say): the point
+    // starts over, and says so.
+    const auto again = [&](const std::string& name) {
+      const fs::path d = base / name;
+      fs::copy(saved, d, fs::copy_options::recursive);
+      return d;
+    };
+    const fs::path other = again("other_identity");
+    std::ofstream(other / "points" / "2" / "campaign.partial.json") << "{\"seed\": 0}";
+    const Run restarted = run_rpbc(args + " --resume" + out_arg(other));
+    REQUIRE(restarted.exit_code == whole.exit_code);
+    CHECK_THAT(restarted.err, Catch::Contains("point 2: its samples so far are of another"));
+    CHECK_THAT(restarted.err, !Catch::Contains("point 2: resuming at sample"));
+    CHECK(read_all(other / "sweep.csv") == read_all(base / "whole" / "sweep.csv"));
+    // An empty samples.csv.partial (killed before its header) holds no rows.
+    const fs::path empty = again("empty_partial");
+    std::ofstream(empty / "points" / "2" / "samples.csv.partial", std::ios::trunc);
+    REQUIRE(run_rpbc(args + " --resume" + out_arg(empty)).exit_code == whole.exit_code);
+    CHECK(read_all(empty / "sweep.csv") == read_all(base / "whole" / "sweep.csv"));
+    // A complete samples.csv with a row that is not the next sample: exit 2 naming that file,
+    // which stays as it was, with the remedy that keeps the other points.
+    const fs::path bad = again("bad_row");
+    std::string rows = read_all(bad / "points" / "1" / "samples.csv");
+    const std::size_t third = rows.find("\n2,");
+    REQUIRE(third != std::string::npos);
+    rows.replace(third, 3, "\n9,");
+    std::ofstream(bad / "points" / "1" / "samples.csv", std::ios::trunc | std::ios::binary) << rows;
+    const Run refused = run_rpbc(args + " --resume" + out_arg(bad));
+    CHECK(refused.exit_code == 2);
+    CHECK_THAT(refused.err, Catch::Contains((bad / "points" / "1" / "samples.csv").string() + ":"));
+    CHECK_THAT(refused.err, Catch::Contains("to run this point again"));
+    CHECK(read_all(bad / "points" / "1" / "samples.csv") == rows);
+    CHECK_FALSE(fs::exists(bad / "points" / "1" / "samples.csv.partial"));
   }
   SECTION("campaigns, SIGINT inside a point") {
     // Two points of 30 paper-case samples on one thread: the signal comes inside point 0.

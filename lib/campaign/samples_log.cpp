@@ -8,7 +8,10 @@ namespace rpbc::campaign {
 SamplesLog open_samples_log(const CampaignPlan& plan, const SampleRange& range,
                             const std::filesystem::path& path, bool reopen) {
   const std::string header = plan.layout.header_line();
-  if (!reopen) return {io::AppendLog::create(path, header), 0};
+  // An empty file is one killed between its creation and its header: it holds no rows.
+  std::error_code ec;
+  if (!reopen || std::filesystem::file_size(path, ec) == 0)
+    return {io::AppendLog::create(path, header), 0};
   long failed_on_disk = 0;
   SampleRecord r;
   io::AppendLog log = io::AppendLog::reopen(path, header, [&](std::string_view line, long kept) {

@@ -18,7 +18,8 @@ struct SamplesLog {
   long failed_on_disk = 0;  // of the rows kept by a reopen, those of failed samples
 };
 
-// Creates `path` with the plan's header, or (reopen) keeps its rows of samples range.first,
+// Creates `path` with the plan's header (also when a reopen finds it empty: killed before its
+// header), or (reopen) keeps its rows of samples range.first,
 // range.first + 1, … with their seeds; throws rpbc::UserError naming the first complete row
 // that is not (a row from another campaign cannot come from a kill).
 SamplesLog open_samples_log(const CampaignPlan& plan, const SampleRange& range,

@@ -8,7 +8,10 @@
 #include "campaign/samples_log.hpp"
 #include "io/atomic_file.hpp"
 #include "io/campaign_report.hpp"
+#include "io/json_output.hpp"
 #include "io/provenance.hpp"
+#include "spec/error.hpp"
+#include "spec/json_file.hpp"
 #include "sweep/check_reason.hpp"
 
 namespace rpbc::sweep {
@@ -21,28 +24,56 @@ PointResult run_campaign_point(const SweepPoint& point, const std::filesystem::p
   const campaign::SampleRange range{0, plan.samples};
   const std::string header = plan.layout.header_line();
   PointResult out;
-  const std::filesystem::path partial = dir / campaign::kSamplesPartial;
-  // A resume continues the point's samples.csv.partial; a point killed after samples.csv was
-  // complete but before its reports continues from that file (nothing is left to run).
-  bool reopen = options.resume && std::filesystem::exists(partial);
-  if (options.resume && !reopen && std::filesystem::exists(dir / "samples.csv")) {
-    std::filesystem::rename(dir / "samples.csv", partial);
-    reopen = true;
+  namespace fs = std::filesystem;
+  const fs::path partial = dir / campaign::kSamplesPartial;
+  const fs::path id_file = dir / kPointIdentity;
+  const nlohmann::json identity = io::campaign_identity(
+      spec.resolved, spec.path.parent_path(), plan.seed, plan.samples, 1, 1, range, header);
+  // A resume continues the point's samples only if they are of this very campaign: its
+  // identity hashes the input files, which a --vary may name. A point killed after samples.csv
+  // was complete but before its reports continues from a copy of it (nothing is left to run).
+  bool reopen = false, from_complete = false;
+  if (options.resume && fs::exists(id_file)) {
+    if (spec::load_json_file(id_file) != identity) {
+      if (options.note)
+        options.note(
+            "its samples so far are of another campaign (an input file changed): "
+            "starting it over");
+    } else if (fs::exists(partial)) {
+      reopen = true;
+    } else if (fs::exists(dir / "samples.csv")) {
+      fs::copy_file(dir / "samples.csv", partial, fs::copy_options::overwrite_existing);
+      reopen = from_complete = true;
+    }
   }
-  if (!reopen) std::filesystem::remove_all(dir);  // what an earlier run left goes
-  io::remove_temporaries(dir, {"samples.csv", "summary.json", "sensitivity.csv", "manifest.json"});
-  std::filesystem::create_directories(dir);
-  nlohmann::json manifest = {
-      {"rpbc_manifest", "1"},
-      {"kind", "montecarlo"},
-      {"spec_file", spec.path.string()},
-      {"resolved_spec", spec.resolved},
-      {"campaign", io::campaign_identity(spec.resolved, spec.path.parent_path(), plan.seed,
-                                         plan.samples, 1, 1, range, header)},
-      {"sweep_point", {{"index", point.index}, {"vary", point.assignments}}},
-      {"started_utc", io::utc_timestamp_now()}};
+  if (!reopen) {
+    fs::remove_all(dir);  // what an earlier run left goes
+    fs::create_directories(dir);
+    io::write_file_atomically(id_file, io::dump_json(identity));
+  }
+  io::remove_temporaries(
+      dir, {"samples.csv", "summary.json", "sensitivity.csv", "manifest.json", kPointIdentity});
+  nlohmann::json manifest = {{"rpbc_manifest", "1"},
+                             {"kind", "montecarlo"},
+                             {"spec_file", spec.path.string()},
+                             {"resolved_spec", spec.resolved},
+                             {"campaign", identity},
+                             {"sweep_point", {{"index", point.index}, {"vary", point.assignments}}},
+                             {"started_utc", io::utc_timestamp_now()}};
 
-  auto [log, failed_on_disk] = campaign::open_samples_log(plan, range, partial, reopen);
+  std::optional<campaign::SamplesLog> opened;
+  try {
+    opened.emplace(campaign::open_samples_log(plan, range, partial, reopen));
+  } catch (const UserError& e) {
+    // A row that is not the point's next sample cannot come from a kill. Name the file the
+    // user has (not the copy), and the remedy that keeps the rest of the sweep.
+    if (from_complete) fs::remove(partial);
+    throw UserError(from_complete ? (dir / "samples.csv").string() : e.file(), e.pointer(),
+                    e.message(),
+                    "delete " + (from_complete ? dir / "samples.csv" : partial).string() +
+                        " to run this point again, or start the whole sweep over with --force");
+  }
+  auto& [log, failed_on_disk] = *opened;
   const long resumed_from = range.first + log.lines();
   if (reopen && options.samples_on_disk) options.samples_on_disk(log.lines(), failed_on_disk);
   campaign::RunOptions ro;
@@ -66,6 +97,7 @@ PointResult run_campaign_point(const SweepPoint& point, const std::filesystem::p
       spec::aggregate_input(spec, loaded, dir / "samples.csv", range);
   const campaign::Aggregate agg = io::write_campaign_reports(
       dir, in, {wall, outcome.next_index - resumed_from, options.threads}, std::move(manifest), "");
+  fs::remove(id_file);  // the point is finished: its manifest.json names it
 
   return campaign_point_result(point, agg);
 }

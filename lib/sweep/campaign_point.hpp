@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <functional>
 #include <optional>
+#include <string>
 
 #include "campaign/aggregate.hpp"
 #include "sweep/point_result.hpp"
@@ -26,9 +27,15 @@ struct CampaignPointOptions {
   // --resume's rules), and report the samples kept there (and how many of them failed).
   bool resume = false;
   std::function<void(long kept, long failed)> samples_on_disk;
+  std::function<void(const std::string& text)> note;  // e.g. why a resume starts a point over
 };
 
-// Writes into `dir`, which is emptied first unless a resume continues its samples; the
+// A campaign point's identity while it runs (io::campaign_identity, as its manifest.json's
+// "campaign"): a resume continues its samples only under the same identity.
+inline constexpr const char* kPointIdentity = "campaign.partial.json";
+
+// Writes into `dir`, which is emptied first unless a resume continues its samples (same
+// identity); the
 // samples go to samples.csv.partial as they finish, renamed to samples.csv when all are done,
 // so a cancelled point leaves its finished samples for a resume.
 PointResult run_campaign_point(const SweepPoint& point, const std::filesystem::path& dir,

@@ -137,6 +137,7 @@ SweepOutcome run_sweep(const std::vector<SweepPoint>& points, bool campaign,
       co.samples_on_disk = [&](long kept, long failed) {
         options.samples_on_disk(p.index, kept, failed);
       };
+    if (options.note) co.note = [&](const std::string& text) { options.note(p.index, text); };
     PointResult r = run_campaign_point(p, point_dir(out_dir, p.index), co);
     if (r.cancelled) {
       out.interrupted = true;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <functional>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "sweep/point_result.hpp"
@@ -24,6 +25,7 @@ struct SweepRunOptions {
   const std::vector<std::optional<PointResult>>* finished = nullptr;
   // A resume of a campaign point part-way: its index, the samples kept and how many failed.
   std::function<void(long point, long kept, long failed)> samples_on_disk;
+  std::function<void(long point, const std::string& text)> note;  // for the user, on stderr
 };
 
 struct SweepOutcome {
