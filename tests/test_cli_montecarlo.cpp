@@ -226,6 +226,15 @@ TEST_CASE("a campaign killed part-way and resumed equals the uninterrupted one",
     require_same_results(base / "whole", dir);
     CHECK(fs::exists(dir / "manifest.json"));
   }
+  SECTION("killed between creating samples.csv.partial and writing its header") {
+    const fs::path dir = base / "empty";
+    fs::create_directories(dir);
+    const auto manifest = nlohmann::json::parse(read_all(base / "whole" / "manifest.json"));
+    std::ofstream(dir / "campaign.partial.json") << manifest["campaign"].dump();
+    std::ofstream(dir / "samples.csv.partial");  // empty: it holds no rows
+    REQUIRE(run_rpbc(args + " --resume" + out_arg(dir)).exit_code == 0);
+    require_same_results(base / "whole", dir);
+  }
   SECTION("a different campaign is not resumed") {
     const fs::path dir = base / "other";
     run_and_signal(args + out_arg(dir), dir, 3, "KILL");
