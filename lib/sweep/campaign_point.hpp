@@ -35,9 +35,8 @@ struct CampaignPointOptions {
 inline constexpr const char* kPointIdentity = "campaign.partial.json";
 
 // Writes into `dir`, which is emptied first unless a resume continues its samples (same
-// identity); the
-// samples go to samples.csv.partial as they finish, renamed to samples.csv when all are done,
-// so a cancelled point leaves its finished samples for a resume.
+// identity); the samples go to samples.csv.partial as they finish, renamed to samples.csv when
+// all are done, so a cancelled point leaves its finished samples for a resume.
 PointResult run_campaign_point(const SweepPoint& point, const std::filesystem::path& dir,
                                const CampaignPointOptions& options);
 

@@ -2,9 +2,7 @@
 
 #include <algorithm>
 #include <exception>
-#include <initializer_list>
 #include <mutex>
-#include <string_view>
 #include <thread>
 
 #include "io/atomic_file.hpp"
