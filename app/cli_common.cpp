@@ -23,7 +23,16 @@ CLI::Option* add_set_option(CLI::App& sub, std::vector<std::string>& sets) {
                   "Override one value before validation: /json/pointer=value (value parsed as "
                   "JSON, else taken as a string); repeatable")
       ->type_name("PTR=VALUE")
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->allow_extra_args(false);  // one assignment per --set: a spec path after it stays one
+}
+
+const CLI::Validator& non_empty_path() {
+  // An unset $OUT in a script must not send the results to the default directory.
+  static const CLI::Validator v(
+      [](std::string& s) { return s.empty() ? std::string("the path is empty") : std::string(); },
+      "PATH");
+  return v;
 }
 
 void validate_document(const nlohmann::json& doc, const std::filesystem::path& path,
@@ -107,6 +116,20 @@ void check_report_path(const std::string& option, bool given, const std::string&
     throw UserError(path, option, "the directory " + parent.string() + " is not writable");
 }
 
+void check_inputs_not_outputs(const std::filesystem::path& out_dir,
+                              const std::vector<std::filesystem::path>& inputs,
+                              const std::vector<std::string>& files) {
+  for (const auto& in : inputs)
+    for (const std::string& name : files) {
+      std::error_code ec;
+      if (std::filesystem::exists(out_dir / name, ec) &&
+          std::filesystem::equivalent(in, out_dir / name, ec))
+        throw UserError(in.string(), "",
+                        "is an input of this run, and the run would overwrite it with its " + name,
+                        "keep the run's inputs outside --out " + out_dir.string());
+    }
+}
+
 std::vector<std::filesystem::path> spec_inputs(const spec::LoadedSpec& spec) {
   std::vector<std::filesystem::path> inputs{spec.path};
   for (const auto& p : io::input_file_paths(spec.resolved, spec.path.parent_path()))
@@ -121,14 +144,15 @@ void check_thread_count(int threads) {
                         ", got " + std::to_string(threads));
 }
 
-void check_seed_text(const std::string& text) {
-  if (text.empty()) return;
+std::string canonical_seed(const std::string& text) {
+  if (text.empty()) return text;
   std::uint64_t seed = 0;
   const char* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(text.data(), end, seed);
   if (ec != std::errc() || ptr != end || seed > 9007199254740991ULL)
     throw UserError("", "--seed",
                     "expected an integer 0 to 9007199254740991, got \"" + text + "\"");
+  return std::to_string(seed);
 }
 
 std::string one_line(const std::string& text) {

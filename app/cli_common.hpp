@@ -40,6 +40,9 @@ void validate_document(const nlohmann::json& doc, const std::filesystem::path& p
 // one of the files `outputs` that the run writes into `out_dir`, not an existing file unless
 // `force`, and in a writable directory, or in `out_dir` or a directory above it (which the run
 // creates). `given`: the option was on the command line (an empty value is an error).
+// A CLI11 check for --out and other directory arguments: the empty string is refused.
+const CLI::Validator& non_empty_path();
+
 void check_report_path(const std::string& option, bool given, const std::string& path, bool force,
                        const std::filesystem::path& out_dir,
                        const std::vector<std::filesystem::path>& inputs,
@@ -47,6 +50,12 @@ void check_report_path(const std::string& option, bool given, const std::string&
 
 // The spec file and the files it reads (model, gait CSV): the inputs a report may not replace.
 std::vector<std::filesystem::path> spec_inputs(const spec::LoadedSpec& spec);
+
+// Refuses a run whose output `files` in `out_dir` would overwrite one of its `inputs` (a gait
+// table named timeseries.csv inside --out, under --force).
+void check_inputs_not_outputs(const std::filesystem::path& out_dir,
+                              const std::vector<std::filesystem::path>& inputs,
+                              const std::vector<std::string>& files);
 
 // The warning of a campaign (or a replay of one) whose spec does not say how to perturb.
 inline constexpr const char* kNoCampaignPerturbation =
@@ -58,9 +67,10 @@ inline constexpr int kMaxThreads = 1024;
 // Throws UserError for a --threads value outside 0 (all hardware threads) … kMaxThreads.
 void check_thread_count(int threads);
 
-// Throws UserError naming --seed unless `text` is empty or a decimal integer 0 … 2^53 − 1 (the
+// --seed's text as the JSON integer it sets /campaign/seed to ("07" → "7"; "" stays ""). Throws
+// UserError naming --seed unless `text` is empty or a decimal integer 0 … 2^53 − 1 (the
 // schema's range of /campaign/seed: every such seed is exact in JSON).
-void check_seed_text(const std::string& text);
+std::string canonical_seed(const std::string& text);
 
 // The message of an error as one line for stderr (control characters escaped).
 std::string one_line(const std::string& text);

@@ -134,7 +134,7 @@ int run_merge(const MergeOptions& o) {
   const std::vector<std::string> finals{"samples.csv", "summary.json", "sensitivity.csv",
                                         "manifest.json"};
   check_report_path("--junit", o.junit_given, o.junit_file, o.force, out, inputs, finals);
-  io::prepare_output_dir(out, o.force, finals);
+  io::prepare_output_dir(out, o.force, finals, "merge");
   // Rows in shard order are rows in index order: the shards are contiguous slices. Every row
   // is checked before the merged file exists, so a bad shard leaves nothing behind.
   {
@@ -236,7 +236,9 @@ void add_merge_command(CLI::App& root, Context& ctx) {
   auto o = std::make_shared<MergeOptions>();
   CLI::App* sub = root.add_subcommand(
       "merge", "Combine the shard directories of a Monte Carlo campaign into one result");
-  sub->add_option("out", o->out_dir, "Output directory of the merged campaign")->required();
+  sub->add_option("out", o->out_dir, "Output directory of the merged campaign")
+      ->required()
+      ->check(non_empty_path());
   sub->add_option("shards", o->shard_dirs, "Shard directories (montecarlo --shard K/N --out …)")
       ->required();
   sub->add_option("--junit", o->junit_file, "Also write the checks as a JUnit XML report");

@@ -94,7 +94,13 @@ int run_model(ModelOptions& o) {
   const VectorN v = o.v.empty() ? qd : to_vector(o.v, n, "/v", source);
   const VectorN a = to_vector(o.a, n, "/a", source);
 
-  const model::Parameterization params = model::make_parameterization(m);
+  const model::Parameterization params = [&] {
+    try {
+      return model::make_parameterization(m);
+    } catch (const UserError& e) {
+      throw UserError(o.file, e.pointer(), e.message(), e.hint());
+    }
+  }();
   const ParamVector pi = model::standard_parameters(m, params.layout);
   const ParamVector theta = model::base_from_standard(params.base, pi);
   model::Workspace ws(m);

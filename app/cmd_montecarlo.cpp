@@ -95,8 +95,8 @@ int run_montecarlo(const MonteCarloOptions& o) {
   const ProgressMode progress_mode = parse_progress_mode(o.progress);
   std::vector<std::string> sets = o.sets;
   if (o.samples > 0) sets.push_back("/campaign/samples=" + std::to_string(o.samples));
-  check_seed_text(o.seed);
-  if (!o.seed.empty()) sets.push_back("/campaign/seed=" + o.seed);
+  const std::string seed = canonical_seed(o.seed);
+  if (!seed.empty()) sets.push_back("/campaign/seed=" + seed);
   const spec::LoadedSpec spec = spec::load_experiment(o.spec_file, sets);
   const spec::LoadedCampaign loaded = spec::build_campaign(spec);
   const campaign::CampaignPlan& plan = loaded.plan;
@@ -133,6 +133,7 @@ int run_montecarlo(const MonteCarloOptions& o) {
   // A resume repeats the same command, so it may rewrite its own report.
   check_report_path("--junit", o.junit_given, o.junit_file, o.force || o.resume, out,
                     spec_inputs(spec), all);
+  check_inputs_not_outputs(out, spec_inputs(spec), all);
   // What is already in the directory decides between a fresh start and a resume; nobody else
   // may be changing it meanwhile.
   if (fs::is_directory(out)) io::lock_output_dir(out);
@@ -180,7 +181,7 @@ int run_montecarlo(const MonteCarloOptions& o) {
       throw UserError(out.string(), "",
                       "an interrupted campaign is here (" + std::string(kPartial) + ")",
                       "continue it with the same command and --resume, or start over with --force");
-    io::prepare_output_dir(out, o.force, o.resume ? finals : all);
+    io::prepare_output_dir(out, o.force, o.resume ? finals : all, "montecarlo");
     // A forced restart must not leave the old campaign's reports beside the new samples.
     if (o.force)
       for (const auto& f : all) fs::remove(out / f);
@@ -215,9 +216,9 @@ int run_montecarlo(const MonteCarloOptions& o) {
   if (outcome.interrupted) {
     const int sig = interrupt.signal_number();
     report_note(progress_mode, "interrupted",
-                "interrupted after sample " + std::to_string(outcome.next_index) + " of [" +
+                "interrupted before sample " + std::to_string(outcome.next_index) + " of [" +
                     std::to_string(range.first) + ", " + std::to_string(range.end) +
-                    "); finished samples are in " + (out / kPartial).string() +
+                    "); the finished samples are in " + (out / kPartial).string() +
                     "; continue with the same command and --resume");
     return 128 + (sig > 0 ? sig : 2);
   }
@@ -246,7 +247,8 @@ void add_montecarlo_command(CLI::App& root, Context& ctx) {
   // Given twice, the last value wins (a script may append to a stored command line).
   for (const char* name : {"--samples", "--seed", "--threads"})
     sub->get_option(name)->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-  sub->add_option("--out", o->out_dir, "Output directory (default: results/<name>_montecarlo)");
+  sub->add_option("--out", o->out_dir, "Output directory (default: results/<name>_montecarlo)")
+      ->check(non_empty_path());
   sub->add_option("--shard", o->shard, "Run only slice K of N (K/N) for `rpbc merge`");
   sub->add_option("--progress", o->progress, "auto, bar, jsonl (stderr) or none");
   sub->add_option("--junit", o->junit_file, "Also write the checks as a JUnit XML report");

@@ -19,6 +19,7 @@
 #include "io/optimize_report.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
+#include "io/run_report.hpp"
 #include "io/sha256.hpp"
 #include "optimize/pareto_sweep.hpp"
 #include "spec/json_file.hpp"
@@ -54,7 +55,10 @@ std::string identity_header(const nlohmann::json& resolved, const fs::path& spec
   }
   // The files it reads count too: a changed model must not reuse the old model's outcomes.
   id["inputs_sha256"] = io::input_file_hashes(resolved, spec_dir);
-  return nlohmann::json{{"rpbc_evaluations", "1"}, {"spec_sha256", io::sha256_hex(id.dump())}}
+  return nlohmann::json{
+             {"rpbc_evaluations", "1"},
+             {"spec_sha256",
+              io::sha256_hex(id.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace))}}
              .dump() +
          "\n";
 }
@@ -81,6 +85,8 @@ int run_optimize(const OptimizeOptions& o) {
     sets.push_back("/optimize/max_evaluations=" + std::to_string(o.max_evaluations));
   }
   const spec::LoadedSpec spec = spec::load_experiment(o.spec_file, sets);
+  // The metric terms' pointers, and the checks that `rpbc simulate best.json` will apply.
+  io::validate_check_metrics(spec);
   optimize::OptimizationPlan plan = spec::build_optimization(spec);
   if (o.pareto && !plan.pareto)
     throw UserError(spec.path.string(), "/optimize", "--pareto needs /optimize/pareto");
@@ -106,7 +112,8 @@ int run_optimize(const OptimizeOptions& o) {
         out.string(), "",
         "not an optimisation directory: it holds no " + std::string(kLog) + " or " + kLogPartial,
         "use another --out, or drop --resume");
-  io::prepare_output_dir(out, o.force || o.resume, o.resume ? std::vector<std::string>{} : files);
+  io::prepare_output_dir(out, o.force || o.resume, o.resume ? std::vector<std::string>{} : files,
+                         "optimize");
   // --force starts afresh: the old results must not sit next to a new, unfinished run.
   if (o.force)
     for (const auto& f : files) fs::remove(out / f);
@@ -198,11 +205,14 @@ int run_optimize(const OptimizeOptions& o) {
                    {"message", r.solver.message},
                    {"constraint_method", r.solver.constraint_method},
                    {"evaluations", r.solver.evaluations}};
-    // The solver's best (feasible first, then least violation or lowest J), among which the
-    // initial point, which NLopt requests first.
-    if (!r.best_unit.empty()) {
+    // The solver's best (succeeded first, then feasible, then least violation or lowest J),
+    // unless the initial point ranks before it: NLopt need not evaluate x0 itself (DIRECT
+    // does not, BOBYQA moves it off the bounds).
+    if (!r.best_unit.empty() && !optimize::ranks_before(initial, r.best)) {
       best = r.best;
       best_unit = r.best_unit;
+    } else if (!r.best_unit.empty()) {
+      solver_json["message"] = r.solver.stop_reason + "; the initial point stayed the best";
     }
   }
   if (interrupted) {
@@ -285,7 +295,8 @@ int run_optimize(const OptimizeOptions& o) {
       {"spec", spec.path.string()},
       {"set", spec.overrides},
       {"resolved_spec", spec.resolved},
-      {"resolved_spec_sha256", io::sha256_hex(spec.resolved.dump())},
+      {"resolved_spec_sha256", io::sha256_hex(spec.resolved.dump(
+                                   -1, ' ', false, nlohmann::json::error_handler_t::replace))},
       {"inputs_sha256", io::input_file_hashes(spec.resolved, spec.path.parent_path())},
       {"started_utc", started},
       {"finished_utc", io::utc_timestamp_now()},
@@ -325,7 +336,8 @@ void add_optimize_command(CLI::App& root, Context& ctx) {
   sub->add_option("spec", o->spec_file,
                   "Experiment spec (JSON) with /controller/schedule and /optimize")
       ->required();
-  sub->add_option("--out", o->out_dir, "Output directory (default: results/<name>_optimize)");
+  sub->add_option("--out", o->out_dir, "Output directory (default: results/<name>_optimize)")
+      ->check(non_empty_path());
   sub->add_option("--threads", o->threads, "Threads for the ensemble members (default 0: all)");
   sub->add_option("--max-evaluations", o->max_evaluations, "Sets /optimize/max_evaluations")
       ->check(CLI::Range(1L, 1000000L));
@@ -333,9 +345,11 @@ void add_optimize_command(CLI::App& root, Context& ctx) {
       sub->add_flag("--resume", o->resume, "Continue an interrupted optimisation in --out");
   sub->add_flag("--force", o->force, "Overwrite results already in the output directory")
       ->excludes(resume);
-  sub->add_flag("--pareto", o->pareto, "Sweep /optimize/pareto into a Pareto front");
+  CLI::Option* pareto =
+      sub->add_flag("--pareto", o->pareto, "Sweep /optimize/pareto into a Pareto front");
   sub->add_flag("--evaluate", o->evaluate_only, "Only evaluate the spec's own schedule")
-      ->excludes(resume);
+      ->excludes(resume)
+      ->excludes(pareto);
   sub->add_flag("--quiet", o->quiet, "Print nothing but warnings and errors");
   add_set_option(*sub, o->sets);
   sub->callback([o, &ctx] { ctx.exit_code = run_optimize(*o); });

@@ -8,6 +8,7 @@
 
 #include "campaign/sample_runner.hpp"
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_writer.hpp"
 #include "io/json_output.hpp"
@@ -44,13 +45,19 @@ class CsvSink : public sim::TimeseriesSink {
   std::optional<io::CsvWriter> writer_;
 };
 
+// A run stopped by SIGINT/SIGTERM writes nothing; the exit code is 128 + the signal.
+int interrupted_exit(const InterruptGuard& interrupt, const std::filesystem::path& out) {
+  std::cerr << "rpbc: interrupted: nothing written to " << out.string() << '\n';
+  return 128 + interrupt.signal_number();
+}
+
 int run_simulate(const SimulateOptions& o) {
   std::vector<std::string> sets = o.sets;
-  check_seed_text(o.seed);
-  if (!o.seed.empty()) {
+  const std::string seed = canonical_seed(o.seed);
+  if (!seed.empty()) {
     if (o.sample < 0)
       throw UserError("", "--seed", "--seed selects a campaign's sample: give --sample too");
-    sets.push_back("/campaign/seed=" + o.seed);
+    sets.push_back("/campaign/seed=" + seed);
   }
   const spec::LoadedSpec spec = spec::load_experiment(o.spec_file, sets);
   io::validate_check_metrics(spec);
@@ -79,12 +86,15 @@ int run_simulate(const SimulateOptions& o) {
   // from an older run, and an interrupted run leaves the older results whole.
   const std::vector<std::string> files{"summary.json", "manifest.json", "timeseries.csv"};
   check_report_path("--junit", o.junit_given, o.junit_file, o.force, out, spec_inputs(spec), files);
-  io::prepare_output_dir(out, o.force, files);
+  check_inputs_not_outputs(out, spec_inputs(spec), files);
+  io::prepare_output_dir(out, o.force, files, "simulate");
   for (const auto& w : spec.warnings) std::cerr << "rpbc: warning: " << w << '\n';
   if (o.sample >= 0 && !spec.has_campaign_perturbation)
     std::cerr << "rpbc: warning: " << kNoCampaignPerturbation << '\n';
 
   const std::string started = io::utc_timestamp_now();
+  // SIGINT/SIGTERM stop the run: nothing of it is written, older results stay whole.
+  InterruptGuard interrupt;
   sim::RunResult result;
   std::vector<io::WrittenFile> written;
   if (draw && !draw->physical) {
@@ -96,11 +106,13 @@ int run_simulate(const SimulateOptions& o) {
   } else if (spec.write_timeseries) {
     io::AtomicFile ts(out / "timeseries.csv");
     CsvSink sink(ts.stream());
-    result = sim::simulate(*experiment, &sink);
+    result = sim::simulate(*experiment, &sink, interrupt.flag());
+    if (interrupt.signal_number() != 0) return interrupted_exit(interrupt, out);
     ts.commit();
     written.push_back({"timeseries.csv", io::sha256_file_hex(out / "timeseries.csv")});
   } else {
-    result = sim::simulate(*experiment, nullptr);
+    result = sim::simulate(*experiment, nullptr, interrupt.flag());
+    if (interrupt.signal_number() != 0) return interrupted_exit(interrupt, out);
   }
   result.warnings.insert(result.warnings.begin(), spec.warnings.begin(), spec.warnings.end());
   nlohmann::json summary = io::summary_json(*experiment, plant, result);
@@ -170,7 +182,8 @@ void add_simulate_command(CLI::App& root, Context& ctx) {
   CLI::App* sub =
       root.add_subcommand("simulate", "Simulate one closed-loop experiment and write its reports");
   sub->add_option("spec", o->spec_file, "Experiment spec (JSON)")->required();
-  sub->add_option("--out", o->out_dir, "Output directory (default: results/<spec name>)");
+  sub->add_option("--out", o->out_dir, "Output directory (default: results/<spec name>)")
+      ->check(non_empty_path());
   sub->add_option("--junit", o->junit_file, "Also write the checks as a JUnit XML report");
   sub->add_flag("--force", o->force, "Overwrite results already in the output directory");
   sub->add_flag("--quiet", o->quiet, "Print nothing but warnings and errors");

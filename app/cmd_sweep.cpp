@@ -69,8 +69,8 @@ void print_grid(const sweep::SweepRequest& request, const std::vector<sweep::Swe
 int run_sweep(const SweepOptions& o) {
   const ProgressMode progress_mode = parse_progress_mode(o.progress);
   check_thread_count(o.threads);
-  check_seed_text(o.seed);
-  if (!o.seed.empty() && o.samples == 0)
+  const std::string seed = canonical_seed(o.seed);
+  if (!seed.empty() && o.samples == 0)
     throw UserError("", "--seed", "--seed is the campaign's master seed: give --samples too");
   sweep::SweepRequest request;
   request.spec_file = o.spec_file;
@@ -92,7 +92,7 @@ int run_sweep(const SweepOptions& o) {
     }
   }
   request.samples = o.samples;
-  request.seed = o.seed;
+  request.seed = seed;
   const std::vector<sweep::SweepPoint> points = sweep::load_points(request);
   if (o.dry_run) {
     print_grid(request, points);
@@ -155,7 +155,7 @@ int run_sweep(const SweepOptions& o) {
   }
   const bool resuming = o.resume && fs::exists(partial);
   if (!resuming) {
-    io::prepare_output_dir(out, o.force, outputs);
+    io::prepare_output_dir(out, o.force, outputs, "sweep");
     // A forced restart must not leave an earlier sweep's points beside the new ones.
     if (o.force)
       for (const auto& f : outputs) fs::remove_all(out / f);
@@ -234,7 +234,8 @@ void add_sweep_command(CLI::App& root, Context& ctx) {
   sub->add_option("--threads", o->threads, "Worker threads (default 0: all hardware threads)");
   for (const char* name : {"--samples", "--seed", "--threads"})
     sub->get_option(name)->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-  sub->add_option("--out", o->out_dir, "Output directory (default: results/<name>_sweep)");
+  sub->add_option("--out", o->out_dir, "Output directory (default: results/<name>_sweep)")
+      ->check(non_empty_path());
   sub->add_option("--progress", o->progress, "auto, bar, jsonl (stderr) or none");
   sub->add_flag("--dry-run", o->dry_run, "Validate every point, print the grid and stop");
   CLI::Option* force =

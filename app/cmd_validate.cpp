@@ -3,7 +3,11 @@
 #include <iostream>
 #include <memory>
 
+#include "campaign/aggregate.hpp"
 #include "commands.hpp"
+#include "io/run_report.hpp"
+#include "spec/campaign_loader.hpp"
+#include "spec/experiment_loader.hpp"
 #include "spec/json_file.hpp"
 #include "spec/overrides.hpp"
 #include "spec/schema.hpp"
@@ -24,6 +28,17 @@ int run_validate(const ValidateOptions& opt) {
       spec::apply_overrides(doc, opt.sets, "--set");
       const std::string kind = spec::detect_document_kind(doc, file);
       validate_document(doc, file, kind, opt.sets);
+      // A spec is built as a run would build it: its model and gait files, its checks' metrics,
+      // its campaign block, so that what validate passes, simulate and montecarlo accept.
+      if (kind == "spec") {
+        const spec::LoadedSpec spec = spec::load_experiment(file, opt.sets);
+        io::validate_check_metrics(spec);
+        if (spec.resolved.contains("campaign")) {
+          const spec::LoadedCampaign loaded = spec::build_campaign(spec);
+          campaign::validate_campaign_checks(loaded.plan.layout, spec.checks,
+                                             loaded.campaign_checks, spec.path.string());
+        }
+      }
       std::cout << "ok: " << file << " (" << kind << ")\n";
     } catch (const UserError& e) {
       std::cerr << "rpbc: error: " << one_line(e.what()) << '\n';

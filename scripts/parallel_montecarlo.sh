@@ -7,10 +7,11 @@
 #     -- --samples 2000
 #
 # Shards go to OUT/shard_K, the merged campaign to OUT/merged. Uses GNU parallel when it is
-# installed, otherwise xargs -P. Re-running continues unfinished shards (--resume).
+# installed, otherwise xargs -P. Re-running continues unfinished shards (--resume). The exit
+# code is the merge's (0, or 3 when a sample or check failed), 1 when a shard did not finish.
 set -euo pipefail
 if [ $# -lt 3 ]; then
-  sed -n '2,10p' "$0" >&2
+  sed -n '2,11p' "$0" >&2
   exit 2
 fi
 spec="$1" out="$2" shards="$3"
@@ -27,19 +28,27 @@ run_shard() {  # K
 extra=("$@")
 export -f run_shard
 export rpbc spec shards out
-status=0
+# parallel and xargs cannot export arrays: the extra arguments go through a quoted string
+# (empty when there are none: printf '%q ' with no argument would make one empty argument).
+extra_q=""
+if [ $# -gt 0 ]; then extra_q="$(printf '%q ' "$@")"; fi
+export extra_q
 if command -v parallel >/dev/null; then
-  # parallel cannot export arrays: pass the extra arguments through a quoted string.
-  extra_q="$(printf '%q ' "$@")"
-  export extra_q
-  seq 1 "$shards" | parallel -j "$jobs" 'eval "extra=($extra_q)"; run_shard {}' || status=$?
+  seq 1 "$shards" | parallel -j "$jobs" 'eval "extra=($extra_q)"; run_shard {}' || true
 else
-  extra_q="$(printf '%q ' "$@")"
-  export extra_q
-  seq 1 "$shards" | xargs -P "$jobs" -I{} bash -c 'eval "extra=($extra_q)"; run_shard {}' ||
-    status=$?
+  seq 1 "$shards" | xargs -P "$jobs" -I{} bash -c 'eval "extra=($extra_q)"; run_shard {}' || true
 fi
-# Exit code 3 (a failed sample or check) still leaves a complete shard; anything else does not.
+# Exit code 3 (a failed sample or check) still leaves a complete shard (its manifest.json is
+# written last); any other failure does not, and the merge would only refuse it.
 shard_dirs=()
-for k in $(seq 1 "$shards"); do shard_dirs+=("$out/shard_$k"); done
-"$rpbc" merge "$out/merged" "${shard_dirs[@]}" --force
+unfinished=0
+for k in $(seq 1 "$shards"); do
+  shard_dirs+=("$out/shard_$k")
+  if [ ! -f "$out/shard_$k/manifest.json" ]; then
+    echo "parallel_montecarlo.sh: shard $k of $shards did not finish: re-run this command" \
+      "to continue it" >&2
+    unfinished=1
+  fi
+done
+if [ "$unfinished" -ne 0 ]; then exit 1; fi
+exec "$rpbc" merge "$out/merged" "${shard_dirs[@]}" --force

@@ -1,5 +1,6 @@
 // `rpbc montecarlo` and `rpbc merge` end to end: the same bytes for any thread count, any
 // sharding and after an interruption; replayed samples; failures and checks in exit codes.
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -433,6 +434,22 @@ TEST_CASE("the Slurm job-array and parallel scripts reproduce the single run",
                           " 3 2 -- " + extra + " >/dev/null";
   REQUIRE(std::system(par.c_str()) == 0);
   require_same_results(base / "single", base / "par" / "merged");
+
+  // Without extra arguments (the spec says it all): the shards get none, not an empty one.
+  auto doc = nlohmann::json::parse(read_all(spec));
+  doc["model"] = source_path("experiments/models/prosthesis_test_robot.json").string();
+  doc["reference"]["gait_csv"] = source_path("experiments/data/winter_stride.csv").string();
+  doc["campaign"]["samples"] = 5;
+  doc["duration_s"] = 0.3;
+  doc["output"]["impedance_fit_start_s"] = 0.1;
+  const fs::path own = base / "own_spec.json";
+  std::ofstream(own) << doc.dump(2);
+  const std::string bare =
+      env + "bash " + shell_quote(source_path("scripts/parallel_montecarlo.sh").string()) + " " +
+      shell_quote(own.string()) + " " + shell_quote((base / "bare").string()) + " 2 >/dev/null";
+  REQUIRE(std::system(bare.c_str()) == 0);
+  CHECK(read_all(base / "single" / "samples.csv") ==
+        read_all(base / "bare" / "merged" / "samples.csv"));
 }
 
 TEST_CASE("the shipped campaigns are the paper's specs plus a campaign block", "[montecarlo]") {

@@ -306,3 +306,61 @@ TEST_CASE("a three-objective Chebyshev sweep gives a non-dominated front", "[cli
   // 3 anchors, then the lattice's 3 interior-or-edge weights of 2 divisions (corners skipped).
   CHECK(ps["runs"].size() == 6);
 }
+
+TEST_CASE("the best counts the initial point, and a failed run never beats a succeeded one",
+          "[cli][optimize]") {
+  const fs::path base = cli_temp_dir() / "opt_best_rank";
+  fs::remove_all(base);
+  // DIRECT never evaluates x0 itself; in three evaluations it finds nothing better.
+  const Run direct = run_rpbc(balanced_args(3, "--set '/optimize/algorithm=\"GN_DIRECT_L\"'") +
+                              out_arg(base / "direct"));
+  REQUIRE(direct.exit_code == 0);
+  const auto s = json_file(base / "direct" / "summary.json");
+  CHECK(s["best"]["objective"].get<double>() <= s["initial"]["objective"].get<double>());
+  CHECK(s["improvement"]["relative"].get<double>() >= 0);
+  CHECK_THAT(s["solver"]["message"].get<std::string>(),
+             Catch::Contains("the initial point stayed the best"));
+
+  // A kinetic-energy bound that some candidates cross, and a failure penalty below every
+  // succeeded J: the best is still a succeeded run.
+  const Run penalised =
+      run_rpbc(balanced_args(30,
+                             "--set /integrator/max_kinetic_energy_J=3.74 "
+                             "--set /optimize/failure_penalty=0.5 --set /duration_s=0.6") +
+               out_arg(base / "penalised"));
+  REQUIRE(penalised.exit_code == 0);
+  const auto p = json_file(base / "penalised" / "summary.json");
+  const std::string history = read_all(base / "penalised" / "history.csv");
+  REQUIRE(history.find(",failed,") != std::string::npos);  // the setting does fail some runs
+  CHECK(p["best"]["status"] == "ok");
+}
+
+TEST_CASE("optimize refuses settings NLopt would reject, and checks it cannot honour",
+          "[cli][optimize]") {
+  const fs::path base = cli_temp_dir() / "opt_refusals";
+  fs::remove_all(base);
+  struct Case {
+    std::string args, expected;
+  } cases[] = {
+      // BOBYQA needs 2·step ≤ the unit range (NLopt's INVALID_ARGS once reported J = 0).
+      {balanced_args(4, "--set /optimize/initial_step=0.6"), "/optimize/initial_step"},
+      {balanced_args(4,
+                     "--set '/checks=[{\"metric\":\"/contacts/toe/peak_normal_forc\","
+                     "\"max\":10}]'"),
+       "/checks/0/metric"},
+      {balanced_args(4,
+                     "--set '/optimize/objective/terms/0={\"kind\":\"metric\","
+                     "\"pointer\":\"/nonexistent\"}'"),
+       "/optimize/objective/terms/0/pointer"},
+      {pareto_args("--evaluate"), "--pareto excludes --evaluate"},
+  };
+  int i = 0;
+  for (const auto& c : cases) {
+    const fs::path out = base / std::to_string(i++);
+    const Run r = run_rpbc(c.args + out_arg(out));
+    INFO(c.args << "\n" << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Catch::Contains(c.expected));
+    CHECK((!fs::exists(out) || fs::is_empty(out)));
+  }
+}

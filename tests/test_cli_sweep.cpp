@@ -287,18 +287,6 @@ void leave_partial_identity(const fs::path& whole, const fs::path& dir) {
   std::ofstream(dir / "sweep.partial.json") << id.dump();
 }
 
-// Runs rpbc ARGS --out DIR in the background, sends SIGINT once the shell test `ready` holds
-// (polled every 5 ms), and returns its exit code; its stderr is in DIR.err.
-int interrupt_when(const std::string& args, const fs::path& dir, const std::string& ready) {
-  const std::string script = shell_quote(RPBC_BINARY) + " " + args + out_arg(dir) +
-                             " >/dev/null 2>" + shell_quote(dir.string() + ".err") +
-                             " & pid=$!; for i in $(seq 1 4000); do " + ready +
-                             " && break; sleep 0.005; done; kill -INT $pid; wait $pid; echo $? > " +
-                             shell_quote(dir.string() + ".rc");
-  REQUIRE(std::system(("bash -c " + shell_quote(script) + " 2>/dev/null").c_str()) == 0);
-  return std::stoi(read_all(dir.string() + ".rc"));
-}
-
 }  // namespace
 
 TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[cli][sweep]") {

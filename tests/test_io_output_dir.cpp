@@ -24,7 +24,7 @@ const std::vector<std::string> kFiles = {"summary.json", "timeseries.csv"};
 TEST_CASE("io: prepare_output_dir creates the directory and its parents", "[io]") {
   ScratchDir dir("outdir_create");
   const fs::path out = dir.path / "a" / "b";
-  prepare_output_dir(out, false, kFiles);
+  prepare_output_dir(out, false, kFiles, "simulate");
   CHECK(fs::is_directory(out));
   CHECK(fs::is_empty(out));  // the write probe is removed
 }
@@ -33,7 +33,7 @@ TEST_CASE("io: prepare_output_dir refuses existing results without force", "[io]
   ScratchDir dir("outdir_existing");
   std::ofstream(dir.path / "summary.json") << "{}\n";
   try {
-    prepare_output_dir(dir.path, false, kFiles);
+    prepare_output_dir(dir.path, false, kFiles, "simulate");
     FAIL("expected a UserError");
   } catch (const rpbc::UserError& e) {
     CHECK(e.file() == dir.path.string());
@@ -45,34 +45,61 @@ TEST_CASE("io: prepare_output_dir refuses existing results without force", "[io]
 TEST_CASE("io: prepare_output_dir accepts existing results with force", "[io]") {
   ScratchDir dir("outdir_force");
   std::ofstream(dir.path / "summary.json") << "{}\n";
-  CHECK_NOTHROW(prepare_output_dir(dir.path, true, kFiles));
+  CHECK_NOTHROW(prepare_output_dir(dir.path, true, kFiles, "simulate"));
   CHECK(fs::exists(dir.path / "summary.json"));  // overwriting is the writers' job, later
 }
 
 TEST_CASE("io: prepare_output_dir ignores unrelated files", "[io]") {
   ScratchDir dir("outdir_unrelated");
   std::ofstream(dir.path / "notes.txt") << "mine\n";
-  CHECK_NOTHROW(prepare_output_dir(dir.path, false, kFiles));
+  CHECK_NOTHROW(prepare_output_dir(dir.path, false, kFiles, "simulate"));
+}
+
+TEST_CASE("io: prepare_output_dir refuses another command's results, even with force", "[io]") {
+  ScratchDir dir("outdir_foreign");
+  std::ofstream(dir.path / "samples.csv") << "index\n";
+  for (bool force : {false, true}) {
+    try {
+      prepare_output_dir(dir.path, force, kFiles, "simulate");
+      FAIL("a campaign's directory was accepted");
+    } catch (const rpbc::UserError& e) {
+      CHECK_THAT(e.what(), Catch::Contains("Monte Carlo campaign (samples.csv)"));
+      CHECK_THAT(e.what(), Catch::Contains("choose another --out"));
+    }
+  }
+  // The commands that write samples.csv take it; a merge does not take an interrupted
+  // campaign's partial log, which only montecarlo --resume continues.
+  CHECK_NOTHROW(prepare_output_dir(dir.path, true, {"samples.csv"}, "montecarlo"));
+  CHECK_NOTHROW(prepare_output_dir(dir.path, true, {"samples.csv"}, "merge"));
+  std::ofstream(dir.path / "samples.csv.partial") << "index\n";
+  CHECK_THROWS_AS(prepare_output_dir(dir.path, true, {"samples.csv"}, "merge"), rpbc::UserError);
+  CHECK_NOTHROW(prepare_output_dir(dir.path, true, {"samples.csv"}, "montecarlo"));
+  // A sweep's point directories mark it too.
+  ScratchDir sweep("outdir_foreign_sweep");
+  fs::create_directories(sweep.path / "points");
+  CHECK_THROWS_AS(prepare_output_dir(sweep.path, true, {"samples.csv"}, "montecarlo"),
+                  rpbc::UserError);
+  CHECK_NOTHROW(prepare_output_dir(sweep.path, true, {"sweep.csv"}, "sweep"));
 }
 
 TEST_CASE("io: prepare_output_dir rejects a path that is not a directory", "[io]") {
   ScratchDir dir("outdir_notdir");
   const fs::path file = dir.path / "file";
   std::ofstream(file) << "x";
-  CHECK_THROWS_AS(prepare_output_dir(file, true, kFiles), rpbc::UserError);
-  CHECK_THROWS_AS(prepare_output_dir(file / "sub", true, kFiles), rpbc::UserError);
+  CHECK_THROWS_AS(prepare_output_dir(file, true, kFiles, "simulate"), rpbc::UserError);
+  CHECK_THROWS_AS(prepare_output_dir(file / "sub", true, kFiles, "simulate"), rpbc::UserError);
 }
 
 TEST_CASE("io: prepare_output_dir rejects an unwritable directory", "[io]") {
   ScratchDir dir("outdir_unwritable");
   if (::geteuid() == 0) {
     // Root ignores permission bits; /proc/self is a directory nobody can create files in.
-    CHECK_THROWS_AS(prepare_output_dir("/proc/self", false, {}), rpbc::UserError);
+    CHECK_THROWS_AS(prepare_output_dir("/proc/self", false, {}, "simulate"), rpbc::UserError);
     return;
   }
   const fs::path ro = dir.path / "ro";
   fs::create_directory(ro);
   fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
-  CHECK_THROWS_AS(prepare_output_dir(ro, false, kFiles), rpbc::UserError);
+  CHECK_THROWS_AS(prepare_output_dir(ro, false, kFiles, "simulate"), rpbc::UserError);
   fs::permissions(ro, fs::perms::owner_all);
 }

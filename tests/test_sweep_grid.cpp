@@ -33,10 +33,10 @@ TEST_CASE("sweep grid: cartesian product with the first axis slowest", "[sweep]"
 }
 
 TEST_CASE("sweep grid: values are parsed exactly as --set parses them", "[sweep]") {
-  const auto axes = parse_axes({"/v=40,2.5e-3,true,null,\"7\",abc,[1 2]"});
+  const auto axes = parse_axes({"/v=40,2.5e-3,true,null,\"7\",abc,2link"});
   const auto points = sweep::axes_json(axes).at(0).at("values");
   const nlohmann::json expected =
-      nlohmann::json::array({40, 2.5e-3, true, nullptr, "7", "abc", "[1 2]"});
+      nlohmann::json::array({40, 2.5e-3, true, nullptr, "7", "abc", "2link"});
   CHECK(points == expected);
   for (long i = 0; i < sweep::grid_size(axes); ++i) {
     nlohmann::json by_set = nlohmann::json::object();
@@ -46,6 +46,19 @@ TEST_CASE("sweep grid: values are parsed exactly as --set parses them", "[sweep]
   }
   CHECK(spec::parse_override_value("40").is_number_integer());
   CHECK(spec::parse_override_value("4e1").is_number_float());
+  // Text meant as JSON that is not is a mistake, not a string: 1e400 overflows, 05 has a
+  // leading zero, [1 2] lacks a comma; and the reports cannot hold bytes that are not UTF-8.
+  for (const char* bad : {"1e400", "05", "[1 2]", "{\"a\":}", "\"open", "ab\xff"})
+    CHECK_THROWS_AS(spec::parse_override_value(bad), UserError);
+  try {
+    nlohmann::json doc = nlohmann::json::object();
+    spec::apply_overrides(doc, {"/duration_s=1e400"}, "--set");
+    FAIL("1e400 was accepted");
+  } catch (const UserError& e) {
+    CHECK(e.file() == "--set");
+    CHECK(e.pointer() == "/duration_s");
+    CHECK_THAT(e.message(), Catch::Contains("number overflow"));
+  }
 }
 
 TEST_CASE("sweep grid: malformed --vary arguments are user errors", "[sweep]") {

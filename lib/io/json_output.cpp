@@ -5,7 +5,8 @@
 namespace rpbc::io {
 
 std::string dump_json(const nlohmann::json& j) {
-  return j.dump(2) + "\n";
+  // A file name is bytes, not always UTF-8: such a byte is written as U+FFFD, not an abort.
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 nlohmann::json finite_or_null(double x) {

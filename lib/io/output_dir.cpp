@@ -4,6 +4,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <mutex>
@@ -61,8 +62,38 @@ void lock_output_dir(const fs::path& dir) {
   locked.insert(key);
 }
 
+namespace {
+
+// The files by which a directory is known to hold a command's results, and the commands that
+// own them. Another command's results are never overwritten nor mixed with, even under
+// --force, which replaces only the running command's own.
+struct ResultMarker {
+  const char* file;
+  const char* holds;                // for the message
+  std::vector<std::string> owners;  // the commands that may find it and handle it
+};
+const std::vector<ResultMarker>& result_markers() {
+  static const std::vector<ResultMarker> markers{
+      {"timeseries.csv", "an rpbc simulate run", {"simulate"}},
+      {"samples.csv", "a Monte Carlo campaign", {"montecarlo", "merge"}},
+      {"sensitivity.csv", "a Monte Carlo campaign", {"montecarlo", "merge"}},
+      {"samples.csv.partial", "an interrupted Monte Carlo campaign", {"montecarlo"}},
+      {"campaign.partial.json", "an interrupted Monte Carlo campaign", {"montecarlo"}},
+      {"sweep.csv", "an rpbc sweep", {"sweep"}},
+      {"sweep.partial.json", "an interrupted rpbc sweep", {"sweep"}},
+      {"points", "an rpbc sweep", {"sweep"}},
+      {"history.csv", "an rpbc optimize run", {"optimize"}},
+      {"evaluations.jsonl", "an rpbc optimize run", {"optimize"}},
+      {"evaluations.partial.jsonl", "an interrupted rpbc optimize run", {"optimize"}},
+  };
+  return markers;
+}
+
+}  // namespace
+
 void prepare_output_dir(const fs::path& dir, bool force,
-                        const std::vector<std::string>& files_we_write) {
+                        const std::vector<std::string>& files_we_write,
+                        const std::string& command) {
   std::error_code ec;
   const fs::file_status st = fs::status(dir, ec);
   if (ec && st.type() != fs::file_type::not_found) {
@@ -76,6 +107,16 @@ void prepare_output_dir(const fs::path& dir, bool force,
     throw UserError(dir.string(), "", "cannot create output directory: " + ec.message());
   }
   lock_output_dir(dir);  // before looking at what is there: another run may be writing it
+
+  for (const ResultMarker& m : result_markers()) {
+    if (std::find(m.owners.begin(), m.owners.end(), command) != m.owners.end()) continue;
+    if (exists_no_follow(dir / m.file))
+      throw UserError(
+          dir.string(), "",
+          std::string("this directory holds ") + m.holds + " (" + m.file + "): rpbc " + command +
+              " would mix its results with them",
+          "choose another --out; --force replaces only rpbc " + command + "'s own results");
+  }
 
   std::string existing;
   for (const std::string& name : files_we_write) {

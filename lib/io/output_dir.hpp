@@ -9,9 +9,11 @@ namespace rpbc::io {
 
 // Creates `dir` (and its parents) if needed, locks it (lock_output_dir) and checks that it is a
 // writable directory. If any of `files_we_write` (names relative to `dir`) already exists
-// there, refuses unless `force`. Throws rpbc::UserError naming `dir`.
+// there, refuses unless `force`. Refuses, even with `force`, a directory that holds another
+// command's results (a campaign's samples.csv for `command` "simulate", an interrupted
+// campaign's partial log for "merge", …). Throws rpbc::UserError naming `dir`.
 void prepare_output_dir(const std::filesystem::path& dir, bool force,
-                        const std::vector<std::string>& files_we_write);
+                        const std::vector<std::string>& files_we_write, const std::string& command);
 
 // Takes an exclusive advisory lock (flock) on the existing directory `dir` for the rest of the
 // process, so that two runs never write the same results; a second call for the same

@@ -5,6 +5,7 @@
 #include "io/provenance.hpp"
 #include "io/sha256.hpp"
 #include "spec/error.hpp"
+#include "spec/json_pointer_util.hpp"
 
 namespace rpbc::io {
 
@@ -178,25 +179,48 @@ std::vector<CheckOutcome> evaluate_checks(nlohmann::json& summary,
   return out;
 }
 
+namespace {
+
+// Throws unless `metric` points at a number of the run's summary.json `s`.
+void check_summary_metric(const spec::LoadedSpec& spec, const nlohmann::json& s,
+                          const std::string& metric, const std::string& where) {
+  std::string problem = "no such metric in summary.json";
+  try {
+    if (s.at(nlohmann::json::json_pointer(metric)).is_number()) return;
+    problem = "the metric is not a number";
+  } catch (const std::exception&) {
+  }
+  throw UserError(spec.path.string(), where, problem + ": \"" + metric + "\"",
+                  "metrics look like /joints/<joint>/peak_square_error, "
+                  "/contacts/<point>/peak_normal_force_N, /energy_consumed_J");
+}
+
+// Every {"kind": "metric", "pointer": …} term under `node` (at JSON path `path`).
+void check_metric_terms(const spec::LoadedSpec& spec, const nlohmann::json& s,
+                        const nlohmann::json& node, const std::string& path) {
+  if (node.is_object()) {
+    const auto kind = node.find("kind"), pointer = node.find("pointer");
+    if (kind != node.end() && *kind == "metric" && pointer != node.end() && pointer->is_string())
+      check_summary_metric(spec, s, pointer->get<std::string>(), path + "/pointer");
+    for (const auto& [key, value] : node.items())
+      check_metric_terms(spec, s, value, path + "/" + spec::escape_pointer_token(key));
+  } else if (node.is_array()) {
+    for (std::size_t i = 0; i < node.size(); ++i)
+      check_metric_terms(spec, s, node[i], path + "/" + std::to_string(i));
+  }
+}
+
+}  // namespace
+
 void validate_check_metrics(const spec::LoadedSpec& spec) {
   // The summary's shape depends only on the experiment: joints, points, IC joints.
   const nlohmann::json s = summary_json(spec, skeleton_result(spec.experiment));
-  for (std::size_t i = 0; i < spec.checks.size(); ++i) {
-    const auto& metric = spec.checks[i].metric;
-    bool found = false;
-    std::string problem = "no such metric in summary.json";
-    try {
-      const auto& v = s.at(nlohmann::json::json_pointer(metric));
-      found = v.is_number();
-      if (!found) problem = "the metric is not a number";
-    } catch (const std::exception&) {
-    }
-    if (!found)
-      throw UserError(spec.path.string(), "/checks/" + std::to_string(i) + "/metric",
-                      problem + ": \"" + metric + "\"",
-                      "metrics look like /joints/<joint>/peak_square_error, "
-                      "/contacts/<point>/peak_normal_force_N, /energy_consumed_J");
-  }
+  for (std::size_t i = 0; i < spec.checks.size(); ++i)
+    check_summary_metric(spec, s, spec.checks[i].metric,
+                         "/checks/" + std::to_string(i) + "/metric");
+  // rpbc optimize's metric terms read the same summary.
+  if (const auto it = spec.resolved.find("optimize"); it != spec.resolved.end())
+    check_metric_terms(spec, s, *it, "/optimize");
 }
 
 nlohmann::json manifest_json(const spec::LoadedSpec& spec, const sim::RunResult& r,
@@ -207,7 +231,8 @@ nlohmann::json manifest_json(const spec::LoadedSpec& spec, const sim::RunResult&
   m["spec_file"] = spec.path.string();
   m["set"] = spec.overrides;
   m["resolved_spec"] = spec.resolved;
-  m["resolved_spec_sha256"] = sha256_hex(spec.resolved.dump());
+  m["resolved_spec_sha256"] =
+      sha256_hex(spec.resolved.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   // What the spec's hash does not pin: the contents of the files it reads.
   m["inputs_sha256"] = input_file_hashes(spec.resolved, spec.path.parent_path());
   m["seed"] = spec.plant.seed;

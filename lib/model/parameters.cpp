@@ -7,6 +7,7 @@
 
 #include "model/kinematics.hpp"
 #include "model/regressor.hpp"
+#include "spec/error.hpp"
 
 namespace rpbc::model {
 
@@ -91,6 +92,14 @@ BaseParameters identify_base_parameters(const Model& model, const ParameterLayou
     standard_regressor(model, layout, ws, qd, v, a, Y);
     W.block(s * n, 0, n, p) = Y;
   }
+  // The regressor depends on the geometry and gravity alone: entries past double's range
+  // (gravity or lengths of 1e154 and up) leave no column to keep.
+  if (!std::isfinite(W.squaredNorm()))
+    throw UserError("", "",
+                    "model \"" + model.name +
+                        "\": its dynamics overflow double precision (the regressor at random "
+                        "states is not finite)",
+                    "check the magnitudes of /gravity, the joint placements and the axes");
   // Greedy, in order: keep column c when it is not in the span of the kept columns.
   const double scale = std::max(W.norm(), 1e-300);
   const double tol = 1e-9;
@@ -107,6 +116,10 @@ BaseParameters identify_base_parameters(const Model& model, const ParameterLayou
     base.independent.push_back(c);
   }
   const int nb = static_cast<int>(base.independent.size());
+  if (nb == 0)
+    throw UserError("", "",
+                    "model \"" + model.name + "\": no parameter has any effect on its dynamics",
+                    "a chain needs a mass that moves, or gravity, friction or a spring");
   Eigen::MatrixXd W_base(W.rows(), nb);
   for (int k = 0; k < nb; ++k) W_base.col(k) = W.col(base.independent[k]);
   // K = least-squares coefficients of every standard column on the base columns (identity on

@@ -91,6 +91,7 @@ struct Entry {
 };
 
 bool better(const Entry& a, const Entry& b) {
+  if (a.value.failed != b.value.failed) return !a.value.failed;
   if (a.feasible != b.feasible) return a.feasible;
   if (!a.feasible && a.violation != b.violation) return a.violation < b.violation;
   return objective_less(a.value.objective, b.value.objective);
@@ -457,7 +458,8 @@ SolverResult minimize(const SolverOptions& options, const std::vector<double>& l
   result.evaluations = problem.evaluations();
   result.nlopt_code = code;
   result.code_name = nlopt_result_to_string(static_cast<nlopt_result>(code));
-  result.message = describe(code, detail);
+  result.stop_reason = describe(code, detail);
+  result.message = result.stop_reason;
   if (const Entry* best = problem.best()) {
     result.x_best = best->x;
     result.objective_best = best->value.objective;

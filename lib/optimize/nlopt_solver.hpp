@@ -17,6 +17,9 @@ namespace rpbc::optimize {
 struct Evaluation {
   double objective = 0;
   std::vector<double> constraints;
+  // A point whose simulation failed (its objective is a penalty): any point that did not fail
+  // ranks before it, whatever the penalty.
+  bool failed = false;
 };
 
 struct SolverOptions {
@@ -51,6 +54,7 @@ struct SolverResult {
   int nlopt_code = 0;             // nlopt::result as int (negative = failure, forced stop = -5)
   std::string code_name;          // "MAXEVAL_REACHED", ...
   std::string message;            // plain words: "stopped after the evaluation budget ...", ...
+  std::string stop_reason;        // the message's first part: why NLopt stopped
   std::string constraint_method;  // "none", "native", or "augmented_lagrangian"
 };
 

@@ -1,8 +1,12 @@
 #include "optimize/optimizer.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <nlopt.hpp>
 #include <sstream>
+
+#include "spec/error.hpp"
 
 namespace rpbc::optimize {
 
@@ -23,6 +27,23 @@ const CandidateOutcome* EvaluationCache::find(const std::vector<double>& u) cons
 
 void EvaluationCache::insert(const std::vector<double>& u, CandidateOutcome outcome) {
   entries_[key(u)] = std::move(outcome);
+}
+
+bool ranks_before(const HistoryRow& a, const HistoryRow& b) {
+  const bool a_ok = a.status == "ok", b_ok = b.status == "ok";
+  if (a_ok != b_ok) return a_ok;
+  if (a.feasible != b.feasible) return a.feasible;
+  if (!a.feasible) {
+    // As the solver measures it: the largest constraint value, NaN the worst.
+    const auto violation = [](const HistoryRow& r) {
+      double v = 0;
+      for (double c : r.scored.constraints) v = std::max(v, std::isnan(c) ? HUGE_VAL : c);
+      return v;
+    };
+    const double va = violation(a), vb = violation(b);
+    if (va != vb) return va < vb;
+  }
+  return a.objective < b.objective;
 }
 
 Optimizer::Optimizer(const OptimizationPlan& plan, int threads, EvaluationCache& cache,
@@ -89,6 +110,7 @@ RunReport Optimizer::run(const SubProblem& sub, const std::vector<double>& u0) {
     rows[EvaluationCache::key(u)] = row;
     Evaluation e;
     e.objective = row.objective;
+    e.failed = !row.scored.ok;
     e.constraints = row.scored.constraints;
     for (const auto& c : sub.extra_constraints) e.constraints.push_back(c(row.scored));
     return e;
@@ -103,6 +125,10 @@ RunReport Optimizer::run(const SubProblem& sub, const std::vector<double>& u0) {
     return report;
   }
   report.interrupted = report.solver.code_name == "FORCED_STOP";
+  // The spec's settings are checked before the run; what NLopt still rejects is theirs too.
+  if (report.solver.nlopt_code == nlopt::INVALID_ARGS)
+    throw UserError("", "/optimize", report.solver.message,
+                    "see docs/optimize.md for the settings each algorithm accepts");
   report.best_unit = report.solver.x_best;
   const auto it = rows.find(EvaluationCache::key(report.best_unit));
   if (it != rows.end()) report.best = it->second;

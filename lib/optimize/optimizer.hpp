@@ -25,6 +25,11 @@ struct HistoryRow {
   std::vector<double> unit;    // the point in the unit box, exactly as NLopt gave it
 };
 
+// The solver's order on a main problem's rows (no extra constraints): a succeeded simulation
+// before a failed one, then feasible before infeasible, then the smaller violation, then the
+// smaller objective. Strict, so that a tie keeps the earlier row.
+bool ranks_before(const HistoryRow& a, const HistoryRow& b);
+
 // Outcomes by exact unit-space point (bit patterns).
 class EvaluationCache {
  public:

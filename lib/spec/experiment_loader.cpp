@@ -216,8 +216,12 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
       throw UserError(file, "/model", model_file.string() + " is an experiment spec, not a model",
                       error.hint());
     }
+    try {
+      e.params = model::make_parameterization(e.model);
+    } catch (const UserError& error) {  // the model file's numbers: name it
+      throw UserError(model_file.string(), error.pointer(), error.message(), error.hint());
+    }
   }
-  e.params = model::make_parameterization(e.model);
   const model::Model& m = e.model;
   const ParamVector pi0 = model::standard_parameters(m, e.params.layout);
   const ParamVector theta0 = model::base_from_standard(e.params.base, pi0);

@@ -27,7 +27,12 @@ void apply_one(json& doc, const std::string& assignment, const std::string& file
                     "'~' must be written ~0 and a '/' inside a key ~1");
   }
   const std::string value_text = assignment.substr(eq + 1);
-  const json value = parse_override_value(value_text);
+  json value;
+  try {
+    value = parse_override_value(value_text);
+  } catch (const UserError& e) {
+    throw UserError(file_label, pointer_text, e.message(), e.hint());
+  }
   if (value.is_structured()) {
     // As in a file, a key given twice is a mistake, not "the last one wins".
     const std::string repeated = first_duplicate_key(value_text);
@@ -89,8 +94,27 @@ void apply_one(json& doc, const std::string& assignment, const std::string& file
 }  // namespace
 
 json parse_override_value(const std::string& text) {
-  json v = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  return v.is_discarded() ? json(text) : v;
+  try {
+    (void)json(text).dump();  // the report writers need UTF-8; say so now, not at the end
+  } catch (const json::type_error&) {
+    throw UserError("", "", "the value is not valid UTF-8", "spec values are UTF-8 text");
+  }
+  try {
+    return json::parse(text);
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e400
+    // A bare word is a string (--set /controller/robust/law=switching); what looks like a
+    // number, an array, an object or a quoted string was meant as JSON: say why it is not.
+    const bool number_like = !text.empty() &&
+                             text.find_first_not_of("0123456789.eE+-") == std::string::npos &&
+                             text.find_first_of("0123456789") != std::string::npos;
+    const bool structured = !text.empty() && (text[0] == '[' || text[0] == '{' || text[0] == '"');
+    if (!number_like && !structured) return json(text);
+    std::string why = e.what();
+    if (const auto dash = why.rfind(" - "); dash != std::string::npos) why = why.substr(dash + 3);
+    throw UserError("", "", "the value " + text + " is not valid JSON: " + why,
+                    number_like ? "numbers are JSON numbers: no leading zeros, within ±1.8e308"
+                                : "quote a string that starts with [, { or \" as JSON");
+  }
 }
 
 void apply_overrides(json& doc, const std::vector<std::string>& assignments,

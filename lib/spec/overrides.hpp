@@ -24,7 +24,9 @@ void apply_overrides(nlohmann::json& doc, const std::vector<std::string>& assign
 UserError with_override_hint(const UserError& e, const std::vector<std::string>& assignments,
                              const std::string& option = "--set");
 
-// The value of one assignment as apply_overrides reads it (shared with `rpbc sweep --vary`).
+// The value of one assignment as apply_overrides reads it (shared with `rpbc sweep --vary`):
+// JSON, or a bare word as a string. Throws UserError (no file, no pointer) for text meant as
+// JSON that is not (1e400, 05, [1,) and for invalid UTF-8.
 nlohmann::json parse_override_value(const std::string& text);
 
 }  // namespace rpbc::spec

@@ -1,0 +1,176 @@
+// User mistakes found by black-box reviews, end to end: each is refused with exit 2 and a
+// message that names what is wrong, before any result is written; a stopped run leaves
+// nothing half-written.
+#include <nlohmann/json.hpp>
+
+#include "cli_support.hpp"
+#include "test_support.hpp"
+
+using namespace rpbc::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string paper_low() {
+  return shell_quote(source_path("experiments/paper_low_impedance.json").string());
+}
+
+std::string out_arg(const fs::path& dir) {
+  return " --out " + shell_quote(dir.string());
+}
+
+bool empty_dir(const fs::path& d) {
+  return !fs::exists(d) || fs::is_empty(d);
+}
+
+}  // namespace
+
+TEST_CASE("simulate: SIGINT stops the run and leaves nothing half-written", "[cli][simulate]") {
+  const fs::path base = cli_temp_dir() / "mistakes_sigint";
+  fs::remove_all(base);
+  fs::create_directories(base);
+  const fs::path dir = base / "run";
+  // 10 minutes of walking: the signal comes once the time series is being written.
+  const std::string args = "simulate " + paper_low() + " --set /duration_s=600";
+  const int rc = interrupt_when(
+      args, dir, "ls " + shell_quote(dir.string()) + "/timeseries.csv.tmp.* >/dev/null 2>&1");
+  CHECK(rc == 130);
+  CHECK_THAT(read_all(dir.string() + ".err"), Catch::Contains("interrupted: nothing written"));
+  CHECK(empty_dir(dir));  // neither the temporary time series nor any report
+}
+
+TEST_CASE("simulate: command-line values are checked as strictly as the spec's",
+          "[cli][simulate]") {
+  const fs::path base = cli_temp_dir() / "mistakes_cli";
+  fs::remove_all(base);
+  struct Case {
+    std::string args, expected;
+  } cases[] = {
+      // Text meant as JSON that is not: said, not read as a string.
+      {"--set /duration_s=1e400", "number overflow"},
+      {"--set /duration_s=05", "leading zeros"},
+      // Bytes that are not UTF-8 cannot go into the reports.
+      {"--set \"$(printf '/description=\\377\\376')\"", "not valid UTF-8"},
+      // An empty --out (an unset $OUT) is not the default directory.
+      {"--out ''", "the path is empty"},
+  };
+  int i = 0;
+  for (const auto& c : cases) {
+    const fs::path out = base / std::to_string(i++);
+    const bool has_out = c.args.find("--out") != std::string::npos;
+    const Run r = run_rpbc("simulate " + paper_low() + " " + c.args +
+                           (has_out ? std::string() : out_arg(out)));
+    INFO(c.args << "\n" << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Catch::Contains(c.expected));
+    CHECK(empty_dir(out));
+  }
+  // One --set takes one assignment: the spec path after it is the spec.
+  const Run ordered = run_rpbc("simulate --set /duration_s=0.2 " + paper_low() + " --quiet" +
+                               out_arg(base / "ordered"));
+  INFO(ordered.err);
+  CHECK(ordered.exit_code == 0);
+  // --seed is a decimal integer, leading zeros allowed: 07 replays sample 1 of seed 7.
+  for (const char* seed : {"7", "07"}) {
+    const Run r =
+        run_rpbc("simulate " + shell_quote(source_path("experiments/campaign_low_impedance.json")) +
+                 " --sample 1 --seed " + seed + " --set /duration_s=0.2 --quiet" +
+                 out_arg(base / (std::string("seed_") + seed)));
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+  }
+  CHECK(read_all(base / "seed_7" / "summary.json") == read_all(base / "seed_07" / "summary.json"));
+}
+
+TEST_CASE("validate accepts only what simulate and montecarlo accept", "[cli][validate]") {
+  const std::string campaign =
+      shell_quote(source_path("experiments/campaign_low_impedance.json").string());
+  struct Case {
+    std::string args, expected;
+  } cases[] = {
+      {paper_low() + " --set '/checks=[{\"metric\":\"/x\",\"max\":1}]'", "/checks/0/metric"},
+      {paper_low() + " --set '/checks=[{\"metric\":\"/status\",\"max\":1}]'", "not a number"},
+      {campaign + " --set '/campaign/checks=[{\"metric\":\"/nonsense\",\"max\":1}]'",
+       "/campaign/checks/0"},
+  };
+  for (const auto& c : cases) {
+    const Run r = run_rpbc("validate " + c.args);
+    INFO(c.args << "\n" << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Catch::Contains(c.expected));
+  }
+  CHECK(run_rpbc("validate " + paper_low() + " " + campaign).exit_code == 0);
+}
+
+TEST_CASE("a model whose numbers overflow double precision is refused, not a crash",
+          "[cli][model]") {
+  auto model =
+      nlohmann::json::parse(read_all(source_path("experiments/models/prosthesis_test_robot.json")));
+  model["gravity"] = {0, 0, -1e200};
+  const fs::path file = write_temp_file("overflowing_model.json", model.dump(2));
+  const Run shown = run_rpbc("model " + shell_quote(file.string()));
+  CHECK(shown.exit_code == 2);
+  CHECK_THAT(shown.err, Catch::Contains(file.string()) && Catch::Contains("overflow"));
+  const fs::path out = cli_temp_dir() / "mistakes_overflow";
+  fs::remove_all(out);
+  const Run run = run_rpbc("simulate " + paper_low() + " --set /model=" +
+                           shell_quote("\"" + file.string() + "\"") + out_arg(out));
+  CHECK(run.exit_code == 2);
+  CHECK_THAT(run.err, Catch::Contains(file.string()) && Catch::Contains("overflow"));
+  CHECK(empty_dir(out));
+}
+
+TEST_CASE("no command writes into another command's results, even with --force",
+          "[cli][simulate][montecarlo]") {
+  const fs::path base = cli_temp_dir() / "mistakes_foreign";
+  fs::remove_all(base);
+  const std::string campaign =
+      shell_quote(source_path("experiments/campaign_low_impedance.json").string());
+  const std::string short_run = " --set /duration_s=0.2 --quiet";
+  REQUIRE(run_rpbc("montecarlo " + campaign + " --samples 2 --progress none" + short_run +
+                   out_arg(base / "mc"))
+              .exit_code == 0);
+  REQUIRE(run_rpbc("simulate " + paper_low() + short_run + out_arg(base / "sim")).exit_code == 0);
+  const Run sim_into_mc =
+      run_rpbc("simulate " + paper_low() + short_run + " --force" + out_arg(base / "mc"));
+  CHECK(sim_into_mc.exit_code == 2);
+  CHECK_THAT(sim_into_mc.err, Catch::Contains("Monte Carlo campaign (samples.csv)"));
+  const Run mc_into_sim = run_rpbc("montecarlo " + campaign + " --samples 2 --progress none" +
+                                   short_run + " --force" + out_arg(base / "sim"));
+  CHECK(mc_into_sim.exit_code == 2);
+  CHECK_THAT(mc_into_sim.err, Catch::Contains("rpbc simulate run (timeseries.csv)"));
+  CHECK(fs::exists(base / "sim" / "timeseries.csv"));
+  CHECK_FALSE(fs::exists(base / "sim" / "samples.csv"));
+
+  // A merge into an interrupted campaign would make it impossible to resume.
+  fs::create_directories(base / "interrupted");
+  std::ofstream(base / "interrupted" / "samples.csv.partial") << "index\n";
+  const Run merge = run_rpbc("merge " + shell_quote((base / "interrupted").string()) + " " +
+                             shell_quote((base / "mc").string()) + " --force");
+  CHECK(merge.exit_code == 2);
+  CHECK_THAT(merge.err, Catch::Contains("interrupted Monte Carlo campaign"));
+
+  // --force must not overwrite the run's own input: a gait table named timeseries.csv in --out.
+  auto spec = nlohmann::json::parse(read_all(source_path("experiments/paper_low_impedance.json")));
+  spec["model"] = source_path("experiments/models/prosthesis_test_robot.json").string();
+  fs::create_directories(base / "clobber");
+  fs::copy_file(source_path("experiments/data/winter_stride.csv"),
+                base / "clobber" / "timeseries.csv");
+  spec["reference"]["gait_csv"] = "timeseries.csv";
+  std::ofstream(base / "clobber" / "spec.json") << spec.dump(2);
+  const std::string gait = read_all(base / "clobber" / "timeseries.csv");
+  const Run clobber =
+      run_rpbc("simulate " + shell_quote((base / "clobber" / "spec.json").string()) + short_run +
+               " --force" + out_arg(base / "clobber"));
+  CHECK(clobber.exit_code == 2);
+  CHECK_THAT(clobber.err, Catch::Contains("is an input of this run"));
+  CHECK(read_all(base / "clobber" / "timeseries.csv") == gait);
+}
+
+TEST_CASE("a report that cannot be printed is an error, not exit 0", "[cli]") {
+  if (!fs::exists("/dev/full")) return;
+  const int status =
+      std::system((shell_quote(RPBC_BINARY) + " schema spec > /dev/full 2>/dev/null").c_str());
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 2);
+}
