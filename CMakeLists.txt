@@ -106,6 +106,9 @@ if(RPBC_BUILD_TESTS)
   # The field reference in docs/ is generated from the schemas: fail when it is stale.
   add_test(NAME "docs: field references match the schemas"
            COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/schema_docs.py --check)
+  add_test(NAME "scripts: the report scripts refuse unusable inputs with exit 2, no traceback"
+           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/report_scripts_inputs.sh
+                   ${CMAKE_BINARY_DIR}/report_scripts_inputs)
   # The study scripts pass the command line what the main job needs; a guard added to the CLI
   # once refused one of their sweeps and stopped the main job. The whole main job runs here on
   # small budgets (tests/main_job_smoke.sh: every study script, every report and figure); it

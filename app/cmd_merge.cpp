@@ -77,6 +77,12 @@ int run_merge(const MergeOptions& o) {
   for (const auto& d : o.shard_dirs) {
     Shard s{d, {}, {}};
     const fs::path manifest = s.dir / "manifest.json";
+    std::error_code ec;
+    if (!fs::is_directory(s.dir, ec))
+      throw UserError(d, "", fs::exists(s.dir, ec) ? "not a directory" : "no such directory",
+                      "give the --out directories of `rpbc montecarlo --shard K/N`");
+    // A shard still being written is refused as such (and stays unchanged while it is read).
+    io::lock_output_dir(s.dir);
     if (!fs::exists(manifest))
       throw UserError(d, "", "not a finished campaign: no manifest.json",
                       fs::exists(s.dir / "samples.csv.partial")

@@ -105,9 +105,10 @@ int run_montecarlo(const MonteCarloOptions& o) {
   const auto [shard, shard_count] = parse_shard(o.shard, plan.samples);
   const campaign::SampleRange range = campaign::shard_range(plan.samples, shard, shard_count);
   check_thread_count(o.threads);
-  const int threads = o.threads > 0
-                          ? o.threads
-                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  // No more threads than samples to run: the report says how many worked.
+  const int threads = static_cast<int>(std::clamp<long>(
+      o.threads > 0 ? o.threads : static_cast<long>(std::thread::hardware_concurrency()), 1L,
+      std::max(1L, range.end - range.first)));
 
   fs::path out = o.out_dir.empty() ? fs::path("results") / (spec.experiment.name + "_montecarlo")
                                    : fs::path(o.out_dir);

@@ -135,7 +135,10 @@ int run_simulate(const SimulateOptions& o) {
   written.push_back({"summary.json", io::sha256_hex(summary_text)});
   nlohmann::json manifest = io::manifest_json(spec, result, started, written);
   // A replay ran sample i's plant, not the resolved spec's: say which.
-  if (draw) manifest["sample"] = summary["sample"];
+  if (draw) {
+    manifest["sample"] = summary["sample"];
+    manifest["seed"] = draw->seed;  // the plant's seed: sample i's, not the spec's /plant one
+  }
   io::write_file_atomically(out / "manifest.json", io::dump_json(manifest));
   if (!spec.write_timeseries) {
     std::error_code ec;

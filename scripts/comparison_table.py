@@ -13,6 +13,8 @@ import math
 import sys
 from pathlib import Path
 
+from report_inputs import fail, guarded, usage
+
 SCENARIOS = [("continuous", "continuous (the paper's setting)"),
              ("limits", "continuous + torque limits"),
              ("digital_1kHz", "digital, 1 kHz + noise + limits"),
@@ -76,7 +78,13 @@ def compact(root):
 
 
 def main():
+    if len(sys.argv) < 2 or sys.argv[1].startswith("-"):
+        usage(__doc__)
     root = Path(sys.argv[1])
+    if not root.is_dir():
+        fail(f"{root}: no such directory")
+    if not any((root / s / "sweep.csv").exists() for s, _ in SCENARIOS):
+        fail(f"{root}: no <scenario>/sweep.csv: not the output of scripts/run_controller_comparison.sh")
     if "--compact" in sys.argv[2:]:
         compact(root)
         return
@@ -87,8 +95,8 @@ def main():
           "that ended with a failed status; 'lost' adds those whose knee peak square error exceeds "
           "1 rad² (a saturated actuator keeps a lost run bounded).\n")
     header = ["scenario", "controller", "failed", "lost", "toe peak F_n [N]", "heel peak F_n [N]",
-              "knee peak q̃² ", "ankle peak q̃²", "thigh peak q̃²", "knee+ankle energy [J]",
-              "knee max |u| [N·m]"]
+              "knee peak q̃²", "ankle peak q̃²", "thigh peak q̃²", "knee+ankle energy [J]",
+              "knee max \\|u\\| [N·m]"]  # a bare | would split the Markdown cell
     print("| " + " | ".join(header) + " |")
     print("|" + "---|" * len(header))
     for scenario, label in SCENARIOS:
@@ -140,4 +148,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    guarded(main)

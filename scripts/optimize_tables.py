@@ -4,16 +4,21 @@ scripts/run_optimize_study.sh writes.
 
 Usage: optimize_tables.py RESULTS_DIR
 """
-import json
 import os
 import sys
+
+from report_inputs import fail, guarded, load_json, results_dir, usage
 
 UNITS = {"peak_contact_force": "N", "tracking_error": "rad²", "energy_consumed_knee_ankle": "J"}
 
 
 def summary(results, name):
-    with open(os.path.join(results, name, "summary.json")) as f:
-        return json.load(f)
+    run = results_dir(os.path.join(results, name), ["summary.json"], "rpbc optimize")
+    return load_json(os.path.join(run, "summary.json"))
+
+
+def number(x, spec):
+    return "–" if x is None else format(x, spec)  # null: a failed evaluation's term
 
 
 def term_table(rows, caption):
@@ -22,7 +27,7 @@ def term_table(rows, caption):
         f"{n} [{UNITS.get(n, '')}] (normalised)" for n in names) + " |"
     out = [caption, "", head, "|---" * (len(names) + 2) + "|"]
     for label, point in rows:
-        cells = [f"{point['terms'][n]['value']:.4g} ({point['terms'][n]['normalised']:.3f})"
+        cells = [f"{number(point['terms'][n]['value'], '.4g')} ({number(point['terms'][n]['normalised'], '.3f')})"
                  for n in names]
         out.append(f"| {label} | {point['objective']:.4f} | " + " | ".join(cells) + " |")
     return out
@@ -61,8 +66,7 @@ def main(results):
               f"spec's own plant is {rob['best_on_spec_plant']['objective']:.4f}.", ""]
     par_path = os.path.join(results, "optimize_pareto", "pareto_summary.json")
     if os.path.exists(par_path):
-        with open(par_path) as f:
-            par = json.load(f)
+        par = load_json(par_path)
         names = [o["name"] for o in par["objectives"]]
         lines += [f"Pareto front ({par['method']}, {' vs '.join(names)}): {par['front_size']} non-dominated "
                   f"points, hypervolume {par['hypervolume']:.4f} (normalised units, reference "
@@ -73,5 +77,7 @@ def main(results):
 
 if __name__ == "__main__":
     if len(sys.argv) != 2:
-        sys.exit(__doc__)
-    main(sys.argv[1])
+        usage(__doc__)
+    if not os.path.isdir(sys.argv[1]):
+        fail(f"{sys.argv[1]}: no such directory")
+    guarded(main, sys.argv[1])

@@ -11,12 +11,13 @@ Writes into each CAMPAIGN_DIR:
 Failed samples have empty cells and are left out, as in summary.json.
 """
 import csv
-import json
 import math
 import os
 import sys
 
 import matplotlib
+
+from report_inputs import guarded, load_json, results_dir, usage
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -92,7 +93,7 @@ def plot_sensitivity(path, summary, out, top=6):
         if ranked:
             panels.append((m, ranked[:top]))
     if not panels:
-        return
+        return False
     fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.6), squeeze=False)
     for ax, (m, ranked) in zip(axes[0], panels):
         names = [r["factor"] for r in ranked][::-1]
@@ -105,19 +106,38 @@ def plot_sensitivity(path, summary, out, top=6):
     fig.tight_layout()
     fig.savefig(os.path.join(out, "fig_sensitivity.png"), dpi=120)
     plt.close(fig)
+    return True
+
+
+FIGURES = ("fig_contact_forces.png", "fig_tracking_errors.png", "fig_sensitivity.png")
+
+
+def remove_stale(d, names):
+    for name in names:
+        if os.path.exists(os.path.join(d, name)):
+            os.remove(os.path.join(d, name))
 
 
 def main(dirs):
     for d in dirs:
-        summary = json.load(open(os.path.join(d, "summary.json")))
+        results_dir(d, ["summary.json", "samples.csv", "sensitivity.csv"], "rpbc montecarlo")
+        summary = load_json(os.path.join(d, "summary.json"))
+        if not summary["succeeded"]:
+            remove_stale(d, FIGURES)
+            print(f"{d}: no sample succeeded: no figures", file=sys.stderr)
+            continue
         cols = read_columns(os.path.join(d, "samples.csv"))
         plot_forces(cols, summary, d)
         plot_errors(cols, summary, d)
-        plot_sensitivity(os.path.join(d, "sensitivity.csv"), summary, d)
-        print(f"figures in {d}")
+        if plot_sensitivity(os.path.join(d, "sensitivity.csv"), summary, d):
+            print(f"figures in {d}")
+        else:
+            remove_stale(d, ["fig_sensitivity.png"])
+            print(f"figures in {d} (no sensitivity figure: sensitivity.csv ranks no factor, "
+                  "which needs more succeeded samples than factors)")
 
 
 if __name__ == "__main__":
     if len(sys.argv) < 2:
-        sys.exit(__doc__)
-    main(sys.argv[1:])
+        usage(__doc__)
+    guarded(main, sys.argv[1:])

@@ -221,6 +221,17 @@ def main(argv):
     except InputError as e:
         print(f"plot_optimize.py: {e}", file=sys.stderr)
         return 2
+    except UnicodeDecodeError as e:
+        print(f"plot_optimize.py: {args.result_dir}: a results file is not UTF-8 text ({e})",
+              file=sys.stderr)
+        return 2
+    if not evals:
+        print(f"plot_optimize.py: {args.result_dir}: history.csv has no evaluation to plot",
+              file=sys.stderr)
+        return 2
+    if os.path.exists(out) and not os.path.isdir(out):
+        print(f"plot_optimize.py: --out {out}: exists and is not a directory", file=sys.stderr)
+        return 2
     os.makedirs(out, exist_ok=True)
     plot_convergence(evals, out)
     written = ["convergence.png"]

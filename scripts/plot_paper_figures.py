@@ -7,11 +7,12 @@ RUN_DIR/fig_square_errors.png (squared tracking errors, Figs. 5/8) and
 RUN_DIR/fig_contact_forces.png (heel and toe normal forces, Figs. 6/9).
 """
 import csv
-import json
 import os
 import sys
 
 import matplotlib
+
+from report_inputs import fail, guarded, load_json, results_dir, usage
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -35,13 +36,19 @@ def unit(name, summary):
 
 
 def plot_run(run_dir):
+    results_dir(run_dir, ["summary.json"], "rpbc simulate")
+    if not os.path.isfile(os.path.join(run_dir, "timeseries.csv")):
+        fail(f"{run_dir}: no timeseries.csv: the run was made with /output/timeseries=false "
+             "(as rpbc optimize's best.json is); run it again with --set /output/timeseries=true")
     cols = read_timeseries(os.path.join(run_dir, "timeseries.csv"))
-    summary = json.load(open(os.path.join(run_dir, "summary.json")))
+    summary = load_json(os.path.join(run_dir, "summary.json"))
     title = summary["name"]
     t = cols["t"]
     joints = joint_names(cols)
 
-    fig, axes = plt.subplots(len(joints), 1, figsize=(8, 2.2 * len(joints)), sharex=True)
+    fig, axes = plt.subplots(len(joints), 1, figsize=(8, 2.2 * len(joints)), sharex=True,
+                             squeeze=False)
+    axes = axes[:, 0]
     for ax, j in zip(axes, joints):
         ax.plot(t, cols["qref_" + j], "k--", lw=1.0, label="reference")
         ax.plot(t, cols["q_" + j], "C0", lw=1.0, label="actual")
@@ -55,7 +62,9 @@ def plot_run(run_dir):
     fig.savefig(os.path.join(run_dir, "fig_joints.png"), dpi=110)
     plt.close(fig)
 
-    fig, axes = plt.subplots(len(joints), 1, figsize=(8, 2.2 * len(joints)), sharex=True)
+    fig, axes = plt.subplots(len(joints), 1, figsize=(8, 2.2 * len(joints)), sharex=True,
+                             squeeze=False)
+    axes = axes[:, 0]
     for ax, j in zip(axes, joints):
         ax.plot(t, [e * e for e in cols["err_" + j]], "C3", lw=1.0)
         ax.set_ylabel(f"{j} error² [{unit(j, summary)}²]")
@@ -68,6 +77,12 @@ def plot_run(run_dir):
     plt.close(fig)
 
     points = [c[3:] for c in cols if c.startswith("Fn_")]
+    if not points:  # a model without contact points: no force figure, and no stale one
+        contact_figure = os.path.join(run_dir, "fig_contact_forces.png")
+        if os.path.exists(contact_figure):
+            os.remove(contact_figure)
+        print(f"figures written to {run_dir} (no contact points: no force figure)")
+        return
     fig, axes = plt.subplots(len(points), 1, figsize=(8, 2.5 * max(1, len(points))), sharex=True, squeeze=False)
     for ax, p in zip(axes[:, 0], points):
         ax.plot(t, cols["Fn_" + p], "C2", lw=1.0, label="normal F_z")
@@ -85,6 +100,6 @@ def plot_run(run_dir):
 
 if __name__ == "__main__":
     if len(sys.argv) < 2:
-        sys.exit(__doc__)
+        usage(__doc__)
     for d in sys.argv[1:]:
-        plot_run(d)
+        guarded(plot_run, d)

@@ -46,4 +46,23 @@ done
   echo "the controller comparison table has too few rows" >&2
   missing=1
 }
+# Every Markdown table renders: each row has as many cells as its header (an unescaped '|' in a
+# cell once split the controller comparison's header).
+for md in "$out"/*.md "$out"/*/*.md; do
+  if ! /usr/bin/python3 - "$md" <<'PY'; then
+import re, sys
+cells = lambda line: len(re.split(r"(?<!\\)\|", line.strip())) - 2
+width = None
+for n, line in enumerate(open(sys.argv[1], encoding="utf-8"), 1):
+    if not line.startswith("|"):
+        width = None
+        continue
+    if width is None:
+        width = cells(line)
+    elif cells(line) != width:
+        sys.exit(f"{sys.argv[1]}:{n}: {cells(line)} cells in a table of {width}")
+PY
+    missing=1
+  fi
+done
 exit "$missing"

@@ -110,3 +110,15 @@ TEST_CASE("sensitivity needs more samples than factors", "[campaign]") {
   CHECK(r[0].factors.empty());
   CHECK(r[0].note.find("needs at least") != std::string::npos);
 }
+
+TEST_CASE("sensitivity of a campaign with no or one succeeded sample says so", "[campaign]") {
+  SensitivityAccumulator none(3, 2);
+  for (const auto& r : none.results()) {
+    CHECK(r.factors.empty());
+    CHECK(r.note == "no sample succeeded");  // not "the metric is the same in every sample"
+  }
+  SensitivityAccumulator one(3, 1);
+  const double x[3] = {1, 2, 3}, y[1] = {4};
+  one.add(x, y);
+  CHECK(one.results().at(0).note == "only one sample succeeded");
+}

@@ -272,6 +272,8 @@ TEST_CASE("simulate --sample replays a campaign sample exactly", "[cli][montecar
   REQUIRE(rpbc::campaign::parse_sample_row(line, layout, row) == "");
   REQUIRE(row.index == 4);
   CHECK(summary["sample"]["seed"] == row.seed);
+  // The manifest's top-level seed is the replayed plant's, as in the summary.
+  CHECK(nlohmann::json::parse(read_all(base / "replay" / "manifest.json"))["seed"] == row.seed);
   int compared = 0;
   for (std::size_t k = 0; k < layout.metrics.size(); ++k) {
     const auto& v = summary.at(nlohmann::json::json_pointer(layout.metrics[k]));
@@ -496,4 +498,40 @@ TEST_CASE("montecarlo progress: jsonl reports every sample for machines, and CI 
   CHECK(q.err.find('\r') == std::string::npos);
   CHECK(run_rpbc(campaign_args(4) + " --progress fancy" + out_arg(base / "bad")).exit_code == 2);
   CHECK_FALSE(fs::exists(base / "bad"));  // refused before any work
+}
+
+TEST_CASE("campaign checks bound failure categories, 0 when none occurred", "[cli][montecarlo]") {
+  const fs::path base = cli_temp_dir() / "mc_failure_checks";
+  fs::remove_all(base);
+  // Every draw rejected: all samples end as non_physical_plant, none diverges.
+  const std::string args =
+      campaign_args(3) +
+      " --set /campaign/perturbation/relative=5 --set /campaign/perturbation/max_redraws=0"
+      " --set '/campaign/checks=[{\"metric\": \"/failures/diverged/count\", \"max\": 0}, "
+      "{\"metric\": \"/failures/non_physical_plant/count\", \"max\": 0}]'";
+  const Run r = run_rpbc(args + " --out " + shell_quote((base / "all_failed").string()));
+  INFO(r.err);
+  REQUIRE(r.exit_code == 3);
+  const auto s = nlohmann::json::parse(read_all(base / "all_failed" / "summary.json"));
+  REQUIRE(s["succeeded"] == 0);
+  bool diverged_passed = false, non_physical_failed = false;
+  for (const auto& c : s["checks"]) {
+    if (c["metric"] == "/failures/diverged/count") diverged_passed = c["passed"] && c["value"] == 0;
+    if (c["metric"] == "/failures/non_physical_plant/count")
+      non_physical_failed = !c["passed"] && c["value"] == 3;
+  }
+  CHECK(diverged_passed);
+  CHECK(non_physical_failed);
+  CHECK_FALSE(s["failures"].contains("diverged"));  // the summary itself lists what occurred
+  // The sensitivity table says why it is empty.
+  CHECK_THAT(read_all(base / "all_failed" / "sensitivity.csv"),
+             Catch::Contains("no sample succeeded") &&
+                 !Catch::Contains("the metric is the same in every sample"));
+  // A category that does not exist is a user error, with the pointer and a hint.
+  const Run bad = run_rpbc(campaign_args(2) +
+                           " --set '/campaign/checks=[{\"metric\": \"/failures/nope/count\", "
+                           "\"max\": 0}]' --out " +
+                           shell_quote((base / "bad").string()));
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.err, Catch::Contains("/campaign/checks/0/metric"));
 }

@@ -68,4 +68,7 @@ TEST_CASE("io: a sweep's check reason quotes the numbers compared in full", "[io
   CHECK(rpbc::io::check_comparison(none) == "no value (required <= 5)");
   CHECK(rpbc::sweep::failed_checks_reason({none}) == "check sd: no value (required <= 5) failed");
   CHECK(rpbc::io::check_comparison(checks[0]) == "2500.0004 <= 2500");
+  // The JUnit report words it as stdout does.
+  const std::string xml = rpbc::io::junit_xml("suite", {none}, 0.0);
+  CHECK_THAT(xml, Catch::Contains("no value (required &lt;= 5)") && !Catch::Contains("nan"));
 }

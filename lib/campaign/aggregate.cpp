@@ -210,7 +210,12 @@ Aggregate aggregate_samples(const AggregateInput& in) {
   const auto results = sensitivity.results();
   out.sensitivity_csv = sensitivity_csv(layout, results);
 
-  out.outcomes = io::evaluate_checks(s, all_checks(in.run_checks, in.campaign_checks));
+  // A check may bound a failure category that did not occur: its count is 0, not missing.
+  nlohmann::json checked = s;
+  for (const std::string& kind : failure_categories())
+    if (!checked["failures"].contains(kind)) checked["failures"][kind] = {{"count", 0}};
+  out.outcomes = io::evaluate_checks(checked, all_checks(in.run_checks, in.campaign_checks));
+  s["checks"] = checked["checks"];  // evaluate_checks lists them in the summary it reads
   io::CheckOutcome all_ok{"all samples succeeded",
                           "/failed",
                           static_cast<double>(out.failed),
@@ -233,6 +238,14 @@ Aggregate aggregate_samples(const AggregateInput& in) {
   return out;
 }
 
+const std::vector<std::string>& failure_categories() {
+  static const std::vector<std::string> kinds{
+      "too_much_work",          "non_finite",         "solver_error",
+      "non_finite_state",       "diverged",           "non_finite_metric",
+      "mass_matrix_indefinite", "non_physical_plant", "internal_error"};
+  return kinds;
+}
+
 void validate_campaign_checks(const SamplesLayout& layout, const std::vector<spec::Check>& run,
                               const std::vector<spec::Check>& campaign, const std::string& file) {
   // The summary's shape without any rows: every metric present with null statistics.
@@ -244,6 +257,8 @@ void validate_campaign_checks(const SamplesLayout& layout, const std::vector<spe
                         {"relative_norm", {{"min", 0}, {"mean", 0}, {"max", 0}}}};
   for (const auto& m : layout.metrics)
     skeleton["metrics"][nlohmann::json::json_pointer(m)] = statistics_json(MetricStatistics{});
+  for (const std::string& kind : failure_categories())
+    skeleton["failures"][kind] = {{"count", 0}, {"first_sample", 0}};
   for (std::size_t i = 0; i < run.size(); ++i) {
     if (std::find(layout.metrics.begin(), layout.metrics.end(), run[i].metric) ==
         layout.metrics.end())
@@ -266,7 +281,7 @@ void validate_campaign_checks(const SamplesLayout& layout, const std::vector<spe
           file, "/campaign/checks/" + std::to_string(i) + "/metric",
           "no such value in the campaign's summary.json: \"" + campaign[i].metric + "\"",
           "campaign metrics look like /metrics/contacts/toe/peak_normal_force_N/p95, "
-          "/metrics/joints/knee/peak_square_error/max, /failed");
+          "/metrics/joints/knee/peak_square_error/max, /failed, /failures/diverged/count");
   }
 }
 

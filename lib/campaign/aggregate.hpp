@@ -44,6 +44,10 @@ struct Aggregate {
 Aggregate aggregate_samples(const AggregateInput& input);
 
 // Checks, before any work, that every check names a metric the summary will have.
+// Every failure category a sample can end in (sim::RunResult::failure and the campaign's own):
+// /campaign/checks may bound /failures/<category>/count, 0 when none occurred.
+const std::vector<std::string>& failure_categories();
+
 void validate_campaign_checks(const SamplesLayout& layout, const std::vector<spec::Check>& run,
                               const std::vector<spec::Check>& campaign, const std::string& file);
 

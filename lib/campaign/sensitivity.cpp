@@ -67,7 +67,9 @@ std::vector<MetricSensitivity> SensitivityAccumulator::results() const {
     MetricSensitivity s;
     s.metric = j;
     s.samples = n_;
-    if (!metric_ok_[j]) {
+    if (n_ < 2) {  // no variance to explain: said as such, not as a constant metric
+      s.note = n_ == 0 ? "no sample succeeded" : "only one sample succeeded";
+    } else if (!metric_ok_[j]) {
       s.note = "the metric has no value in some succeeded samples";
     } else if (!(var_y_[j] > 0)) {
       s.note = "the metric is the same in every sample";

@@ -10,6 +10,7 @@ namespace {
 
 std::string describe(const CheckOutcome& c) {
   if (!c.text.empty()) return c.text;
+  if (std::isnan(c.value)) return c.metric + ": " + check_comparison(c);  // as on stdout
   return c.metric + " = " + shortest_number(c.value) + " (required " + c.comparison + " " +
          shortest_number(c.bound) + ")";
 }
