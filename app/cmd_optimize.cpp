@@ -24,6 +24,7 @@
 #include "optimize/pareto_sweep.hpp"
 #include "spec/json_file.hpp"
 #include "spec/optimize_loader.hpp"
+#include "spec/overrides.hpp"
 
 namespace rpbc::cli {
 namespace {
@@ -83,6 +84,14 @@ int run_optimize(const OptimizeOptions& o) {
       throw UserError(o.spec_file, "", "no /optimize block",
                       "--max-evaluations sets that block's max_evaluations; see docs/optimize.md");
     sets.push_back("/optimize/max_evaluations=" + std::to_string(o.max_evaluations));
+    // Under --pareto the budget that counts is each sub-problem's: the flag sets that one too.
+    if (o.pareto) {
+      nlohmann::json doc = spec::load_json_file(o.spec_file);
+      spec::apply_overrides(doc, o.sets, "--set");
+      if (doc.contains("optimize") && doc["optimize"].is_object() &&
+          doc["optimize"].contains("pareto") && doc["optimize"]["pareto"].is_object())
+        sets.push_back("/optimize/pareto/max_evaluations=" + std::to_string(o.max_evaluations));
+    }
   }
   const spec::LoadedSpec spec = spec::load_experiment(o.spec_file, sets);
   // The metric terms' pointers, and the checks that `rpbc simulate best.json` will apply.

@@ -53,6 +53,9 @@ TEST_CASE("simulate: command-line values are checked as strictly as the spec's",
       {"--set \"$(printf '/description=\\377\\376')\"", "not valid UTF-8"},
       // An empty --out (an unset $OUT) is not the default directory.
       {"--out ''", "the path is empty"},
+      // An input that is a directory is named by its pointer.
+      {"--set " + shell_quote("/model=\"" + source_path("experiments/models").string() + "\""),
+       "/model: " + source_path("experiments/models").string() + " is a directory"},
   };
   int i = 0;
   for (const auto& c : cases) {

@@ -364,3 +364,19 @@ TEST_CASE("optimize refuses settings NLopt would reject, and checks it cannot ho
     CHECK((!fs::exists(out) || fs::is_empty(out)));
   }
 }
+
+TEST_CASE("optimize --max-evaluations sets a Pareto sweep's per-run budget too",
+          "[cli][optimize]") {
+  const fs::path dir = cli_temp_dir() / "opt_pareto_budget";
+  fs::remove_all(dir);
+  const Run run =
+      run_rpbc(pareto_args("--set /optimize/pareto/points=3 --max-evaluations 4") + out_arg(dir));
+  INFO(run.err);
+  REQUIRE(run.exit_code == 0);
+  const auto sets = json_file(dir / "manifest.json")["set"];
+  CHECK(std::find(sets.begin(), sets.end(), "/optimize/pareto/max_evaluations=4") != sets.end());
+  // Two anchors and three ε levels, each within the flag's budget (the spec says 80).
+  const auto runs = json_file(dir / "pareto_summary.json")["runs"];
+  REQUIRE(runs.size() == 5);
+  for (const auto& r : runs) CHECK(r["evaluations"].get<int>() <= 4);
+}

@@ -68,6 +68,9 @@ std::filesystem::path existing_input(const std::string& spec_file, const std::st
   if (!std::filesystem::exists(p, ec))
     throw UserError(spec_file, pointer, "no such file: " + p.string(),
                     "a relative path is read from the spec's own directory");
+  if (std::filesystem::is_directory(p, ec))
+    throw UserError(spec_file, pointer, p.string() + " is a directory, not a file",
+                    "name the file inside it");
   return p;
 }
 
