@@ -18,6 +18,7 @@
 #include "io/provenance.hpp"
 #include "io/run_report.hpp"
 #include "io/sha256.hpp"
+#include "sim/metrics.hpp"
 #include "sim/simulate.hpp"
 #include "spec/campaign_loader.hpp"
 #include "spec/experiment_loader.hpp"
@@ -98,11 +99,10 @@ int run_simulate(const SimulateOptions& o) {
   sim::RunResult result;
   std::vector<io::WrittenFile> written;
   if (draw && !draw->physical) {
-    result.ok = false;
-    result.status = "failed";
-    result.failure = "non_physical_plant";
-    result.reason = "no physical plant in " + std::to_string(draw->redraws + 1) +
-                    " draws (last: " + draw->rejection + ")";
+    result = sim::MetricsAccumulator::never_run(*experiment, "non_physical_plant",
+                                                "no physical plant in " +
+                                                    std::to_string(draw->redraws + 1) +
+                                                    " draws (last: " + draw->rejection + ")");
   } else if (spec.write_timeseries) {
     io::AtomicFile ts(out / "timeseries.csv");
     CsvSink sink(ts.stream());

@@ -527,6 +527,20 @@ TEST_CASE("campaign checks bound failure categories, 0 when none occurred", "[cl
   CHECK_THAT(read_all(base / "all_failed" / "sensitivity.csv"),
              Catch::Contains("no sample succeeded") &&
                  !Catch::Contains("the metric is the same in every sample"));
+  // Its replay reports what a run that never started has: no metric (null, never 0).
+  const Run replay = run_rpbc(
+      "simulate " + shell_quote(source_path("experiments/paper_low_impedance.json").string()) +
+      " --sample 1 --seed 11 --set /campaign/perturbation/relative=5"
+      " --set /campaign/perturbation/max_redraws=0 --quiet --out " +
+      shell_quote((base / "replay").string()));
+  CHECK(replay.exit_code == 3);
+  const auto rs = nlohmann::json::parse(read_all(base / "replay" / "summary.json"));
+  CHECK(rs["failure"] == "non_physical_plant");
+  for (const char* p : {"/end_time_s", "/energy_consumed_J", "/lyapunov/max",
+                        "/min_mass_matrix_eigenvalue", "/joints/knee/peak_square_error",
+                        "/contacts/toe/peak_normal_force_N", "/impedance/knee/attained/k"})
+    CHECK(rs.at(nlohmann::json::json_pointer(p)).is_null());
+  CHECK(rs["impedance"]["knee"]["target"]["k"].is_number());  // the spec's, known without a run
   // A category that does not exist is a user error, with the pointer and a hint.
   const Run bad = run_rpbc(campaign_args(2) +
                            " --set '/campaign/checks=[{\"metric\": \"/failures/nope/count\", "

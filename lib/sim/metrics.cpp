@@ -151,6 +151,26 @@ void MetricsAccumulator::add_contact_event(int point, int direction) {
   if (direction > 0) ++partial_.contacts[point].liftoffs;
 }
 
+RunResult MetricsAccumulator::never_run(const Experiment& e, const std::string& failure,
+                                        const std::string& reason) {
+  RunResult r;
+  r.ok = false, r.status = "failed", r.failure = failure, r.reason = reason;
+  MetricsAccumulator(e).finish(e, r);  // names, modes and targets; no fit
+  r.end_time_s = NAN;
+  for (auto& j : r.joints)
+    for (double* v : {&j.peak_square_error, &j.rms_error, &j.max_abs_error, &j.max_abs_torque,
+                      &j.torque_total_variation, &j.ultimate_abs_error, &j.ultimate_abs_r,
+                      &j.saturation_fraction, &j.energy_consumed_J, &j.energy_regenerated_J})
+      *v = NAN;
+  for (auto& c : r.contacts) c.peak_normal_force_N = c.peak_tangential_force_N = NAN;
+  for (double* v : {&r.energy_consumed_J, &r.energy_regenerated_J, &r.peak_power_W,
+                    &r.lyapunov_initial, &r.lyapunov_final, &r.lyapunov_max,
+                    &r.lyapunov_max_increase, &r.deadzone_fraction, &r.max_Ytr_norm,
+                    &r.max_robust_torque, &r.min_mass_matrix_eigenvalue, &r.max_kinetic_energy_J})
+    *v = NAN;
+  return r;
+}
+
 void MetricsAccumulator::finish(const Experiment& e, RunResult& result) const {
   const bool ok = result.ok;
   const std::string status = result.status, reason = result.reason, failure = result.failure;

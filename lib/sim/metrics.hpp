@@ -18,6 +18,12 @@ class MetricsAccumulator {
   void add_contact_event(int point, int direction);  // direction −1 touchdown, +1 lift-off
   void finish(const Experiment& experiment, RunResult& result) const;
 
+  // The result of a run that never started (a Monte Carlo sample with no physical plant): every
+  // metric NaN (null in summary.json), the targets set, status "failed" with `failure` and
+  // `reason`.
+  static RunResult never_run(const Experiment& experiment, const std::string& failure,
+                             const std::string& reason);
+
  private:
   RunResult partial_;
   std::vector<double> sum_square_error_;
