@@ -2,6 +2,7 @@
 // summary, its parameter sets, and every dynamics term at one state, as JSON, so a robot can
 // be inspected and rpbc cross-checked against other code.
 #include <cmath>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -165,6 +166,22 @@ int run_model(ModelOptions& o) {
                       {"jacobian_derivative", matrix_json(Jdot)}});
   }
   out["contact_points"] = points;
+  // JSON has no NaN or infinity (they would print as null): a state whose dynamics overflow
+  // is the user's to change, not a result.
+  std::string where;
+  const std::function<void(const nlohmann::json&, const std::string&)> find_non_finite =
+      [&](const nlohmann::json& node, const std::string& path) {
+        if (!where.empty()) return;
+        if (node.is_number_float() && !std::isfinite(node.get<double>())) where = path;
+        if (node.is_structured())
+          for (const auto& [key, value] : node.items()) find_non_finite(value, path + "/" + key);
+      };
+  find_non_finite(out, "");
+  if (!where.empty())
+    throw UserError(
+        "", "--q/--qd/--v/--a",
+        "the dynamics at this state overflow double precision (" + where + " is not finite)",
+        "give joint values of physical magnitude");
   std::cout << out.dump(2) << '\n';
   return kExitOk;
 }

@@ -121,6 +121,14 @@ TEST_CASE("a model whose numbers overflow double precision is refused, not a cra
   CHECK(run.exit_code == 2);
   CHECK_THAT(run.err, Catch::Contains(file.string()) && Catch::Contains("overflow"));
   CHECK(empty_dir(out));
+  // A state whose dynamics overflow prints no nulls with exit 0.
+  const Run state =
+      run_rpbc("model " +
+               shell_quote(source_path("experiments/models/prosthesis_test_robot.json").string()) +
+               " --q 0,0.1,0.2,0.3 --qd 1e200,0,0,0");
+  CHECK(state.exit_code == 2);
+  CHECK_THAT(state.err, Catch::Contains("overflow double precision"));
+  CHECK(state.out.empty());
 }
 
 TEST_CASE("no command writes into another command's results, even with --force",
