@@ -82,7 +82,7 @@ int run_merge(const MergeOptions& o) {
       throw UserError(d, "", fs::exists(s.dir, ec) ? "not a directory" : "no such directory",
                       "give the --out directories of `rpbc montecarlo --shard K/N`");
     // A shard still being written is refused as such (and stays unchanged while it is read).
-    io::lock_output_dir(s.dir);
+    io::hold_read_lock(s.dir);
     if (!fs::exists(manifest))
       throw UserError(d, "", "not a finished campaign: no manifest.json",
                       fs::exists(s.dir / "samples.csv.partial")

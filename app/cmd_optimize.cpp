@@ -217,7 +217,8 @@ int run_optimize(const OptimizeOptions& o) {
     // The solver's best (succeeded first, then feasible, then least violation or lowest J),
     // unless the initial point ranks before it: NLopt need not evaluate x0 itself (DIRECT
     // does not, BOBYQA moves it off the bounds).
-    if (!r.best_unit.empty() && !optimize::ranks_before(initial, r.best)) {
+    if (!r.best_unit.empty() &&
+        !optimize::ranks_before(initial, r.best, plan.solver.constraint_tolerance)) {
       best = r.best;
       best_unit = r.best_unit;
     } else if (!r.best_unit.empty()) {

@@ -33,7 +33,7 @@ int run_validate(const ValidateOptions& opt) {
       if (kind == "spec") {
         const spec::LoadedSpec spec = spec::load_experiment(file, opt.sets);
         io::validate_check_metrics(spec);
-        if (spec.resolved.contains("campaign")) {
+        if (doc.contains("campaign")) {  // as written: the defaults add one to every spec
           const spec::LoadedCampaign loaded = spec::build_campaign(spec);
           campaign::validate_campaign_checks(loaded.plan.layout, spec.checks,
                                              loaded.campaign_checks, spec.path.string());

@@ -91,7 +91,8 @@ int main(int argc, char** argv) {
     report_error(jsonl, "internal error", e.what(), rpbc::kExitInternalError);
     return rpbc::kExitInternalError;
   }
-  // A report printed to a full disk or a closed pipe is lost: say so rather than exit 0.
+  // A report printed to a full disk is lost: say so rather than exit 0 (a closed pipe ends the
+  // process with SIGPIPE before this).
   if (!std::cout.flush()) {
     report_error(jsonl, "error", "cannot write to standard output", rpbc::kExitUserError);
     return ctx.exit_code == rpbc::kExitOk ? rpbc::kExitUserError : ctx.exit_code;

@@ -21,9 +21,12 @@ if [ $# -gt 0 ] && [ "$1" != "--" ]; then jobs="$1"; shift; fi
 [ $# -gt 0 ] && [ "$1" == "--" ] && shift
 rpbc="${RPBC:-rpbc}"
 mkdir -p "$out"
-run_shard() {  # K
+run_shard() {  # K; exit 3 (a failed sample or check) still leaves a complete shard
+  local rc=0
   "$rpbc" montecarlo "$spec" --shard "$1/$shards" --threads 1 --out "$out/shard_$1" \
-    --resume --progress none --quiet "${extra[@]}"
+    --resume --progress none --quiet "${extra[@]}" || rc=$?
+  if [ "$rc" -eq 3 ]; then rc=0; fi
+  return "$rc"
 }
 extra=("$@")
 export -f run_shard
@@ -33,22 +36,20 @@ export rpbc spec shards out
 extra_q=""
 if [ $# -gt 0 ]; then extra_q="$(printf '%q ' "$@")"; fi
 export extra_q
+status=0
 if command -v parallel >/dev/null; then
-  seq 1 "$shards" | parallel -j "$jobs" 'eval "extra=($extra_q)"; run_shard {}' || true
+  seq 1 "$shards" | parallel -j "$jobs" 'eval "extra=($extra_q)"; run_shard {}' || status=$?
 else
-  seq 1 "$shards" | xargs -P "$jobs" -I{} bash -c 'eval "extra=($extra_q)"; run_shard {}' || true
+  seq 1 "$shards" | xargs -P "$jobs" -I{} bash -c 'eval "extra=($extra_q)"; run_shard {}' ||
+    status=$?
 fi
-# Exit code 3 (a failed sample or check) still leaves a complete shard (its manifest.json is
-# written last); any other failure does not, and the merge would only refuse it.
+# A shard that failed (an interruption, a refused command line) is not merged, even when an
+# older run left its results there: the merge would combine another campaign's shards.
+if [ "$status" -ne 0 ]; then
+  echo "parallel_montecarlo.sh: a shard failed (its message is above); nothing merged." \
+    "An interrupted shard continues when this command is run again." >&2
+  exit 1
+fi
 shard_dirs=()
-unfinished=0
-for k in $(seq 1 "$shards"); do
-  shard_dirs+=("$out/shard_$k")
-  if [ ! -f "$out/shard_$k/manifest.json" ]; then
-    echo "parallel_montecarlo.sh: shard $k of $shards did not finish: re-run this command" \
-      "to continue it" >&2
-    unfinished=1
-  fi
-done
-if [ "$unfinished" -ne 0 ]; then exit 1; fi
+for k in $(seq 1 "$shards"); do shard_dirs+=("$out/shard_$k"); done
 exec "$rpbc" merge "$out/merged" "${shard_dirs[@]}" --force

@@ -40,6 +40,7 @@ def guarded(main, *args):
     """Runs main(*args); results whose content is not what the script reads end in one message."""
     try:
         return main(*args)
-    except (KeyError, IndexError, ValueError, TypeError, UnicodeDecodeError, OSError) as e:
+    except (KeyError, IndexError, ValueError, TypeError, AttributeError, UnicodeDecodeError,
+            OSError) as e:
         fail(f"the results do not hold what this script reads ({type(e).__name__}: {e}); "
              "are they the output of the rpbc command the script's usage names?")

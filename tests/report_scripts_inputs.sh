@@ -7,6 +7,8 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 tmp="$1"
 rm -rf "$tmp" && mkdir -p "$tmp/empty" "$tmp/foreign"
 echo '{"rpbc_optimize_summary": "1"}' >"$tmp/foreign/summary.json"
+mkdir -p "$tmp/not_an_object"
+echo '[]' >"$tmp/not_an_object/summary.json"
 failed=0
 expect_refusal() {  # SCRIPT ARGS...
   local out rc
@@ -27,6 +29,7 @@ done
 expect_refusal compare_with_paper.py
 expect_refusal compare_with_paper.py "$tmp/missing" "$tmp/missing"
 expect_refusal compare_with_paper.py "$tmp/foreign" "$tmp/foreign"
+expect_refusal compare_with_paper.py "$tmp/not_an_object" "$tmp/not_an_object"
 expect_refusal plot_paper_figures.py "$tmp/foreign"
 expect_refusal plot_campaign.py "$tmp/foreign"
 exit "$failed"

@@ -103,6 +103,10 @@ TEST_CASE("validate accepts only what simulate and montecarlo accept", "[cli][va
     CHECK_THAT(r.err, Catch::Contains(c.expected));
   }
   CHECK(run_rpbc("validate " + paper_low() + " " + campaign).exit_code == 0);
+  // A simulate spec's checks may bound any number of its summary, not only a campaign's columns.
+  CHECK(run_rpbc("validate " + paper_low() +
+                 " --set '/checks=[{\"metric\":\"/plant/relative_norm\",\"max\":1}]'")
+            .exit_code == 0);
 }
 
 TEST_CASE("a model whose numbers overflow double precision is refused, not a crash",
@@ -152,6 +156,14 @@ TEST_CASE("no command writes into another command's results, even with --force",
   CHECK_THAT(mc_into_sim.err, Catch::Contains("rpbc simulate run (timeseries.csv)"));
   CHECK(fs::exists(base / "sim" / "timeseries.csv"));
   CHECK_FALSE(fs::exists(base / "sim" / "samples.csv"));
+  // Without a time series a simulate run is known by its manifest.
+  REQUIRE(run_rpbc("simulate " + paper_low() + short_run + " --set /output/timeseries=false" +
+                   out_arg(base / "sim_no_series"))
+              .exit_code == 0);
+  const Run mc_into_bare = run_rpbc("montecarlo " + campaign + " --samples 2 --progress none" +
+                                    short_run + " --force" + out_arg(base / "sim_no_series"));
+  CHECK(mc_into_bare.exit_code == 2);
+  CHECK_THAT(mc_into_bare.err, Catch::Contains("the results of rpbc simulate (manifest.json)"));
 
   // A merge into an interrupted campaign would make it impossible to resume.
   fs::create_directories(base / "interrupted");

@@ -452,6 +452,15 @@ TEST_CASE("the Slurm job-array and parallel scripts reproduce the single run",
   REQUIRE(std::system(bare.c_str()) == 0);
   CHECK(read_all(base / "single" / "samples.csv") ==
         read_all(base / "bare" / "merged" / "samples.csv"));
+  // Run again with another campaign: the shards refuse it, and the old shards are not merged
+  // as if they were its result.
+  const std::string other =
+      env + "bash " + shell_quote(source_path("scripts/parallel_montecarlo.sh").string()) + " " +
+      shell_quote(own.string()) + " " + shell_quote((base / "bare").string()) +
+      " 2 -- --samples 6 >/dev/null 2>&1";
+  const int status = std::system(other.c_str());
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 1);
 }
 
 TEST_CASE("the shipped campaigns are the paper's specs plus a campaign block", "[montecarlo]") {
@@ -548,4 +557,12 @@ TEST_CASE("campaign checks bound failure categories, 0 when none occurred", "[cl
                            shell_quote((base / "bad").string()));
   CHECK(bad.exit_code == 2);
   CHECK_THAT(bad.err, Catch::Contains("/campaign/checks/0/metric"));
+  // Only the count exists for a category that did not occur: a check on another field is
+  // refused before the run, not an internal error after it.
+  const Run first = run_rpbc(campaign_args(2) +
+                             " --set '/campaign/checks=[{\"metric\": "
+                             "\"/failures/diverged/first_sample\", \"max\": 0}]' --out " +
+                             shell_quote((base / "first").string()));
+  CHECK(first.exit_code == 2);
+  CHECK_THAT(first.err, Catch::Contains("/campaign/checks/0/metric"));
 }

@@ -82,6 +82,15 @@ TEST_CASE("io: prepare_output_dir refuses another command's results, even with f
   CHECK_NOTHROW(prepare_output_dir(sweep.path, true, {"sweep.csv"}, "sweep"));
 }
 
+TEST_CASE("io: a read lock excludes writers, not other readers", "[io]") {
+  ScratchDir shard("outdir_read_lock");
+  CHECK_NOTHROW(rpbc::io::hold_read_lock(shard.path));
+  CHECK_NOTHROW(rpbc::io::hold_read_lock(shard.path));  // a second merge reading it
+  ScratchDir running("outdir_read_lock_running");
+  rpbc::io::lock_output_dir(running.path);  // a run writing it
+  CHECK_THROWS_AS(rpbc::io::hold_read_lock(running.path), rpbc::UserError);
+}
+
 TEST_CASE("io: prepare_output_dir rejects a path that is not a directory", "[io]") {
   ScratchDir dir("outdir_notdir");
   const fs::path file = dir.path / "file";

@@ -48,8 +48,11 @@ TEST_CASE("sweep grid: values are parsed exactly as --set parses them", "[sweep]
   CHECK(spec::parse_override_value("4e1").is_number_float());
   // Text meant as JSON that is not is a mistake, not a string: 1e400 overflows, 05 has a
   // leading zero, [1 2] lacks a comma; and the reports cannot hold bytes that are not UTF-8.
-  for (const char* bad : {"1e400", "05", "[1 2]", "{\"a\":}", "\"open", "ab\xff"})
+  for (const char* bad : {"1e400", "05", "[1 2]", "{\"a\":}", "\"a\"b\"", "ab\xff"})
     CHECK_THROWS_AS(spec::parse_override_value(bad), UserError);
+  // What only starts like JSON is a string, as before.
+  for (const char* text : {"2024-06-01", "[draft] K sweep", "\"open", "1.2.3", "-"})
+    CHECK(spec::parse_override_value(text) == text);
   try {
     nlohmann::json doc = nlohmann::json::object();
     spec::apply_overrides(doc, {"/duration_s=1e400"}, "--set");

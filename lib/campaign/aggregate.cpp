@@ -239,10 +239,17 @@ Aggregate aggregate_samples(const AggregateInput& in) {
 }
 
 const std::vector<std::string>& failure_categories() {
-  static const std::vector<std::string> kinds{
-      "too_much_work",          "non_finite",         "solver_error",
-      "non_finite_state",       "diverged",           "non_finite_metric",
-      "mass_matrix_indefinite", "non_physical_plant", "internal_error"};
+  static const std::vector<std::string> kinds{"too_much_work",
+                                              "non_finite",
+                                              "solver_error",
+                                              "non_finite_state",
+                                              "diverged",
+                                              "non_finite_metric",
+                                              "mass_matrix_indefinite",
+                                              "non_physical_plant",
+                                              "internal_error",
+                                              "failed",
+                                              "cancelled"};  // a run without a category of its own
   return kinds;
 }
 
@@ -258,7 +265,7 @@ void validate_campaign_checks(const SamplesLayout& layout, const std::vector<spe
   for (const auto& m : layout.metrics)
     skeleton["metrics"][nlohmann::json::json_pointer(m)] = statistics_json(MetricStatistics{});
   for (const std::string& kind : failure_categories())
-    skeleton["failures"][kind] = {{"count", 0}, {"first_sample", 0}};
+    skeleton["failures"][kind] = {{"count", 0}};  // all a category that did not occur has
   for (std::size_t i = 0; i < run.size(); ++i) {
     if (std::find(layout.metrics.begin(), layout.metrics.end(), run[i].metric) ==
         layout.metrics.end())

@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <fstream>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <system_error>
 
@@ -37,6 +39,20 @@ void check_writable(const fs::path& dir) {
 }
 
 }  // namespace
+
+void hold_read_lock(const fs::path& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;  // unreadable as a directory: there is no lock to learn from
+  if (::flock(fd, LOCK_SH | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd);
+    if (err == EWOULDBLOCK)
+      throw UserError(dir.string(), "", "an rpbc run is still writing this directory",
+                      "wait for it to finish");
+    return;
+  }
+  // Kept open, and so locked, until the process exits: no run starts writing it meanwhile.
+}
 
 void lock_output_dir(const fs::path& dir) {
   // The descriptors stay open (and the locks held) until the process exits.
@@ -89,6 +105,20 @@ const std::vector<ResultMarker>& result_markers() {
   return markers;
 }
 
+// The command whose results a manifest.json in `dir` describes ("" when there is none, or it
+// is not rpbc's): a run without a marker file (a simulate run without a time series) still has
+// its manifest.
+std::string manifest_owner(const fs::path& dir) {
+  std::ifstream in(dir / "manifest.json");
+  if (!in) return "";
+  const nlohmann::json m = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!m.is_object() || !m.contains("rpbc_manifest")) return "";
+  const std::string kind = m.value("kind", ""), command = m.value("command", "");
+  if (kind == "montecarlo" || kind == "sweep") return kind;
+  if (command == "optimize") return command;
+  return "simulate";
+}
+
 }  // namespace
 
 void prepare_output_dir(const fs::path& dir, bool force,
@@ -117,6 +147,13 @@ void prepare_output_dir(const fs::path& dir, bool force,
               " would mix its results with them",
           "choose another --out; --force replaces only rpbc " + command + "'s own results");
   }
+  const std::string owner = manifest_owner(dir);
+  if (!owner.empty() && owner != command && !(owner == "montecarlo" && command == "merge"))
+    throw UserError(
+        dir.string(), "",
+        "this directory holds the results of rpbc " + owner + " (manifest.json): rpbc " + command +
+            " would mix its results with them",
+        "choose another --out; --force replaces only rpbc " + command + "'s own results");
 
   std::string existing;
   for (const std::string& name : files_we_write) {

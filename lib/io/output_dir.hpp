@@ -20,4 +20,9 @@ void prepare_output_dir(const std::filesystem::path& dir, bool force,
 // directory is a no-op. Throws rpbc::UserError if another process holds it.
 void lock_output_dir(const std::filesystem::path& dir);
 
+// For a directory that is only read (a shard being merged): a shared lock, held until the
+// process exits. Throws rpbc::UserError if a run holds its exclusive lock (it is still being
+// written); two readers do not exclude each other. An unreadable directory is let through.
+void hold_read_lock(const std::filesystem::path& dir);
+
 }  // namespace rpbc::io

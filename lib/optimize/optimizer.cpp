@@ -29,20 +29,19 @@ void EvaluationCache::insert(const std::vector<double>& u, CandidateOutcome outc
   entries_[key(u)] = std::move(outcome);
 }
 
-bool ranks_before(const HistoryRow& a, const HistoryRow& b) {
+bool ranks_before(const HistoryRow& a, const HistoryRow& b, double constraint_tolerance) {
   const bool a_ok = a.status == "ok", b_ok = b.status == "ok";
   if (a_ok != b_ok) return a_ok;
-  if (a.feasible != b.feasible) return a.feasible;
-  if (!a.feasible) {
-    // As the solver measures it: the largest constraint value, NaN the worst.
-    const auto violation = [](const HistoryRow& r) {
-      double v = 0;
-      for (double c : r.scored.constraints) v = std::max(v, std::isnan(c) ? HUGE_VAL : c);
-      return v;
-    };
-    const double va = violation(a), vb = violation(b);
-    if (va != vb) return va < vb;
-  }
+  // As the solver measures it: the largest constraint value, NaN the worst.
+  const auto violation = [](const HistoryRow& r) {
+    double v = 0;
+    for (double c : r.scored.constraints) v = std::max(v, std::isnan(c) ? HUGE_VAL : c);
+    return v;
+  };
+  const double va = violation(a), vb = violation(b);
+  const bool a_feasible = va <= constraint_tolerance, b_feasible = vb <= constraint_tolerance;
+  if (a_feasible != b_feasible) return a_feasible;
+  if (!a_feasible && va != vb) return va < vb;
   return a.objective < b.objective;
 }
 

@@ -26,9 +26,10 @@ struct HistoryRow {
 };
 
 // The solver's order on a main problem's rows (no extra constraints): a succeeded simulation
-// before a failed one, then feasible before infeasible, then the smaller violation, then the
-// smaller objective. Strict, so that a tie keeps the earlier row.
-bool ranks_before(const HistoryRow& a, const HistoryRow& b);
+// before a failed one, then feasible (every constraint value ≤ tolerance, as NLopt and the
+// solver's own best count it) before infeasible, then the smaller violation, then the smaller
+// objective. Strict, so that a tie keeps the earlier row.
+bool ranks_before(const HistoryRow& a, const HistoryRow& b, double constraint_tolerance);
 
 // Outcomes by exact unit-space point (bit patterns).
 class EvaluationCache {

@@ -1,5 +1,7 @@
 #include "spec/overrides.hpp"
 
+#include <regex>
+
 #include "spec/error.hpp"
 #include "spec/json_file.hpp"
 
@@ -104,16 +106,18 @@ json parse_override_value(const std::string& text) {
   } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e400
     // A bare word is a string (--set /controller/robust/law=switching); what looks like a
     // number, an array, an object or a quoted string was meant as JSON: say why it is not.
-    const bool number_like = !text.empty() &&
-                             text.find_first_not_of("0123456789.eE+-") == std::string::npos &&
-                             text.find_first_of("0123456789") != std::string::npos;
-    const bool structured = !text.empty() && (text[0] == '[' || text[0] == '{' || text[0] == '"');
+    // (2024-06-01 and "[draft] K sweep" stay strings.)
+    static const std::regex number(R"(-?[0-9]+(\.[0-9]*)?([eE][+-]?[0-9]+)?)");
+    const bool number_like = std::regex_match(text, number);
+    const bool structured = text.size() >= 2 && ((text.front() == '[' && text.back() == ']') ||
+                                                 (text.front() == '{' && text.back() == '}') ||
+                                                 (text.front() == '"' && text.back() == '"'));
     if (!number_like && !structured) return json(text);
     std::string why = e.what();
     if (const auto dash = why.rfind(" - "); dash != std::string::npos) why = why.substr(dash + 3);
     throw UserError("", "", "the value " + text + " is not valid JSON: " + why,
                     number_like ? "numbers are JSON numbers: no leading zeros, within ±1.8e308"
-                                : "quote a string that starts with [, { or \" as JSON");
+                                : "to pass it as a string, write it as a JSON string in quotes");
   }
 }
 
