@@ -197,3 +197,24 @@ TEST_CASE("a report that cannot be printed is an error, not exit 0", "[cli]") {
   REQUIRE(WIFEXITED(status));
   CHECK(WEXITSTATUS(status) == 2);
 }
+
+TEST_CASE("a reference field the joint's kind does not read is named in a warning",
+          "[cli][simulate]") {
+  const fs::path out = cli_temp_dir() / "mistakes_unused_field";
+  fs::remove_all(out);
+  // Switching a gait joint to a constant with --set is legitimate; its column is left unread.
+  const Run r = run_rpbc("simulate " + paper_low() +
+                         " --set /duration_s=0.05 --set /reference/joints/knee/kind=constant"
+                         " --quiet" +
+                         out_arg(out));
+  INFO(r.err);
+  REQUIRE((r.exit_code == 0 || r.exit_code == 3));
+  const std::string warning =
+      "/reference/joints/knee/column has no effect: a constant reference does not read it";
+  CHECK_THAT(r.err, Catch::Contains(warning));
+  CHECK_THAT(read_all(out / "summary.json"), Catch::Contains(warning));
+  // The shipped specs have no such field.
+  const Run paper = run_rpbc("simulate " + paper_low() + " --set /duration_s=0.05 --quiet" +
+                             out_arg(cli_temp_dir() / "mistakes_unused_field_none"));
+  CHECK_THAT(paper.err, !Catch::Contains("has no effect"));
+}

@@ -38,20 +38,27 @@ void check_writable(const fs::path& dir) {
   ::unlink(probe.c_str());
 }
 
+// Opens `dir` and takes the flock `operation` (LOCK_SH or LOCK_EX, non-blocking) on it. The
+// descriptor stays open, so the lock is held, until the process exits. Returns 0, or the errno
+// of the failed open (as a negative number) or flock (the descriptor closed again).
+int open_and_lock(const fs::path& dir, int operation) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return -errno;
+  if (::flock(fd, operation | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd);
+    return err;
+  }
+  return 0;
+}
+
 }  // namespace
 
 void hold_read_lock(const fs::path& dir) {
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) return;  // unreadable as a directory: there is no lock to learn from
-  if (::flock(fd, LOCK_SH | LOCK_NB) != 0) {
-    const int err = errno;
-    ::close(fd);
-    if (err == EWOULDBLOCK)
-      throw UserError(dir.string(), "", "an rpbc run is still writing this directory",
-                      "wait for it to finish");
-    return;
-  }
-  // Kept open, and so locked, until the process exits: no run starts writing it meanwhile.
+  // An unreadable directory has no lock to learn from: let it through.
+  if (open_and_lock(dir, LOCK_SH) == EWOULDBLOCK)
+    throw UserError(dir.string(), "", "an rpbc run is still writing this directory",
+                    "wait for it to finish");
 }
 
 void lock_output_dir(const fs::path& dir) {
@@ -62,19 +69,16 @@ void lock_output_dir(const fs::path& dir) {
   const fs::path key = fs::weakly_canonical(fs::absolute(dir, ec), ec);
   const std::lock_guard<std::mutex> guard(mutex);
   if (locked.count(key)) return;
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0)
+  const int err = open_and_lock(dir, LOCK_EX);
+  if (err < 0)
     throw UserError(dir.string(), "",
-                    std::string("cannot open output directory: ") + std::strerror(errno));
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    const int err = errno;
-    ::close(fd);
-    if (err == EWOULDBLOCK)
-      throw UserError(dir.string(), "", "another rpbc run is writing into this directory",
-                      "wait for it to finish, or use another --out");
+                    std::string("cannot open output directory: ") + std::strerror(-err));
+  if (err == EWOULDBLOCK)
+    throw UserError(dir.string(), "", "another rpbc run is writing into this directory",
+                    "wait for it to finish, or use another --out");
+  if (err != 0)
     throw UserError(dir.string(), "",
                     std::string("cannot lock output directory: ") + std::strerror(err));
-  }
   locked.insert(key);
 }
 

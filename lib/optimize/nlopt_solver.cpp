@@ -252,7 +252,7 @@ std::string describe(int code, const std::string& detail) {
     case nlopt::STOPVAL_REACHED:
       return "reached the objective target (stopval)";
     case nlopt::FTOL_REACHED:
-      return "converged: the objective changed less than ftol_rel/ftol_abs";
+      return "converged: the objective changed less than ftol_rel";
     case nlopt::XTOL_REACHED:
       return "converged: the step was smaller than xtol_rel";
     case nlopt::MAXEVAL_REACHED:

@@ -1,7 +1,9 @@
 #include "spec/experiment_loader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -12,6 +14,7 @@
 #include "spec/error.hpp"
 #include "spec/hip_offset.hpp"
 #include "spec/json_file.hpp"
+#include "spec/json_pointer_util.hpp"
 #include "spec/name_hint.hpp"
 #include "spec/overrides.hpp"
 #include "spec/schedule_loader.hpp"
@@ -72,6 +75,30 @@ std::filesystem::path existing_input(const std::string& spec_file, const std::st
     throw UserError(spec_file, pointer, p.string() + " is a directory, not a file",
                     "name the file inside it");
   return p;
+}
+
+// The fields each kind of joint reference reads. One of another kind (a column left behind by
+// --set .../kind=constant) has no effect: said in a warning, since switching kinds with --set
+// is a legitimate use, but a field silently ignored is not.
+void warn_unused_reference_fields(const nlohmann::json& raw, std::vector<std::string>& warnings) {
+  if (!raw.contains("reference") || !raw["reference"].is_object() ||
+      !raw["reference"].contains("joints") || !raw["reference"]["joints"].is_object())
+    return;
+  static const std::map<std::string, std::vector<std::string>> reads{
+      {"gait", {"kind", "column", "scale", "offset"}},
+      {"constant", {"kind", "value"}},
+      {"sinusoid", {"kind", "mean", "amplitude", "frequency_hz", "phase_deg"}}};
+  for (const auto& [name, jr] : raw["reference"]["joints"].items()) {
+    if (!jr.is_object()) continue;
+    const std::string kind = jr.contains("kind") && jr["kind"].is_string() ? jr["kind"] : "gait";
+    const auto fields = reads.find(kind);
+    if (fields == reads.end()) continue;
+    for (const auto& [key, value] : jr.items())
+      if (std::find(fields->second.begin(), fields->second.end(), key) == fields->second.end())
+        warnings.push_back("/reference/joints/" + escape_pointer_token(name) + "/" +
+                           escape_pointer_token(key) + " has no effect: a " + kind +
+                           " reference does not read it");
+  }
 }
 
 reference::Reference build_reference(const nlohmann::json& ref, const model::Model& m,
@@ -403,6 +430,7 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
   e.controller.schedule = std::move(schedule);
 
   // Reference (needs the environment for the hip preload).
+  warn_unused_reference_fields(raw, out.warnings);
   e.reference = build_reference(doc["reference"], m, e.environment, file, base_dir, out.warnings);
 
   // Plant.
