@@ -35,8 +35,9 @@ int run_validate(const ValidateOptions& opt) {
         io::validate_check_metrics(spec);
         if (doc.contains("campaign")) {  // as written: the defaults add one to every spec
           const spec::LoadedCampaign loaded = spec::build_campaign(spec);
-          campaign::validate_campaign_checks(loaded.plan.layout, spec.checks,
-                                             loaded.campaign_checks, spec.path.string());
+          // The spec's own /checks were held to a run's summary above, as simulate does.
+          campaign::validate_campaign_checks(loaded.plan.layout, {}, loaded.campaign_checks,
+                                             spec.path.string());
         }
       }
       std::cout << "ok: " << file << " (" << kind << ")\n";

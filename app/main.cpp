@@ -94,8 +94,19 @@ int main(int argc, char** argv) {
   // A report printed to a full disk is lost: say so rather than exit 0 (a closed pipe ends the
   // process with SIGPIPE before this).
   if (!std::cout.flush()) {
-    report_error(jsonl, "error", "cannot write to standard output", rpbc::kExitUserError);
-    return ctx.exit_code == rpbc::kExitOk ? rpbc::kExitUserError : ctx.exit_code;
+    // For the commands whose output is what they print, that is a failure; the others have
+    // written their results, and keep their exit code.
+    const bool printing = app.got_subcommand("schema") || app.got_subcommand("model") ||
+                          app.got_subcommand("validate");
+    const std::string text = "cannot write to standard output";
+    if (printing) {
+      report_error(jsonl, "error", text, rpbc::kExitUserError);
+      if (ctx.exit_code == rpbc::kExitOk) return rpbc::kExitUserError;
+    } else if (jsonl) {
+      std::cerr << nlohmann::json{{"event", "warning"}, {"message", text}}.dump() << '\n';
+    } else {
+      std::cerr << "rpbc: warning: " << text << '\n';
+    }
   }
   return ctx.exit_code;
 }

@@ -40,6 +40,8 @@ def guarded(main, *args):
     """Runs main(*args); results whose content is not what the script reads end in one message."""
     try:
         return main(*args)
+    except BrokenPipeError:  # the reader went away (… | head): not the results' fault
+        os._exit(1)
     except (KeyError, IndexError, ValueError, TypeError, AttributeError, UnicodeDecodeError,
             OSError) as e:
         fail(f"the results do not hold what this script reads ({type(e).__name__}: {e}); "

@@ -103,8 +103,12 @@ TEST_CASE("validate accepts only what simulate and montecarlo accept", "[cli][va
     CHECK_THAT(r.err, Catch::Contains(c.expected));
   }
   CHECK(run_rpbc("validate " + paper_low() + " " + campaign).exit_code == 0);
-  // A simulate spec's checks may bound any number of its summary, not only a campaign's columns.
+  // A simulate spec's checks may bound any number of its summary, not only a campaign's columns,
+  // also with a campaign block (as best.json has).
   CHECK(run_rpbc("validate " + paper_low() +
+                 " --set '/checks=[{\"metric\":\"/plant/relative_norm\",\"max\":1}]'")
+            .exit_code == 0);
+  CHECK(run_rpbc("validate " + campaign +
                  " --set '/checks=[{\"metric\":\"/plant/relative_norm\",\"max\":1}]'")
             .exit_code == 0);
 }
@@ -196,6 +200,16 @@ TEST_CASE("a report that cannot be printed is an error, not exit 0", "[cli]") {
       std::system((shell_quote(RPBC_BINARY) + " schema spec > /dev/full 2>/dev/null").c_str());
   REQUIRE(WIFEXITED(status));
   CHECK(WEXITSTATUS(status) == 2);
+  // A run whose results are on disk keeps its exit code, with a warning.
+  const fs::path out = cli_temp_dir() / "mistakes_full_stdout";
+  fs::remove_all(out);
+  const int run = std::system((shell_quote(RPBC_BINARY) + " simulate " + paper_low() +
+                               " --set /duration_s=0.05 --out " + shell_quote(out.string()) +
+                               " > /dev/full 2>/dev/null")
+                                  .c_str());
+  REQUIRE(WIFEXITED(run));
+  CHECK(WEXITSTATUS(run) == 0);
+  CHECK(fs::exists(out / "summary.json"));
 }
 
 TEST_CASE("a reference field the joint's kind does not read is named in a warning",
@@ -217,4 +231,14 @@ TEST_CASE("a reference field the joint's kind does not read is named in a warnin
   const Run paper = run_rpbc("simulate " + paper_low() + " --set /duration_s=0.05 --quiet" +
                              out_arg(cli_temp_dir() / "mistakes_unused_field_none"));
   CHECK_THAT(paper.err, !Catch::Contains("has no effect"));
+  // A resolved spec (every default written out, as in best.json or a manifest) warns of nothing.
+  const auto manifest = nlohmann::json::parse(read_all(out / "manifest.json"));
+  auto resolved = manifest["resolved_spec"];
+  resolved["reference"]["joints"]["knee"]["kind"] = "gait";
+  resolved["model"] = source_path("experiments/models/prosthesis_test_robot.json").string();
+  resolved["reference"]["gait_csv"] = source_path("experiments/data/winter_stride.csv").string();
+  const fs::path file = write_temp_file("resolved_spec.json", resolved.dump(2));
+  const Run again = run_rpbc("simulate " + shell_quote(file.string()) + " --quiet --out " +
+                             shell_quote((cli_temp_dir() / "mistakes_resolved").string()));
+  CHECK_THAT(again.err, !Catch::Contains("has no effect"));
 }

@@ -79,7 +79,8 @@ std::filesystem::path existing_input(const std::string& spec_file, const std::st
 
 // The fields each kind of joint reference reads. One of another kind (a column left behind by
 // --set .../kind=constant) has no effect: said in a warning, since switching kinds with --set
-// is a legitimate use, but a field silently ignored is not.
+// is a legitimate use, but a field silently ignored is not. A field at its schema default says
+// nothing (a resolved spec, such as rpbc optimize's best.json, holds every default).
 void warn_unused_reference_fields(const nlohmann::json& raw, std::vector<std::string>& warnings) {
   if (!raw.contains("reference") || !raw["reference"].is_object() ||
       !raw["reference"].contains("joints") || !raw["reference"]["joints"].is_object())
@@ -88,13 +89,17 @@ void warn_unused_reference_fields(const nlohmann::json& raw, std::vector<std::st
       {"gait", {"kind", "column", "scale", "offset"}},
       {"constant", {"kind", "value"}},
       {"sinusoid", {"kind", "mean", "amplitude", "frequency_hz", "phase_deg"}}};
+  const nlohmann::json& properties =
+      schema_json("spec").at("definitions").at("joint_reference").at("properties");
   for (const auto& [name, jr] : raw["reference"]["joints"].items()) {
     if (!jr.is_object()) continue;
     const std::string kind = jr.contains("kind") && jr["kind"].is_string() ? jr["kind"] : "gait";
     const auto fields = reads.find(kind);
     if (fields == reads.end()) continue;
     for (const auto& [key, value] : jr.items())
-      if (std::find(fields->second.begin(), fields->second.end(), key) == fields->second.end())
+      if (std::find(fields->second.begin(), fields->second.end(), key) == fields->second.end() &&
+          !(properties.contains(key) && properties[key].contains("default") &&
+            properties[key]["default"] == value))
         warnings.push_back("/reference/joints/" + escape_pointer_token(name) + "/" +
                            escape_pointer_token(key) + " has no effect: a " + kind +
                            " reference does not read it");
