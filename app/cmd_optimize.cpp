@@ -56,10 +56,8 @@ std::string identity_header(const nlohmann::json& resolved, const fs::path& spec
   }
   // The files it reads count too: a changed model must not reuse the old model's outcomes.
   id["inputs_sha256"] = io::input_file_hashes(resolved, spec_dir);
-  return nlohmann::json{
-             {"rpbc_evaluations", "1"},
-             {"spec_sha256",
-              io::sha256_hex(id.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace))}}
+  return nlohmann::json{{"rpbc_evaluations", "1"},
+                        {"spec_sha256", io::sha256_hex(io::compact_json(id))}}
              .dump() +
          "\n";
 }
@@ -305,8 +303,7 @@ int run_optimize(const OptimizeOptions& o) {
       {"spec", spec.path.string()},
       {"set", spec.overrides},
       {"resolved_spec", spec.resolved},
-      {"resolved_spec_sha256", io::sha256_hex(spec.resolved.dump(
-                                   -1, ' ', false, nlohmann::json::error_handler_t::replace))},
+      {"resolved_spec_sha256", io::sha256_hex(io::compact_json(spec.resolved))},
       {"inputs_sha256", io::input_file_hashes(spec.resolved, spec.path.parent_path())},
       {"started_utc", started},
       {"finished_utc", io::utc_timestamp_now()},

@@ -88,8 +88,7 @@ nlohmann::json campaign_identity(const nlohmann::json& resolved_spec,
                                  const campaign::SampleRange& range,
                                  const std::string& header_line) {
   const nlohmann::json inputs = input_file_hashes(resolved_spec, spec_dir);
-  return {{"resolved_spec_sha256", sha256_hex(resolved_spec.dump(
-                                       -1, ' ', false, nlohmann::json::error_handler_t::replace))},
+  return {{"resolved_spec_sha256", sha256_hex(compact_json(resolved_spec))},
           {"inputs_sha256", inputs},
           {"build", provenance()},
           {"seed", seed},

@@ -231,8 +231,7 @@ nlohmann::json manifest_json(const spec::LoadedSpec& spec, const sim::RunResult&
   m["spec_file"] = spec.path.string();
   m["set"] = spec.overrides;
   m["resolved_spec"] = spec.resolved;
-  m["resolved_spec_sha256"] =
-      sha256_hex(spec.resolved.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+  m["resolved_spec_sha256"] = sha256_hex(compact_json(spec.resolved));
   // What the spec's hash does not pin: the contents of the files it reads.
   m["inputs_sha256"] = input_file_hashes(spec.resolved, spec.path.parent_path());
   m["seed"] = spec.plant.seed;

@@ -68,16 +68,14 @@ std::vector<std::string> sweep_output_names() {
 
 nlohmann::json sweep_identity(const SweepRun& run, std::size_t point_count) {
   const sweep::SweepRequest& request = *run.request;
-  nlohmann::json id = {
-      {"mode", request.campaign() ? "montecarlo" : "simulate"},
-      {"resolved_base_spec_sha256", sha256_hex(run.resolved_base.dump(
-                                        -1, ' ', false, nlohmann::json::error_handler_t::replace))},
-      // The base spec's files; null for one it cannot read (a --vary may name
-      // another at every point).
-      {"inputs_sha256",
-       input_file_hashes(run.resolved_base, request.spec_file.parent_path(), true)},
-      {"axes", sweep::axes_json(request.axes)},
-      {"point_count", point_count}};
+  nlohmann::json id = {{"mode", request.campaign() ? "montecarlo" : "simulate"},
+                       {"resolved_base_spec_sha256", sha256_hex(compact_json(run.resolved_base))},
+                       // The base spec's files; null for one it cannot read (a --vary may name
+                       // another at every point).
+                       {"inputs_sha256", input_file_hashes(run.resolved_base,
+                                                           request.spec_file.parent_path(), true)},
+                       {"axes", sweep::axes_json(request.axes)},
+                       {"point_count", point_count}};
   if (request.campaign()) {
     id["samples"] = request.samples;
     id["seed"] =
