@@ -35,6 +35,20 @@ const CLI::Validator& non_empty_path() {
   return v;
 }
 
+const CLI::Validator& decimal_integer() {
+  static const CLI::Validator v(
+      [](std::string& s) {
+        const std::size_t sign = !s.empty() && s[0] == '-' ? 1 : 0;
+        if (s.size() == sign || s.find_first_not_of("0123456789", sign) != std::string::npos)
+          return "expected a decimal integer, got \"" + s + "\"";
+        const std::size_t first = s.find_first_not_of('0', sign);
+        s.erase(sign, (first == std::string::npos ? s.size() - 1 : first) - sign);
+        return std::string();
+      },
+      "INT");
+  return v;
+}
+
 void validate_document(const nlohmann::json& doc, const std::filesystem::path& path,
                        const std::string& schema_name, const std::vector<std::string>& sets) {
   try {

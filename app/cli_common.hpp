@@ -34,15 +34,19 @@ nlohmann::json load_spec_with_overrides(const std::filesystem::path& path,
 void validate_document(const nlohmann::json& doc, const std::filesystem::path& path,
                        const std::string& schema_name, const std::vector<std::string>& sets = {});
 
+// A CLI11 check for --out and other directory arguments: the empty string is refused.
+const CLI::Validator& non_empty_path();
+
+// A CLI11 transform for integer options: decimal digits only (an optional '-'), leading zeros
+// dropped, so that "010" is ten and not CLI11's octal eight; " 1", "+1", "0x10" are refused.
+const CLI::Validator& decimal_integer();
+
 // Checks a report path given with `option` (--junit) before any work, so that a bad one costs
 // no run and leaves nothing behind: not empty, not a directory (nor `out_dir` itself, which the
 // run may yet create), not one of the run's `inputs` (the spec and every file it reads), not
 // one of the files `outputs` that the run writes into `out_dir`, not an existing file unless
 // `force`, and in a writable directory, or in `out_dir` or a directory above it (which the run
 // creates). `given`: the option was on the command line (an empty value is an error).
-// A CLI11 check for --out and other directory arguments: the empty string is refused.
-const CLI::Validator& non_empty_path();
-
 void check_report_path(const std::string& option, bool given, const std::string& path, bool force,
                        const std::filesystem::path& out_dir,
                        const std::vector<std::filesystem::path>& inputs,

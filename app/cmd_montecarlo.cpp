@@ -3,6 +3,7 @@
 // index order as they finish; at the end it becomes samples.csv and the aggregates are
 // written (lib/io/campaign_report.hpp). --shard K/N runs one slice for `rpbc merge`; --resume
 // continues an interrupted campaign; SIGINT/SIGTERM stop it cleanly (exit 130/143).
+#include <charconv>
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -43,10 +44,14 @@ constexpr const char* kPartial = campaign::kSamplesPartial;
 constexpr const char* kPartialIdentity = "campaign.partial.json";
 
 std::pair<int, int> parse_shard(const std::string& text, long samples) {
+  // Digits, '/', digits and nothing else (sscanf would take " 1/2" and "+1/2").
   int k = 0, n = 0;
-  char slash = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &k, &slash, &n, &extra) != 3 || slash != '/' || n < 1 ||
-      k < 1 || k > n)
+  const char* end = text.data() + text.size();
+  const auto [k_end, k_ec] = std::from_chars(text.data(), end, k);
+  const bool slash = k_ec == std::errc() && k_end != end && *k_end == '/';
+  const auto [n_end, n_ec] = slash ? std::from_chars(k_end + 1, end, n)
+                                   : std::from_chars_result{end, std::errc::invalid_argument};
+  if (!slash || n_ec != std::errc() || n_end != end || n < 1 || k < 1 || k > n)
     throw UserError("", "--shard", "\"" + text + "\" is not K/N with 1 ≤ K ≤ N",
                     "e.g. --shard 2/8 runs the second of eight slices");
   if (n > samples)
@@ -242,9 +247,11 @@ void add_montecarlo_command(CLI::App& root, Context& ctx) {
          "Experiment spec (JSON); its /campaign block (or the defaults) sets the uncertainty")
       ->required();
   sub->add_option("--samples", o->samples, "Number of samples (sets /campaign/samples)")
+      ->transform(decimal_integer())
       ->check(CLI::Range(1L, 10000000L));
   sub->add_option("--seed", o->seed, "Master seed (sets /campaign/seed)");
-  sub->add_option("--threads", o->threads, "Worker threads (default 0: all hardware threads)");
+  sub->add_option("--threads", o->threads, "Worker threads (default 0: all hardware threads)")
+      ->transform(decimal_integer());
   // Given twice, the last value wins (a script may append to a stored command line).
   for (const char* name : {"--samples", "--seed", "--threads"})
     sub->get_option(name)->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);

@@ -105,11 +105,11 @@ int run_optimize(const OptimizeOptions& o) {
   const fs::path out = o.out_dir.empty()
                            ? fs::path("results") / (spec.experiment.name + "_optimize")
                            : fs::path(o.out_dir);
-  std::vector<std::string> files{"history.csv", "summary.json", "best.json", "manifest.json", kLog};
-  if (plan.pareto) {
-    files.push_back("pareto.csv");
-    files.push_back("pareto_summary.json");
-  }
+  // The Pareto files too without --pareto: --force must not leave an earlier front beside a
+  // plain run's results.
+  std::vector<std::string> files{"history.csv",        "summary.json", "best.json",
+                                 "manifest.json",      kLog,           "pareto.csv",
+                                 "pareto_summary.json"};
   if (!o.resume) files.push_back(kLogPartial);
   // --resume continues an optimisation, so the directory must hold one (or nothing yet).
   std::error_code ec;
@@ -345,8 +345,10 @@ void add_optimize_command(CLI::App& root, Context& ctx) {
       ->required();
   sub->add_option("--out", o->out_dir, "Output directory (default: results/<name>_optimize)")
       ->check(non_empty_path());
-  sub->add_option("--threads", o->threads, "Threads for the ensemble members (default 0: all)");
+  sub->add_option("--threads", o->threads, "Threads for the ensemble members (default 0: all)")
+      ->transform(decimal_integer());
   sub->add_option("--max-evaluations", o->max_evaluations, "Sets /optimize/max_evaluations")
+      ->transform(decimal_integer())
       ->check(CLI::Range(1L, 1000000L));
   CLI::Option* resume =
       sub->add_flag("--resume", o->resume, "Continue an interrupted optimisation in --out");

@@ -193,6 +193,7 @@ void add_simulate_command(CLI::App& root, Context& ctx) {
   sub->add_option("--sample", o->sample,
                   "Replay Monte Carlo sample I of the spec's /campaign (plant and belt as in "
                   "`rpbc montecarlo`), with its full time series")
+      ->transform(decimal_integer())
       ->check(CLI::Validator(
           [](std::string& text) -> std::string {
             long index = 0;

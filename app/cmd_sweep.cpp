@@ -226,12 +226,15 @@ void add_sweep_command(CLI::App& root, Context& ctx) {
                   "repeatable, the first axis varies slowest")
       ->required()
       ->type_name("PTR=V1,V2,...")
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->allow_extra_args(false);  // one axis per --vary: a spec path after it stays one
   sub->add_option("--samples", o->samples,
                   "A Monte Carlo campaign of N samples at each point (sets /campaign/samples)")
+      ->transform(decimal_integer())
       ->check(CLI::Range(1L, 10000000L));
   sub->add_option("--seed", o->seed, "With --samples: the master seed (sets /campaign/seed)");
-  sub->add_option("--threads", o->threads, "Worker threads (default 0: all hardware threads)");
+  sub->add_option("--threads", o->threads, "Worker threads (default 0: all hardware threads)")
+      ->transform(decimal_integer());
   for (const char* name : {"--samples", "--seed", "--threads"})
     sub->get_option(name)->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   sub->add_option("--out", o->out_dir, "Output directory (default: results/<name>_sweep)")

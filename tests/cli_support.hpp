@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace rpbc::test {
 
@@ -64,6 +65,24 @@ inline int interrupt_when(const std::string& args, const std::filesystem::path& 
                              shell_quote(dir.string() + ".rc");
   REQUIRE(std::system(("bash -c " + shell_quote(script) + " 2>/dev/null").c_str()) == 0);
   return std::stoi(read_all(dir.string() + ".rc"));
+}
+
+// A command line that must be refused before any work: exit 2, `expected` in stderr, and
+// nothing under its --out, `base`/<its index> (appended to the command line).
+struct RefusedCase {
+  std::string args, expected;
+};
+inline void check_refused(const std::vector<RefusedCase>& cases,
+                          const std::filesystem::path& base) {
+  int i = 0;
+  for (const auto& c : cases) {
+    const std::filesystem::path out = base / std::to_string(i++);
+    const Run r = run_rpbc(c.args + " --out " + shell_quote(out.string()));
+    INFO(c.args << "\n" << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Catch::Contains(c.expected));
+    CHECK((!std::filesystem::exists(out) || std::filesystem::is_empty(out)));
+  }
 }
 
 }  // namespace rpbc::test

@@ -85,6 +85,50 @@ TEST_CASE("simulate: command-line values are checked as strictly as the spec's",
   CHECK(read_all(base / "seed_7" / "summary.json") == read_all(base / "seed_07" / "summary.json"));
 }
 
+TEST_CASE("integer options are decimal and one --vary takes one axis", "[cli]") {
+  const fs::path base = cli_temp_dir() / "mistakes_integers";
+  fs::remove_all(base);
+  const std::string campaign =
+      shell_quote(source_path("experiments/campaign_low_impedance.json").string());
+  // CLI11 alone reads "010" as octal eight: here it is ten samples, as --seed 010 is ten.
+  const Run mc = run_rpbc("montecarlo " + campaign +
+                          " --samples 010 --threads 01 --set /duration_s=0.05 --progress none"
+                          " --quiet" +
+                          out_arg(base / "mc"));
+  INFO(mc.err);
+  REQUIRE(mc.exit_code == 0);
+  const auto summary = nlohmann::json::parse(read_all(base / "mc" / "summary.json"));
+  CHECK(summary["samples"] == 10);
+  CHECK(summary["completed"] == 10);
+  // --sample 010 replays sample 10.
+  for (const char* index : {"10", "010"}) {
+    const Run r =
+        run_rpbc("simulate " + campaign + " --sample " + index + " --set /duration_s=0.05 --quiet" +
+                 out_arg(base / (std::string("sample_") + index)));
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+  }
+  CHECK(read_all(base / "sample_10" / "summary.json") ==
+        read_all(base / "sample_010" / "summary.json"));
+  check_refused(
+      {
+          {"montecarlo " + campaign + " --samples 0x10",
+           "expected a decimal integer, got \"0x10\""},
+          {"montecarlo " + campaign + " --threads +1", "expected a decimal integer"},
+          {"montecarlo " + campaign + " --samples 4 --shard ' 1/2'", "is not K/N"},
+          {"montecarlo " + campaign + " --samples 4 --shard 1/2x", "is not K/N"},
+          {"optimize " + shell_quote(source_path("experiments/optimize_balanced.json").string()) +
+               " --max-evaluations 1e3",
+           "expected a decimal integer"},
+      },
+      base / "refused");
+  // A spec path after --vary is the spec, not a second value of the axis.
+  const Run sweep = run_rpbc("sweep --vary /controller/K/hip=200,255 " + paper_low() +
+                             " --dry-run" + out_arg(base / "sweep"));
+  INFO(sweep.err);
+  CHECK(sweep.exit_code == 0);
+}
+
 TEST_CASE("validate accepts only what simulate and montecarlo accept", "[cli][validate]") {
   const std::string campaign =
       shell_quote(source_path("experiments/campaign_low_impedance.json").string());

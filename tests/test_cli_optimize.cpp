@@ -339,30 +339,21 @@ TEST_CASE("optimize refuses settings NLopt would reject, and checks it cannot ho
           "[cli][optimize]") {
   const fs::path base = cli_temp_dir() / "opt_refusals";
   fs::remove_all(base);
-  struct Case {
-    std::string args, expected;
-  } cases[] = {
-      // BOBYQA needs 2·step ≤ the unit range (NLopt's INVALID_ARGS once reported J = 0).
-      {balanced_args(4, "--set /optimize/initial_step=0.6"), "/optimize/initial_step"},
-      {balanced_args(4,
-                     "--set '/checks=[{\"metric\":\"/contacts/toe/peak_normal_forc\","
-                     "\"max\":10}]'"),
-       "/checks/0/metric"},
-      {balanced_args(4,
-                     "--set '/optimize/objective/terms/0={\"kind\":\"metric\","
-                     "\"pointer\":\"/nonexistent\"}'"),
-       "/optimize/objective/terms/0/pointer"},
-      {pareto_args("--evaluate"), "--pareto excludes --evaluate"},
-  };
-  int i = 0;
-  for (const auto& c : cases) {
-    const fs::path out = base / std::to_string(i++);
-    const Run r = run_rpbc(c.args + out_arg(out));
-    INFO(c.args << "\n" << r.err);
-    CHECK(r.exit_code == 2);
-    CHECK_THAT(r.err, Catch::Contains(c.expected));
-    CHECK((!fs::exists(out) || fs::is_empty(out)));
-  }
+  check_refused(
+      {
+          // BOBYQA needs 2·step ≤ the unit range (NLopt's INVALID_ARGS once reported J = 0).
+          {balanced_args(4, "--set /optimize/initial_step=0.6"), "/optimize/initial_step"},
+          {balanced_args(4,
+                         "--set '/checks=[{\"metric\":\"/contacts/toe/peak_normal_forc\","
+                         "\"max\":10}]'"),
+           "/checks/0/metric"},
+          {balanced_args(4,
+                         "--set '/optimize/objective/terms/0={\"kind\":\"metric\","
+                         "\"pointer\":\"/nonexistent\"}'"),
+           "/optimize/objective/terms/0/pointer"},
+          {pareto_args("--evaluate"), "--pareto excludes --evaluate"},
+      },
+      base);
 }
 
 TEST_CASE("optimize --max-evaluations sets a Pareto sweep's per-run budget too",
@@ -379,4 +370,29 @@ TEST_CASE("optimize --max-evaluations sets a Pareto sweep's per-run budget too",
   const auto runs = json_file(dir / "pareto_summary.json")["runs"];
   REQUIRE(runs.size() == 5);
   for (const auto& r : runs) CHECK(r["evaluations"].get<int>() <= 4);
+}
+
+TEST_CASE("optimize --force without --pareto removes an earlier run's Pareto front",
+          "[cli][optimize]") {
+  const fs::path dir = cli_temp_dir() / "opt_pareto_then_plain";
+  fs::remove_all(dir);
+  const Run front =
+      run_rpbc(pareto_args("--set /optimize/pareto/points=2 --max-evaluations 2") + out_arg(dir));
+  INFO(front.err);
+  REQUIRE(front.exit_code == 0);
+  REQUIRE(fs::exists(dir / "pareto.csv"));
+  // Without --force the old results (the front among them) are refused.
+  const std::string plain = "optimize " + spec_path("optimize_pareto.json") +
+                            " --quiet --set /duration_s=1.0 --set /output/impedance_fit_start_s=0.5"
+                            " --max-evaluations 2";
+  const Run refused = run_rpbc(plain + out_arg(dir));
+  CHECK(refused.exit_code == 2);
+  CHECK(fs::exists(dir / "pareto.csv"));
+  const Run run = run_rpbc(plain + " --force" + out_arg(dir));
+  INFO(run.err);
+  REQUIRE(run.exit_code == 0);
+  CHECK(fs::exists(dir / "best.json"));
+  CHECK_FALSE(fs::exists(dir / "pareto.csv"));
+  CHECK_FALSE(fs::exists(dir / "pareto_summary.json"));
+  CHECK(json_file(dir / "summary.json")["mode"] == "optimize");
 }

@@ -35,6 +35,17 @@ control::ImpedanceSchedule two_phase_schedule(double blend_s) {
   return s;
 }
 
+// Targets per contact-event phase (loading response, stance, pre-swing, swing), one IC slot.
+control::ImpedanceSchedule contact_event_schedule(
+    double blend_s, std::vector<std::vector<control::TargetImpedance>> targets) {
+  control::ImpedanceSchedule s;
+  s.phases.source = control::PhaseSource::ContactEvents;
+  s.phases.names = control::contact_event_phase_names();
+  s.blend_s = blend_s;
+  s.targets = std::move(targets);
+  return s;
+}
+
 }  // namespace
 
 TEST_CASE("gait-fraction phases follow the boundaries and wrap around the stride", "[control]") {
@@ -105,11 +116,8 @@ TEST_CASE("breakpoints are the switches and the blend ends where the targets dif
 
 TEST_CASE("a contact-event switch starts from the target in force, even mid-transition",
           "[control]") {
-  control::ImpedanceSchedule s;
-  s.phases.source = control::PhaseSource::ContactEvents;
-  s.phases.names = control::contact_event_phase_names();
-  s.blend_s = 0.1;
-  s.targets = {{{0.1, 10, 100}}, {{0.1, 20, 400}}, {{0.1, 30, 900}}, {{0.1, 5, 50}}};
+  const auto s = contact_event_schedule(
+      0.1, {{{0.1, 10, 100}}, {{0.1, 20, 400}}, {{0.1, 30, 900}}, {{0.1, 5, 50}}});
   CHECK(control::contact_event_phase(true, false) == 0);
   CHECK(control::contact_event_phase(true, true) == 1);
   CHECK(control::contact_event_phase(false, true) == 2);
@@ -128,6 +136,88 @@ TEST_CASE("a contact-event switch starts from the target in force, even mid-tran
   CHECK(after[0].stiffness == Approx(75));
   control::scheduled_target(s, state, 2.0, after, rate);
   CHECK(after[0].stiffness == 400);
+}
+
+TEST_CASE("an interrupted transition keeps the target's rate continuous and within the targets",
+          "[control]") {
+  // I falls from 1.0 to 0.01 and is interrupted late (x = 0.82), where a Hermite start at the
+  // rate in force would dip 7 % of the span below 0.01, i.e. below zero.
+  const auto s = contact_event_schedule(
+      0.1, {{{1.0, 10, 100}}, {{0.01, 20, 400}}, {{0.01, 30, 900}}, {{0.5, 5, 50}}});
+  auto state = control::initial_schedule_state(s, 0);
+  control::switch_phase(s, state, 1, 1.0);
+  control::TargetImpedance before[1], after[1], rate_before[1], rate_after[1], dummy[1];
+  const double t_switch = 1.082;
+  control::scheduled_target(s, state, t_switch, before, rate_before);
+  REQUIRE(rate_before[0].inertia < -1.0);  // [kg·m²/s]
+  control::switch_phase(s, state, 2, t_switch);
+  REQUIRE(state.interrupted.size() == 1);
+  control::scheduled_target(s, state, t_switch, after, rate_after);
+  CHECK(after[0].inertia == before[0].inertia);
+  CHECK(after[0].stiffness == before[0].stiffness);
+  CHECK(rate_after[0].inertia == Approx(rate_before[0].inertia).epsilon(1e-12));
+  CHECK(rate_after[0].stiffness == Approx(rate_before[0].stiffness).epsilon(1e-12));
+  // A second interruption before the first transition has ended: three stages at once.
+  const double t_second = 1.09;
+  control::scheduled_target(s, state, t_second, before, rate_before);
+  control::switch_phase(s, state, 3, t_second);
+  REQUIRE(state.interrupted.size() == 2);
+  control::scheduled_target(s, state, t_second, after, rate_after);
+  CHECK(after[0].inertia == before[0].inertia);
+  CHECK(rate_after[0].inertia == Approx(rate_before[0].inertia).epsilon(1e-12));
+  // Through the chain: the rate is the target's derivative, I stays within [0.01, 1], and the
+  // breakpoints are the stages' ends.
+  for (double t = t_second; t < t_second + 0.1; t += 0.0005) {
+    const double h = 1e-7;
+    control::TargetImpedance target[1], rate[1], plus[1], minus[1];
+    control::scheduled_target(s, state, t, target, rate);
+    control::scheduled_target(s, state, t + h, plus, dummy);
+    control::scheduled_target(s, state, std::max(t_second, t - h), minus, dummy);
+    INFO("t = " << t);
+    CHECK(target[0].inertia >= 0.01);
+    CHECK(target[0].inertia <= 1.0);
+    const double span = t + h - std::max(t_second, t - h);
+    CHECK((plus[0].inertia - minus[0].inertia) / span == Approx(rate[0].inertia).margin(1e-3 * 10));
+  }
+  CHECK(control::next_schedule_breakpoint(s, state, t_second) == Approx(1.1));
+  CHECK(control::next_schedule_breakpoint(s, state, 1.1) == Approx(t_switch + 0.1));
+  CHECK(control::next_schedule_breakpoint(s, state, t_switch + 0.1) == Approx(t_second + 0.1));
+  control::scheduled_target(s, state, t_second + 0.1, after, rate_after);
+  CHECK(after[0].inertia == 0.5);
+  CHECK(rate_after[0].inertia == 0);
+  // The next switch after the chain has ended starts afresh from phase 3's target.
+  control::switch_phase(s, state, 0, 3.0);
+  CHECK(state.interrupted.empty());
+  CHECK(state.from[0].inertia == 0.5);
+}
+
+TEST_CASE("a contact event that interrupts a blend of I leaves the torque continuous",
+          "[control]") {
+  // At one state x: u just before and at an interrupting switch. Starting the new blend at
+  // rate 0 would jump u by about M̂ ΔḞ_r z.
+  const auto spec = paper_low(
+      {"/controller/schedule={\"phases\": {\"source\": \"contact_events\"}, \"blend_s\": 0.02, "
+       "\"impedance\": {\"ankle\": {\"loading_response\": {\"I\": 0.5}, \"stance\": {\"I\": "
+       "0.05}, \"pre_swing\": {\"I\": 0.3}, \"swing\": {\"I\": 0.1}}}}"});
+  const sim::Experiment& e = spec.experiment;
+  const control::ImpedanceSchedule& schedule = *e.controller.schedule;
+  sim::ClosedLoopWorkspace ws(e);
+  std::vector<double> x(e.n_states());
+  sim::initial_state(e, x.data());
+  const int n = e.dof();
+  for (int i = 0; i < n; ++i) x[i] += 0.02;
+  for (int c = 0; c < e.n_impedance(); ++c) x[2 * n + c] = 0.5;
+  ws.schedule_state = control::initial_schedule_state(schedule, 3);
+  control::switch_phase(schedule, ws.schedule_state, 0, 1.0);  // heel strike: I 0.1 → 0.5
+  const double t = 1.01;                                       // half way: İ at its peak
+  sim::evaluate_closed_loop(e, ws, t, x.data(), nullptr);
+  const VectorN before = ws.signals.u;
+  REQUIRE(std::abs(ws.signals.F_r_rate[1]) > 100);
+  control::switch_phase(schedule, ws.schedule_state, 1, t);  // foot flat: → 0.05
+  sim::evaluate_closed_loop(e, ws, t, x.data(), nullptr);
+  const double jump = (ws.signals.u - before).cwiseAbs().maxCoeff();
+  INFO("u jump " << jump << " N·m");
+  CHECK(jump < 1e-9 * before.cwiseAbs().maxCoeff());
 }
 
 TEST_CASE("a schedule whose phases are all equal reproduces the constant controller exactly",
@@ -182,6 +272,45 @@ TEST_CASE("with a time-varying F_r the reference acceleration is still a = dv/dt
   for (int j = 0; j < n; ++j) {
     INFO("joint " << j);
     CHECK((vp[j] - vm[j]) / (2 * h) == Approx(a[j]).epsilon(1e-5).margin(1e-4));
+  }
+}
+
+TEST_CASE("while the inertia blends the closed loop on r = 0 is the target of that instant",
+          "[control]") {
+  // On r_IC = 0, z = −I(q̃̇ + Λq̃); with the law's ż (Eq. 3) and ṙ = 0,
+  // q̃̈ = −Λq̃̇ − Ḟ_r z − F_r ż, and I q̃̈ + b q̃̇ + k q̃ must equal w − T_I at every instant, also
+  // while I moves (the gains carry the İ terms that differentiating z adds).
+  const auto spec = paper_low({kSchedule, "/controller/schedule/blend_s=0.05"});
+  const sim::Experiment& e = spec.experiment;
+  const control::Controller& ctrl = e.controller;
+  sim::ClosedLoopWorkspace ws(e);
+  std::vector<double> x(e.n_states()), xdot(e.n_states());
+  sim::initial_state(e, x.data());
+  const int n = e.dof();
+  for (int i = 0; i < n; ++i) x[i] += 0.01 * (i + 1), x[n + i] -= 0.05 * (i + 1);
+  const double t = 0.1 * 1.1 + 0.02;  // loading response → stance: the knee's I blends
+  sim::evaluate_closed_loop(e, ws, t, x.data(), xdot.data());
+  REQUIRE(std::abs(ws.signals.target_rate[0].inertia) > 1.0);  // [kg·m²/s]
+  VectorN q_d(n), qd_d(n), qdd_d(n);
+  e.reference.evaluate(t, q_d, qd_d, qdd_d);
+  for (int c = 0; c < e.n_impedance(); ++c) {
+    const int j = ctrl.config.impedance_joints[c];
+    const double e_q = x[j] - q_d[j], e_qd = x[n + j] - qd_d[j];
+    x[2 * n + c] = -(e_qd + ctrl.config.Lambda[j] * e_q) / ws.signals.scheduled_gains.F_r[c];
+  }
+  sim::evaluate_closed_loop(e, ws, t, x.data(), xdot.data());
+  for (int c = 0; c < e.n_impedance(); ++c) {
+    const int j = ctrl.config.impedance_joints[c];
+    INFO("joint " << j);
+    REQUIRE(std::abs(ws.signals.r[j]) < 1e-9);
+    const control::TargetImpedance& tg = ws.signals.target_now[c];
+    const double e_q = ws.signals.tracking_error[j], e_qd = ws.signals.tracking_error_rate[j];
+    const double z = x[2 * n + c], z_dot = ws.signals.compensator_rate[c];
+    const double e_qdd = -ctrl.config.Lambda[j] * e_qd - ws.signals.F_r_rate[c] * z -
+                         ws.signals.scheduled_gains.F_r[c] * z_dot;
+    const double lhs = tg.inertia * e_qdd + tg.damping * e_qd + tg.stiffness * e_q;
+    const double rhs = ws.signals.scheduled_gains.offset[c] - ws.T_e[j];
+    CHECK(lhs == Approx(rhs).epsilon(1e-9).margin(1e-9 * (std::abs(rhs) + tg.stiffness)));
   }
 }
 

@@ -158,7 +158,7 @@ TEST_CASE("V does not increase under the switching law when rho bounds the error
   };
   const double v_fine = vmax("1e-6"), v_coarse = vmax("4e-6");
   INFO("V max: hold 1e-6 s " << v_fine << ", hold 4e-6 s " << v_coarse);
-  CHECK(v_fine < 1e-5);  // the deadzone law's V reaches ~1e-2 on this task
+  CHECK(v_fine < 1e-5);  // the deadzone law's V: 1.5e-5 in this window, 9e-4 over 5 s
   CHECK(v_fine < 0.5 * v_coarse);
 }
 

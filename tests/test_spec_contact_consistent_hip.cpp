@@ -232,6 +232,25 @@ TEST_CASE("contact-consistent hip: off by default, the preload offset is solved 
   CHECK(!s.resolved["reference"]["joints"]["hip"]["offset"].contains("contact_consistent"));
 }
 
+TEST_CASE("a gait on the belt without a solved hip offset warns that the feet never touch",
+          "[reference]") {
+  auto has = [](const std::vector<std::string>& warnings, const std::string& text) {
+    return std::any_of(warnings.begin(), warnings.end(),
+                       [&](const std::string& w) { return w.find(text) != std::string::npos; });
+  };
+  // The hip-height shape about 0: the foot stays far above the belt.
+  const auto bare =
+      load(kDefaultSpec, {R"(/reference/joints/hip={"kind": "gait", "column": "hip_height_m"})"});
+  CHECK(has(bare.warnings, "contact point toe never touches the belt in stance"));
+  CHECK(has(bare.warnings, "no joint's offset is solved from a preload"));
+  // With the preload solved the same reference loads both points: nothing to say.
+  CHECK_FALSE(has(load(kDefaultSpec).warnings, "never touches"));
+  // A preload too small is blamed on the preload.
+  const auto shallow = load(kDefaultSpec, {"/reference/joints/hip/offset/preload_m=-0.05"});
+  CHECK(has(shallow.warnings, "never touches the belt in stance"));
+  CHECK(has(shallow.warnings, "the preload is too small"));
+}
+
 TEST_CASE("contact-consistent hip: spec mistakes exit 2 with file and JSON pointer",
           "[reference][contact_consistent][cli]") {
   const auto out = cli_temp_dir() / "cc_bad";

@@ -55,6 +55,11 @@ void update_scheduled_gains(const Controller& controller, const ScheduleState& s
     const TargetImpedance& tg = s.target_now[c];
     const double Lambda_I = controller.config.Lambda[controller.config.impedance_joints[c]];
     joint_compensator_gains(tg, Lambda_I, g.A[c], g.F_r[c], g.K_p[c], g.K_d[c]);
+    // On r = 0, z = −I(q̃̇ + Λq̃); with a moving I its derivative adds İ q̃̇ + İΛ q̃ to the
+    // left of Eq. 12, which these terms take back: I q̃̈ + b q̃̇ + k q̃ = w − T_I also mid-blend.
+    const double inertia_rate = s.target_rate[c].inertia;
+    g.K_p[c] -= inertia_rate * Lambda_I;
+    g.K_d[c] -= inertia_rate;
     g.offset[c] = target_offset(tg);
     s.F_r_rate[c] = -s.target_rate[c].inertia / (tg.inertia * tg.inertia);
   }

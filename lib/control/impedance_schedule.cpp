@@ -30,6 +30,28 @@ void blend(const TargetImpedance& from, const TargetImpedance& to, double tau, d
   rate.force = sigma_rate * (to.force - from.force);
 }
 
+// The same from a moving start: T = F + σ(to − F), Ṫ = σ'(to − F) + (1 − σ)Ḟ. With F between
+// the targets T is a convex combination of them, so it never overshoots (I stays positive).
+void blend_from_moving(const TargetImpedance& from, const TargetImpedance& from_rate,
+                       const TargetImpedance& to, double tau, double blend_s,
+                       TargetImpedance& target, TargetImpedance& rate) {
+  const double x = tau / blend_s;
+  const double sigma = x * x * (3 - 2 * x);
+  const double sigma_rate = 6 * x * (1 - x) / blend_s;
+  const double keep = 1 - sigma;
+  auto one = [&](double f, double f_rate, double t_to, double& out, double& out_rate) {
+    out = f + sigma * (t_to - f);
+    out_rate = sigma_rate * (t_to - f) + keep * f_rate;
+  };
+  TargetImpedance T, R;
+  one(from.inertia, from_rate.inertia, to.inertia, T.inertia, R.inertia);
+  one(from.damping, from_rate.damping, to.damping, T.damping, R.damping);
+  one(from.stiffness, from_rate.stiffness, to.stiffness, T.stiffness, R.stiffness);
+  one(from.equilibrium, from_rate.equilibrium, to.equilibrium, T.equilibrium, R.equilibrium);
+  one(from.force, from_rate.force, to.force, T.force, R.force);
+  target = T, rate = R;
+}
+
 // Strictly later than t, beyond rounding: a breakpoint just reached is not the next one.
 bool after(double candidate, double t) {
   return candidate > t + 1e-12 * std::max(1.0, t);
@@ -76,7 +98,7 @@ int active_phase(const ImpedanceSchedule& schedule, const ScheduleState& state, 
                  bool* in_transition) {
   int phase = state.phase;
   double start = state.switch_time_s;
-  bool moving = false;
+  bool moving = !state.interrupted.empty();
   for (std::size_t c = 0; c < state.from.size(); ++c)
     moving = moving || !same(state.from[c], schedule.targets[phase][c]);
   if (schedule.phases.source == PhaseSource::GaitFraction) {
@@ -90,9 +112,26 @@ int active_phase(const ImpedanceSchedule& schedule, const ScheduleState& state, 
 
 void switch_phase(const ImpedanceSchedule& schedule, ScheduleState& state, int phase, double t) {
   if (phase == state.phase) return;
-  std::vector<TargetImpedance> now(state.from.size()), rate(state.from.size());
-  scheduled_target(schedule, state, t, now.data(), rate.data());
-  state.from = now;
+  bool moving = false;
+  active_phase(schedule, state, t, &moving);
+  if (moving && schedule.blend_s > 0) {
+    // The transition in progress keeps running under the new one; those already finished by
+    // t leave their target as the start of the rest.
+    state.interrupted.push_back({state.phase, state.switch_time_s});
+    std::size_t done = 0;
+    for (std::size_t k = 0; k < state.interrupted.size(); ++k)
+      if (t - state.interrupted[k].start_s >= schedule.blend_s) done = k + 1;
+    if (done > 0) {
+      state.from = schedule.targets[static_cast<std::size_t>(state.interrupted[done - 1].phase)];
+      state.interrupted.erase(state.interrupted.begin(),
+                              state.interrupted.begin() + static_cast<std::ptrdiff_t>(done));
+    }
+  } else {
+    std::vector<TargetImpedance> now(state.from.size()), rate(state.from.size());
+    scheduled_target(schedule, state, t, now.data(), rate.data());
+    state.from = now;
+    state.interrupted.clear();
+  }
   state.phase = phase;
   state.switch_time_s = t;
 }
@@ -118,6 +157,25 @@ void scheduled_target(const ImpedanceSchedule& schedule, const ScheduleState& st
   const auto& to = schedule.targets[phase];
   const double tau = t - start;
   const bool blending = from && schedule.blend_s > 0 && tau < schedule.blend_s;
+  if (blending && !state.interrupted.empty()) {
+    // The chain of interrupted transitions, oldest first, then the one into `phase`.
+    for (int c = 0; c < m; ++c) {
+      TargetImpedance T = from[c], R{0, 0, 0, 0, 0};
+      auto stage = [&](int p, double start_s) {
+        const TargetImpedance& stage_to = schedule.targets[static_cast<std::size_t>(p)][c];
+        const double stage_tau = t - start_s;
+        if (stage_tau >= schedule.blend_s) {
+          T = stage_to, R = TargetImpedance{0, 0, 0, 0, 0};
+        } else {
+          blend_from_moving(T, R, stage_to, std::max(0.0, stage_tau), schedule.blend_s, T, R);
+        }
+      };
+      for (const auto& s : state.interrupted) stage(s.phase, s.start_s);
+      stage(phase, start);
+      target[c] = T, rate[c] = R;
+    }
+    return;
+  }
   for (int c = 0; c < m; ++c) {
     if (blending) {
       blend(from[c], to[c], std::max(0.0, tau), schedule.blend_s, target[c], rate[c]);
@@ -132,11 +190,15 @@ double next_schedule_breakpoint(const ImpedanceSchedule& schedule, const Schedul
                                 double t) {
   const double blend = schedule.blend_s;
   if (schedule.phases.source == PhaseSource::ContactEvents) {
-    const double end = state.switch_time_s + blend;
-    bool moving = false;
+    bool moving = !state.interrupted.empty();
     for (std::size_t c = 0; c < state.from.size(); ++c)
       moving = moving || !same(state.from[c], schedule.targets[state.phase][c]);
-    return blend > 0 && moving && after(end, t) ? end : INFINITY;
+    if (!(blend > 0 && moving)) return INFINITY;
+    // Each running transition's end is a kink (σ is C¹ only), the interrupted ones' too.
+    double next = after(state.switch_time_s + blend, t) ? state.switch_time_s + blend : INFINITY;
+    for (const auto& s : state.interrupted)
+      if (after(s.start_s + blend, t)) next = std::min(next, s.start_s + blend);
+    return next;
   }
   const PhaseModel& ph = schedule.phases;
   const int P = ph.size();

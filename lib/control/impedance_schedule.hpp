@@ -7,8 +7,12 @@
 // The compensator state z is not reset: it stays continuous, and because F_r, K_p, K_d follow
 // T(t) continuously, v, r and the torque u of Eq. 4 stay continuous (bumpless). The reference
 // acceleration keeps a = v̇ exactly (the property Eqs. 10–11 rest on) by including the −Ḟ_r z
-// term that a time-varying F_r = I⁻¹ adds to the derivative of Eq. 8. blend_s = 0 switches
-// hard: the torque then jumps at the switch.
+// term that a time-varying F_r = I⁻¹ adds to the derivative of Eq. 8, and the gains take out
+// the İ terms that a moving I adds to Eq. 12 (control::update_scheduled_gains), so the target
+// of each instant holds. blend_s = 0 switches hard: the torque then jumps at the switch. A
+// contact event mid-transition blends from the transition in progress, which keeps running
+// underneath: T = T_old(t) + σ(τ)(T_to − T_old(t)), so T and Ṫ stay continuous (u too) and T
+// stays between the targets (I > 0).
 #include <cmath>
 #include <vector>
 
@@ -31,7 +35,15 @@ struct ImpedanceSchedule {
 struct ScheduleState {
   int phase = 0;
   double switch_time_s = -INFINITY;   // start of the transition into `phase`
-  std::vector<TargetImpedance> from;  // targets at the switch, per IC slot
+  std::vector<TargetImpedance> from;  // targets where the transitions in force began, per IC slot
+  // Transitions that a contact event interrupted, oldest first, still running: each blends
+  // from the one before it (from `from` for the first), and the transition into `phase` from
+  // the last, so the target and its rate stay continuous and within the targets' range.
+  struct Stage {
+    int phase = 0;
+    double start_s = 0;
+  };
+  std::vector<Stage> interrupted;
 };
 
 // The state at the start of a run: phase `phase`, no transition in progress.

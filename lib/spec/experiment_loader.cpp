@@ -222,8 +222,10 @@ reference::Reference build_reference(const nlohmann::json& ref, const model::Mod
         "/reference/joints/" + m.joints[offset_joint].name + "/offset/preload_m");
     out.set_offset(offset_joint, offset);
   }
-  if (offset_joint >= 0) {
-    const auto more = reference_contact_warnings(m, env, out, period, stance_fraction);
+  // A gait walked on a belt without a solved offset is checked too: its feet may never touch.
+  if (offset_joint >= 0 || (table && !env.points.empty())) {
+    const auto more =
+        reference_contact_warnings(m, env, out, period, stance_fraction, offset_joint >= 0);
     warnings.insert(warnings.end(), more.begin(), more.end());
   }
   return out;

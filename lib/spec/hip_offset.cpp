@@ -85,7 +85,7 @@ double solve_preload_offset(const model::Model& m, const contact::Environment& e
 std::vector<std::string> reference_contact_warnings(const model::Model& m,
                                                     const contact::Environment& env,
                                                     const reference::Reference& ref, double period,
-                                                    double stance_fraction) {
+                                                    double stance_fraction, bool preload_solved) {
   std::vector<std::string> warnings;
   model::Workspace ws(m);
   VectorN q(m.dof()), qd(m.dof()), qdd(m.dof());
@@ -115,13 +115,17 @@ std::vector<std::string> reference_contact_warnings(const model::Model& m,
     if (deepest_swing[k] < 0) {
       std::ostringstream os;
       os << "contact point " << name << " scuffs the belt in mid-swing ("
-         << -deepest_swing[k] * 1000 << " mm deep): the preload is too large";
+         << -deepest_swing[k] * 1000 << " mm deep)"
+         << (preload_solved ? ": the preload is too large" : "");
       warnings.push_back(os.str());
     }
     if (deepest_stance[k] >= 0) {
       std::ostringstream os;
       os << "contact point " << name << " never touches the belt in stance ("
-         << deepest_stance[k] * 1000 << " mm above at best): the preload is too small";
+         << deepest_stance[k] * 1000 << " mm above at best)"
+         << (preload_solved ? ": the preload is too small"
+                            : ": no joint's offset is solved from a preload (the paper's specs "
+                              "give the hip \"offset\": {\"preload_m\": 0.032})");
       warnings.push_back(os.str());
     }
   }

@@ -19,9 +19,12 @@ double solve_preload_offset(const model::Model& model, const contact::Environmen
 
 // Warnings for a reference that walks outside the usable preload window: a point starting
 // inside the belt, a point penetrating in mid-swing (scuffing), a point never loaded in stance.
+// `preload_solved`: a joint's offset was solved from a preload (the hint blames the preload),
+// else the hint names the missing "preload_m".
 std::vector<std::string> reference_contact_warnings(const model::Model& model,
                                                     const contact::Environment& env,
                                                     const reference::Reference& reference,
-                                                    double period_s, double stance_fraction);
+                                                    double period_s, double stance_fraction,
+                                                    bool preload_solved = true);
 
 }  // namespace rpbc::spec
