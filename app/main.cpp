@@ -45,6 +45,19 @@ void report_error(bool jsonl, const char* kind, const std::string& text, int exi
     std::cerr << "rpbc: " << kind << ": " << rpbc::cli::one_line(text) << '\n';
 }
 
+// The hint for a command line CLI11 refused: `sweep --vary /a=1,2 /b=3 SPEC` reads /b=3 as the
+// spec and SPEC as a stray argument, so point at the axis that lacks its flag.
+std::string parse_error_hint(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "sweep")
+    for (int i = 2; i + 2 < argc; ++i) {
+      const std::string next = argv[i + 2];
+      if (std::string(argv[i]) == "--vary" && next.size() > 1 && next[0] == '/' &&
+          next.find('=') != std::string::npos)
+        return "each --vary takes one axis: write --vary before " + next;
+    }
+  return "rpbc --help, or rpbc COMMAND --help";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -81,7 +94,7 @@ int main(int argc, char** argv) {
     // every other user error is.
     if (e.get_exit_code() == 0) return app.exit(e) == 0 ? rpbc::kExitOk : rpbc::kExitUserError;
     report_error(jsonl, "error",
-                 std::string(e.what()) + " (hint: rpbc --help, or rpbc COMMAND --help)",
+                 std::string(e.what()) + " (hint: " + parse_error_hint(argc, argv) + ")",
                  rpbc::kExitUserError);
     return rpbc::kExitUserError;
   } catch (const rpbc::UserError& e) {

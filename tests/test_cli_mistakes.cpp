@@ -116,7 +116,11 @@ TEST_CASE("integer options are decimal and one --vary takes one axis", "[cli]") 
            "expected a decimal integer, got \"0x10\""},
           {"montecarlo " + campaign + " --threads +1", "expected a decimal integer"},
           {"montecarlo " + campaign + " --samples 4 --shard ' 1/2'", "is not K/N"},
-          {"montecarlo " + campaign + " --samples 4 --shard 1/2x", "is not K/N"},
+          {"montecarlo " + campaign + " --samples 4 --shard +1/2", "is not K/N"},
+          {"montecarlo " + campaign + " --samples 4 --shard '1/ 2'", "is not K/N"},
+          // Two axes behind one --vary: the second is read as the spec.
+          {"sweep --vary /duration_s=0.1,0.2 /controller/K/hip=200 " + paper_low() + " --dry-run",
+           "each --vary takes one axis: write --vary before /controller/K/hip=200"},
           {"optimize " + shell_quote(source_path("experiments/optimize_balanced.json").string()) +
                " --max-evaluations 1e3",
            "expected a decimal integer"},

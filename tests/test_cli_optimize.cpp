@@ -387,6 +387,7 @@ TEST_CASE("optimize --force without --pareto removes an earlier run's Pareto fro
                             " --max-evaluations 2";
   const Run refused = run_rpbc(plain + out_arg(dir));
   CHECK(refused.exit_code == 2);
+  CHECK_THAT(refused.err, Catch::Contains("pareto.csv"));
   CHECK(fs::exists(dir / "pareto.csv"));
   const Run run = run_rpbc(plain + " --force" + out_arg(dir));
   INFO(run.err);

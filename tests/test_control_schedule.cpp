@@ -191,6 +191,29 @@ TEST_CASE("an interrupted transition keeps the target's rate continuous and with
   CHECK(state.from[0].inertia == 0.5);
 }
 
+TEST_CASE("a chained transition whose first stage has ended is pruned without a jump",
+          "[control]") {
+  const auto s = contact_event_schedule(
+      0.1, {{{1.0, 10, 100}}, {{0.2, 20, 400}}, {{0.6, 30, 900}}, {{0.05, 5, 50}}});
+  auto state = control::initial_schedule_state(s, 0);
+  control::switch_phase(s, state, 1, 0.0);   // 1.0 → 0.2, ends at 0.1
+  control::switch_phase(s, state, 2, 0.05);  // interrupts it: → 0.6, ends at 0.15
+  REQUIRE(state.interrupted.size() == 1);
+  control::TargetImpedance before[1], after[1], rate_before[1], rate_after[1];
+  control::scheduled_target(s, state, 0.12, before, rate_before);
+  control::switch_phase(s, state, 3, 0.12);  // the first stage is over by now: dropped
+  REQUIRE(state.interrupted.size() == 1);
+  CHECK(state.interrupted[0].phase == 2);
+  CHECK(state.from[0].inertia == 0.2);
+  control::scheduled_target(s, state, 0.12, after, rate_after);
+  CHECK(after[0].inertia == before[0].inertia);
+  CHECK(after[0].stiffness == before[0].stiffness);
+  CHECK(rate_after[0].inertia == Approx(rate_before[0].inertia).epsilon(1e-12));
+  CHECK(rate_before[0].inertia != 0);
+  CHECK(control::next_schedule_breakpoint(s, state, 0.12) == Approx(0.15));
+  CHECK(control::next_schedule_breakpoint(s, state, 0.15) == Approx(0.22));
+}
+
 TEST_CASE("a contact event that interrupts a blend of I leaves the torque continuous",
           "[control]") {
   // At one state x: u just before and at an interrupting switch. Starting the new blend at

@@ -238,7 +238,7 @@ TEST_CASE("a gait on the belt without a solved hip offset warns that the feet ne
     return std::any_of(warnings.begin(), warnings.end(),
                        [&](const std::string& w) { return w.find(text) != std::string::npos; });
   };
-  // The hip-height shape about 0: the foot stays far above the belt.
+  // The hip-height column as is (about 0.8 m): the feet stay far above the belt.
   const auto bare =
       load(kDefaultSpec, {R"(/reference/joints/hip={"kind": "gait", "column": "hip_height_m"})"});
   CHECK(has(bare.warnings, "contact point toe never touches the belt in stance"));
