@@ -11,30 +11,12 @@ bool same(const TargetImpedance& a, const TargetImpedance& b) {
          a.equilibrium == b.equilibrium && a.force == b.force;
 }
 
-// The transition from `from` to `to` begun tau seconds ago. T = from + σ(to − from) keeps T
-// bitwise equal to `to` once σ = 1 only if from == to, so past the blend `to` is used as is.
-void blend(const TargetImpedance& from, const TargetImpedance& to, double tau, double blend_s,
-           TargetImpedance& target, TargetImpedance& rate) {
-  const double x = tau / blend_s;
-  const double sigma = x * x * (3 - 2 * x);
-  const double sigma_rate = 6 * x * (1 - x) / blend_s;
-  target.inertia = from.inertia + sigma * (to.inertia - from.inertia);
-  target.damping = from.damping + sigma * (to.damping - from.damping);
-  target.stiffness = from.stiffness + sigma * (to.stiffness - from.stiffness);
-  target.equilibrium = from.equilibrium + sigma * (to.equilibrium - from.equilibrium);
-  target.force = from.force + sigma * (to.force - from.force);
-  rate.inertia = sigma_rate * (to.inertia - from.inertia);
-  rate.damping = sigma_rate * (to.damping - from.damping);
-  rate.stiffness = sigma_rate * (to.stiffness - from.stiffness);
-  rate.equilibrium = sigma_rate * (to.equilibrium - from.equilibrium);
-  rate.force = sigma_rate * (to.force - from.force);
-}
-
-// The same from a moving start: T = F + σ(to − F), Ṫ = σ'(to − F) + (1 − σ)Ḟ. With F between
-// the targets T is a convex combination of them, so it never overshoots (I stays positive).
-void blend_from_moving(const TargetImpedance& from, const TargetImpedance& from_rate,
-                       const TargetImpedance& to, double tau, double blend_s,
-                       TargetImpedance& target, TargetImpedance& rate) {
+// The transition from `from` (moving at `from_rate`) to `to` begun tau seconds ago:
+// T = F + σ(to − F), Ṫ = σ'(to − F) + (1 − σ)Ḟ. With F between the targets T is a convex
+// combination of them, so it never overshoots (I stays positive). T = from + σ(to − from) keeps
+// T bitwise equal to `to` once σ = 1 only if from == to, so past the blend `to` is used as is.
+void blend(const TargetImpedance& from, const TargetImpedance& from_rate, const TargetImpedance& to,
+           double tau, double blend_s, TargetImpedance& target, TargetImpedance& rate) {
   const double x = tau / blend_s;
   const double sigma = x * x * (3 - 2 * x);
   const double sigma_rate = 6 * x * (1 - x) / blend_s;
@@ -157,32 +139,27 @@ void scheduled_target(const ImpedanceSchedule& schedule, const ScheduleState& st
   const auto& to = schedule.targets[phase];
   const double tau = t - start;
   const bool blending = from && schedule.blend_s > 0 && tau < schedule.blend_s;
-  if (blending && !state.interrupted.empty()) {
-    // The chain of interrupted transitions, oldest first, then the one into `phase`.
-    for (int c = 0; c < m; ++c) {
-      TargetImpedance T = from[c], R{0, 0, 0, 0, 0};
-      auto stage = [&](int p, double start_s) {
-        const TargetImpedance& stage_to = schedule.targets[static_cast<std::size_t>(p)][c];
-        const double stage_tau = t - start_s;
-        if (stage_tau >= schedule.blend_s) {
-          T = stage_to, R = TargetImpedance{0, 0, 0, 0, 0};
-        } else {
-          blend_from_moving(T, R, stage_to, std::max(0.0, stage_tau), schedule.blend_s, T, R);
-        }
-      };
-      for (const auto& s : state.interrupted) stage(s.phase, s.start_s);
-      stage(phase, start);
-      target[c] = T, rate[c] = R;
-    }
-    return;
-  }
+  constexpr TargetImpedance kStill{0, 0, 0, 0, 0};
   for (int c = 0; c < m; ++c) {
-    if (blending) {
-      blend(from[c], to[c], std::max(0.0, tau), schedule.blend_s, target[c], rate[c]);
-    } else {
-      target[c] = to[c];
-      rate[c] = TargetImpedance{0, 0, 0, 0, 0};
+    if (!blending) {
+      target[c] = to[c], rate[c] = kStill;
+      continue;
     }
+    // The interrupted transitions, oldest first (contact events only), then the one into
+    // `phase`: each blends from the one before it, the first from `from`.
+    TargetImpedance T = from[c], R = kStill;
+    auto stage = [&](int p, double start_s) {
+      const TargetImpedance& stage_to = schedule.targets[static_cast<std::size_t>(p)][c];
+      const double stage_tau = t - start_s;
+      if (stage_tau >= schedule.blend_s) {
+        T = stage_to, R = kStill;
+      } else {
+        blend(T, R, stage_to, std::max(0.0, stage_tau), schedule.blend_s, T, R);
+      }
+    };
+    for (const auto& s : state.interrupted) stage(s.phase, s.start_s);
+    stage(phase, start);
+    target[c] = T, rate[c] = R;
   }
 }
 

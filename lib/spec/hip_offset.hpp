@@ -25,6 +25,6 @@ std::vector<std::string> reference_contact_warnings(const model::Model& model,
                                                     const contact::Environment& env,
                                                     const reference::Reference& reference,
                                                     double period_s, double stance_fraction,
-                                                    bool preload_solved = true);
+                                                    bool preload_solved);
 
 }  // namespace rpbc::spec
