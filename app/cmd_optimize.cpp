@@ -136,6 +136,11 @@ int run_optimize(const OptimizeOptions& o) {
       throw UserError((out / kLog).string(), "",
                       "these evaluations were made with a different spec (or --pareto setting)",
                       "use another --out, or --force to start afresh");
+    // Its results go before its log reopens: an interrupted continuation must not leave the
+    // old, complete-looking results beside an unfinished log (the log keeps every evaluation,
+    // so a later --resume writes them again).
+    for (const auto& f : files)
+      if (f != kLog) fs::remove(out / f);
     fs::rename(out / kLog, out / kLogPartial);
   }
   const bool reopen = o.resume && fs::exists(out / kLogPartial);
@@ -163,7 +168,12 @@ int run_optimize(const OptimizeOptions& o) {
   if (!cache.find(u0)) {
     initial_simulated = 1;
     auto initial = optimize::evaluate_candidate(plan, values0, threads, interrupt.flag());
-    if (interrupt.flag()->load()) return 128 + std::max(2, interrupt.signal_number());
+    if (interrupt.flag()->load()) {
+      std::cerr << "rpbc: interrupted before the initial point's evaluation finished; "
+                << (out / kLogPartial).string()
+                << " holds no new evaluation; continue with the same command and --resume\n";
+      return 128 + std::max(2, interrupt.signal_number());
+    }
     log.append(io::evaluation_line(u0, initial));
     cache.insert(u0, std::move(initial));
   }
@@ -212,11 +222,12 @@ int run_optimize(const OptimizeOptions& o) {
                    {"message", r.solver.message},
                    {"constraint_method", r.solver.constraint_method},
                    {"evaluations", r.solver.evaluations}};
-    // The solver's best (succeeded first, then feasible, then least violation or lowest J),
-    // unless the initial point ranks before it: NLopt need not evaluate x0 itself (DIRECT
-    // does not, BOBYQA moves it off the bounds).
+    // The solver's best (succeeded first, then feasible, then least violation or lowest J)
+    // if it ranks strictly before the initial point: NLopt need not evaluate x0 itself (DIRECT
+    // does not, BOBYQA moves it off the bounds), and a tie (x0 asked for again, or every
+    // point failed) leaves the spec's own schedule.
     if (!r.best_unit.empty() &&
-        !optimize::ranks_before(initial, r.best, plan.solver.constraint_tolerance)) {
+        optimize::ranks_before(r.best, initial, plan.solver.constraint_tolerance)) {
       best = r.best;
       best_unit = r.best_unit;
     } else if (!r.best_unit.empty()) {
@@ -263,7 +274,7 @@ int run_optimize(const OptimizeOptions& o) {
   summary["active_bounds"] = active;
   nlohmann::json violations = nlohmann::json::object();
   for (std::size_t k = 0; k < plan.constraints.size(); ++k)
-    if (best.scored.constraints[k] > 0)
+    if (!plan.satisfied(best.scored.constraints[k]))
       violations[plan.constraints[k].term.name] = best.scored.constraints[k];
   summary["constraint_violations"] = violations;
   // A robust schedule's objective on the spec's own plant too (what best.json reproduces).

@@ -1,8 +1,13 @@
 // samples.csv rows read back bit for bit.
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 
+#include "campaign/aggregate.hpp"
 #include "campaign/samples_file.hpp"
 
 using namespace rpbc::campaign;
@@ -77,4 +82,48 @@ TEST_CASE("a plant never drawn has an empty within_rho cell", "[campaign]") {
   SampleRecord back;
   CHECK(parse_sample_row(line.substr(0, line.size() - 1), layout, back) == "");
   CHECK(std::isnan(back.plant_relative_norm));
+}
+
+TEST_CASE("a bound in every sample fails when a succeeded sample has no value", "[campaign]") {
+  // Sample 1 succeeded but its metric has no value (say an unidentifiable impedance fit): the
+  // metric's max skips it, so "k <= 2000 in every sample" cannot be said to hold.
+  const SamplesLayout layout{{}, {"/impedance/knee/attained/k"}};
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("rpbc_test_every_sample_" + std::to_string(::getpid()) + ".csv");
+  auto write = [&](const std::vector<double>& values) {
+    std::ofstream out(path, std::ios::binary);
+    out << layout.header_line();
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      SampleRecord r;
+      r.index = static_cast<long>(i);
+      r.status = "ok";
+      r.plant_relative_norm = 0.1;
+      r.within_rho = true;
+      r.metrics = {values[i]};
+      out << format_sample_row(r);
+    }
+  };
+  rpbc::spec::Check check;
+  check.name = "knee k";
+  check.metric = "/impedance/knee/attained/k";
+  check.has_max = true;
+  check.max = 2000;
+  AggregateInput in;
+  in.samples_csv = path;
+  in.total_samples = 3;
+  in.range = {0, 3};
+  in.run_checks = {check};
+  write({1000, NAN, 1500});
+  const Aggregate missing = aggregate_samples(in);
+  CHECK(missing.summary["metrics"]["impedance"]["knee"]["attained"]["k"]["count"] == 2);
+  REQUIRE(missing.outcomes.size() == 2);  // the check, then "all samples succeeded"
+  CHECK_FALSE(missing.outcomes[0].passed);
+  CHECK_THAT(missing.outcomes[0].message, Catch::Contains("no value in 1 of the 3"));
+  CHECK(missing.summary["checks"][0]["passed"] == false);
+  CHECK(missing.outcomes[1].passed);
+  write({1000, 1200, 1500});
+  const Aggregate all = aggregate_samples(in);
+  CHECK(all.outcomes[0].passed);
+  CHECK(all.summary["checks"][0]["passed"] == true);
+  std::filesystem::remove(path);
 }

@@ -59,6 +59,42 @@ TEST_CASE("describe gives moments, extremes with their samples, and the CVaR tai
   CHECK(describe({2.5, 3.5}, {7, 8}).std == Approx(std::sqrt(0.5)).epsilon(1e-15));
 }
 
+TEST_CASE("a metric the same in every sample has that mean and CVaR and no spread", "[campaign]") {
+  // 108.98448616208756 N summed 100 times and divided by 100 gives …766, above the max: the
+  // statistics must stay within [min, max] and a constant must have a zero spread.
+  for (const double x : {108.98448616208756, 0.1, 54.49223010951968, 1e-300, -3.3}) {
+    for (const int n : {2, 7, 20, 100, 1001}) {
+      const std::vector<double> values(n, x);
+      std::vector<long> indices(n);
+      for (int i = 0; i < n; ++i) indices[i] = i;
+      const MetricStatistics s = describe(values, indices);
+      INFO(x << " x " << n);
+      CHECK(s.mean == x);
+      CHECK(s.std == 0);
+      CHECK(s.cvar95 == x);
+      CHECK(s.p5 == x);
+      CHECK(s.p95 == x);
+    }
+  }
+  // Near-constant values: every statistic within [min, max].
+  std::mt19937_64 gen(3);
+  std::uniform_int_distribution<int> ulps(0, 2);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<double> values;
+    std::vector<long> indices;
+    for (int i = 0; i < 97; ++i) {
+      double v = 805.0617;
+      for (int k = ulps(gen); k > 0; --k) v = std::nextafter(v, 1e9);
+      values.push_back(v), indices.push_back(i);
+    }
+    const MetricStatistics s = describe(values, indices);
+    CHECK(s.mean >= s.min);
+    CHECK(s.mean <= s.max);
+    CHECK(s.cvar95 >= s.p95);
+    CHECK(s.cvar95 <= s.max);
+  }
+}
+
 TEST_CASE("an exact linear metric has R² = 1 and SRC β_k = a_k σ_k / σ_y", "[campaign]") {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -109,6 +145,16 @@ TEST_CASE("sensitivity needs more samples than factors", "[campaign]") {
   const auto r = acc.results();
   CHECK(r[0].factors.empty());
   CHECK(r[0].note.find("needs at least") != std::string::npos);
+  // Plenty of samples, but the second factor is twice the first: collinear, said as such.
+  SensitivityAccumulator collinear(2, 1);
+  for (int i = 0; i < 50; ++i) {
+    const double x[2] = {std::sin(1.0 * i), 2 * std::sin(1.0 * i)};
+    const double y[1] = {std::cos(0.3 * i) + x[0]};
+    collinear.add(x, y);
+  }
+  const auto c = collinear.results();
+  CHECK(c[0].factors.empty());
+  CHECK_THAT(c[0].note, Catch::Contains("collinear"));
 }
 
 TEST_CASE("sensitivity of a campaign with no or one succeeded sample says so", "[campaign]") {

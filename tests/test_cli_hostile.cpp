@@ -127,3 +127,30 @@ TEST_CASE("a hostile gait CSV is refused naming the file and line", "[cli][hosti
     CHECK(empty_dir(dir / "out"));
   }
 }
+
+TEST_CASE("a file name that is not UTF-8 runs and reports with U+FFFD", "[cli][hostile]") {
+  // Paths are bytes: the run must not abort when a report quotes one (nlohmann-json throws on
+  // invalid UTF-8 unless told otherwise); the byte 0xFF is written as U+FFFD.
+  const fs::path dir = cli_temp_dir() /
+                       "sp\xff"
+                       "ec";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "models");
+  fs::copy(source_path("experiments/planar_2link_sinusoid.json"), dir / "spec.json");
+  for (const auto& e : fs::directory_iterator(source_path("experiments/models")))
+    fs::copy(e.path(), dir / "models" / e.path().filename());
+  const Run ok = run_rpbc("simulate " + shell_quote((dir / "spec.json").string()) + " --out " +
+                          shell_quote((dir / "out").string()));
+  INFO(ok.err);
+  REQUIRE(ok.exit_code == 0);
+  const auto manifest = nlohmann::json::parse(read_all(dir / "out/manifest.json"));
+  CHECK_THAT(manifest["spec_file"].get<std::string>(), Catch::Contains("sp\xEF\xBF\xBD"
+                                                                       "ec"));
+  CHECK(nlohmann::json::parse(read_all(dir / "out/summary.json"))["status"] == "ok");
+  // A mistake under such a path: one message naming it (bytes replaced), exit 2.
+  const Run missing = run_rpbc("simulate " + shell_quote((dir / "missing.json").string()) +
+                               " --out " + shell_quote((dir / "out2").string()));
+  CHECK(missing.exit_code == 2);
+  CHECK_THAT(missing.err, Catch::Contains("missing.json"));
+  CHECK(empty_dir(dir / "out2"));
+}

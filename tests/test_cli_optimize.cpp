@@ -352,6 +352,17 @@ TEST_CASE("optimize refuses settings NLopt would reject, and checks it cannot ho
                          "\"pointer\":\"/nonexistent\"}'"),
            "/optimize/objective/terms/0/pointer"},
           {pareto_args("--evaluate"), "--pareto excludes --evaluate"},
+          // summary.json's /plant echoes the plant: no schedule changes it, and an ensemble
+          // member's is not the one best.json reruns (optimize and simulate disagreed).
+          {balanced_args(4,
+                         "--set '/optimize/objective/terms/0={\"kind\":\"metric\","
+                         "\"pointer\":\"/plant/relative_norm\"}'"),
+           "describes the plant"},
+          {balanced_args(4,
+                         "--set /optimize/objective/terms/0/weight=0 "
+                         "--set /optimize/objective/terms/1/weight=0 "
+                         "--set /optimize/objective/terms/2/weight=0"),
+           "every term has weight 0"},
       },
       base);
 }
@@ -396,4 +407,100 @@ TEST_CASE("optimize --force without --pareto removes an earlier run's Pareto fro
   CHECK_FALSE(fs::exists(dir / "pareto.csv"));
   CHECK_FALSE(fs::exists(dir / "pareto_summary.json"));
   CHECK(json_file(dir / "summary.json")["mode"] == "optimize");
+}
+
+TEST_CASE("feasibility is one measure: a constraint met within NLopt's tolerance is satisfied",
+          "[cli][optimize]") {
+  // A bound 5e-9 (relative) below the initial peak force: NLopt's tolerance is 1e-8, so the
+  // point is feasible for the solver, the best-point ranking, the report and the exit code.
+  const fs::path base = cli_temp_dir() / "opt_tolerance";
+  fs::remove_all(base);
+  const std::string objective =
+      "--set '/optimize/objective/terms=[{\"kind\": \"tracking_error\", \"scale\": 0.1}]' ";
+  auto constraint = [](double max) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "--set '/optimize/constraints=[{\"term\": {\"kind\": \"peak_contact_force\"}, "
+          "\"max\": "
+       << max << "}]' --set '/optimize/algorithm=\"LN_COBYLA\"'";
+    return os.str();
+  };
+  const Run probe =
+      run_rpbc(balanced_args(1, objective + constraint(1e6) + " --evaluate") + out_arg(base / "a"));
+  REQUIRE(probe.exit_code == 0);
+  const auto c = json_file(base / "a" / "summary.json")["initial"]["constraints"];
+  const double P0 = 1e6 * (1 + c["peak_contact_force"]["normalised"].get<double>());
+  const Run run =
+      run_rpbc(balanced_args(1, objective + constraint(P0 * (1 - 5e-9))) + out_arg(base / "b"));
+  INFO(run.err);
+  CHECK(run.exit_code == 0);
+  const auto s = json_file(base / "b" / "summary.json");
+  const double normalised = s["best"]["constraints"]["peak_contact_force"]["normalised"];
+  CHECK(normalised > 0);
+  CHECK(normalised <= 1e-8);
+  CHECK(s["best"]["feasible"] == true);
+  CHECK(s["best"]["constraints"]["peak_contact_force"]["satisfied"] == true);
+  CHECK(s["constraint_violations"].empty());
+}
+
+TEST_CASE("a tie with the initial point keeps the spec's schedule, and says so",
+          "[cli][optimize]") {
+  // Every evaluation fails (a velocity bound no gait meets): all rank alike, so the best is
+  // the initial point, evaluation 0, not NLopt's repeat of it.
+  const fs::path dir = cli_temp_dir() / "opt_tie";
+  fs::remove_all(dir);
+  const Run run =
+      run_rpbc(balanced_args(6, "--set /integrator/max_abs_velocity=0.001") + out_arg(dir));
+  INFO(run.err);
+  CHECK(run.exit_code == 3);
+  const auto s = json_file(dir / "summary.json");
+  CHECK(s["best"]["evaluation"] == 0);
+  CHECK(s["best"]["status"] == "failed");
+  CHECK_THAT(s["solver"]["message"].get<std::string>(),
+             Catch::Contains("the initial point stayed the best"));
+}
+
+TEST_CASE("AUGLAG_EQ takes a spec without constraints", "[cli][optimize]") {
+  const fs::path dir = cli_temp_dir() / "opt_auglag_eq";
+  fs::remove_all(dir);
+  const Run run =
+      run_rpbc(balanced_args(4, "--set '/optimize/algorithm=\"AUGLAG_EQ\"'") + out_arg(dir));
+  INFO(run.err);
+  CHECK(run.exit_code == 0);
+}
+
+TEST_CASE("an interrupted continuation of a finished optimisation leaves no stale results",
+          "[cli][optimize]") {
+  const fs::path base = cli_temp_dir() / "opt_resume_finished";
+  fs::remove_all(base);
+  const fs::path dir = base / "run";
+  REQUIRE(run_rpbc(balanced_args(4) + out_arg(dir)).exit_code == 0);
+  REQUIRE(fs::exists(dir / "history.csv"));
+  // Continue with a larger budget and interrupt once new evaluations are in the log.
+  const fs::path rc = base / "rc";
+  const std::string script =
+      shell_quote(RPBC_BINARY) + " " + balanced_args(60, "--resume") + out_arg(dir) +
+      " >/dev/null 2>" + shell_quote((base / "err").string()) +
+      " & pid=$!; for i in $(seq 1 3000); do n=$(cat " +
+      shell_quote((dir / "evaluations.partial.jsonl").string()) +
+      " 2>/dev/null | wc -l); [ \"$n\" -gt 7 ] && break; sleep 0.005; done; kill -INT $pid; "
+      "wait $pid; echo $? > " +
+      shell_quote(rc.string());
+  REQUIRE(std::system(("bash -c " + shell_quote(script) + " 2>/dev/null").c_str()) == 0);
+  const int code = std::stoi(read_all(rc));
+  if (code == 0) {
+    WARN("the continuation finished before the interrupt arrived");
+  } else {
+    CHECK(code == 130);
+    CHECK(fs::exists(dir / "evaluations.partial.jsonl"));
+    for (const char* f :
+         {"history.csv", "summary.json", "best.json", "manifest.json", "evaluations.jsonl"}) {
+      INFO(f);
+      CHECK_FALSE(fs::exists(dir / f));
+    }
+    const Run resumed = run_rpbc(balanced_args(60, "--resume") + out_arg(dir));
+    INFO(resumed.err);
+    CHECK(resumed.exit_code == 0);
+    CHECK(fs::exists(dir / "history.csv"));
+  }
 }

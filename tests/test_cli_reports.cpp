@@ -275,3 +275,40 @@ TEST_CASE(
   CHECK(again.exit_code == 3);
   CHECK(read_all(base / "j.xml") == x);
 }
+
+TEST_CASE("the two bounds of one check are JUnit test cases of distinct names", "[cli][reports]") {
+  // JUnit readers merge or drop test cases of one name: a check with a min and a max must not
+  // produce two "/joints/elbow/peak_square_error" cases, in a run or in a campaign.
+  const fs::path dir = cli_temp_dir() / "junit_names";
+  fs::remove_all(dir);
+  const std::string spec = q(source_path("experiments/planar_2link_sinusoid.json"));
+  const std::string check =
+      R"( --set '/checks=[{"metric":"/joints/elbow/peak_square_error","min":0,"max":1}]')";
+  for (const std::string cmd : {"simulate", "montecarlo --samples 2"}) {
+    const fs::path out = dir / cmd.substr(0, cmd.find(' '));
+    const Run r = run_rpbc(cmd + " " + spec + check + " --out " + q(out) + " --junit " +
+                           q(out.string() + ".xml"));
+    INFO(cmd << ": " << r.err);
+    REQUIRE(r.exit_code == 0);
+    const std::string xml = read_all(out.string() + ".xml");
+    std::vector<std::string> names;
+    for (std::size_t at = xml.find("<testcase name=\""); at != std::string::npos;
+         at = xml.find("<testcase name=\"", at + 1)) {
+      const std::size_t begin = at + 16;
+      names.push_back(xml.substr(begin, xml.find('"', begin) - begin));
+    }
+    std::vector<std::string> sorted = names;
+    std::sort(sorted.begin(), sorted.end());
+    CHECK(std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end());
+    CHECK(std::count_if(names.begin(), names.end(), [](const std::string& n) {
+            return n.find("(max") != std::string::npos;
+          }) == 1);
+    CHECK(std::count_if(names.begin(), names.end(), [](const std::string& n) {
+            return n.find("(min") != std::string::npos;
+          }) == 1);
+    // summary.json lists the same names.
+    const auto summary = nlohmann::json::parse(read_all(out / "summary.json"));
+    for (const auto& c : summary["checks"])
+      CHECK(std::find(names.begin(), names.end(), c["name"].get<std::string>()) != names.end());
+  }
+}

@@ -123,9 +123,19 @@ TEST_CASE("optimize spec mistakes are user errors with the JSON path", "[optimiz
   CHECK(algo.pointer() == "/optimize/algorithm");
   CHECK_THAT(algo.message(), Catch::Contains("LN_BOBYQA"));
   CHECK_THAT(algo.message(), Catch::StartsWith("unknown NLopt algorithm"));  // pointer said once
-  const auto local = error({"/optimize/algorithm=\"LN_AUGLAG_EQ\""});
+  // With a constraint to pass on (without one there is nothing to refuse).
+  const char* constraint =
+      "/optimize/constraints=[{\"term\": {\"kind\": \"peak_contact_force\"}, \"max\": 1000}]";
+  const auto local = error({"/optimize/algorithm=\"LN_AUGLAG_EQ\"", constraint});
   CHECK(local.pointer() == "/optimize/local_algorithm");
   CHECK_THAT(local.message(), Catch::StartsWith("\"LN_AUGLAG_EQ\" passes"));
+  // An ε-constraint sweep's levels are constraints too.
+  const auto swept =
+      error({"/optimize/algorithm=\"LN_AUGLAG_EQ\"",
+             "/optimize/pareto={\"objectives\": [{\"kind\": \"peak_contact_force\"}, "
+             "{\"kind\": \"energy_consumed\"}]}"});
+  CHECK(swept.pointer() == "/optimize/local_algorithm");
+  CHECK_NOTHROW(spec::build_optimization(balanced({"/optimize/algorithm=\"LN_AUGLAG_EQ\""})));
   CHECK(error({"/optimize/algorithm=\"LD_MMA\""}).pointer() == "/optimize/algorithm");
   CHECK(error({"/optimize/variables/3={\"joints\": [\"knee\"], \"fields\": [\"k\"], \"lower\": "
                "1, \"upper\": 9000}"})

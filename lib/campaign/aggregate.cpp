@@ -106,8 +106,11 @@ std::string sensitivity_csv(const SamplesLayout& layout,
   return out;
 }
 
+// The run checks as bounds "in every sample" (one bound each, first), then the campaign's;
+// `every_sample` is how many of the first kind there are.
 std::vector<spec::Check> all_checks(const std::vector<spec::Check>& run,
-                                    const std::vector<spec::Check>& campaign) {
+                                    const std::vector<spec::Check>& campaign,
+                                    std::size_t& every_sample) {
   std::vector<spec::Check> out;
   for (const auto& c : run) {
     // "In every sample": a max bound on the largest value, a min bound on the smallest.
@@ -116,10 +119,14 @@ std::vector<spec::Check> all_checks(const std::vector<spec::Check>& run,
       spec::Check k = c;
       (upper ? k.has_min : k.has_max) = false;
       k.metric = "/metrics" + c.metric + (upper ? "/max" : "/min");
-      k.name = c.name + " (every sample)";
+      // Distinct names for the two bounds of one check (JUnit readers merge equal names).
+      k.name = c.name + (c.has_max && c.has_min
+                             ? (upper ? " (max, every sample)" : " (min, every sample)")
+                             : " (every sample)");
       out.push_back(k);
     }
   }
+  every_sample = out.size();
   out.insert(out.end(), campaign.begin(), campaign.end());
   return out;
 }
@@ -214,8 +221,26 @@ Aggregate aggregate_samples(const AggregateInput& in) {
   nlohmann::json checked = s;
   for (const std::string& kind : failure_categories())
     if (!checked["failures"].contains(kind)) checked["failures"][kind] = {{"count", 0}};
-  out.outcomes = io::evaluate_checks(checked, all_checks(in.run_checks, in.campaign_checks));
+  std::size_t every_sample = 0;
+  const auto checks = all_checks(in.run_checks, in.campaign_checks, every_sample);
+  out.outcomes = io::evaluate_checks(checked, checks);
   s["checks"] = checked["checks"];  // evaluate_checks lists them in the summary it reads
+  // A bound in every sample holds only if every succeeded sample has a value to bound (an
+  // impedance fit may be unidentifiable in some), while the max and min skip such samples.
+  // Outcome k is check k for these (one bound each).
+  const long succeeded = out.completed - out.failed;
+  for (std::size_t k = 0; k < every_sample; ++k) {
+    std::string count_pointer = checks[k].metric;
+    count_pointer.replace(count_pointer.rfind('/'), std::string::npos, "/count");
+    const long count = s.at(nlohmann::json::json_pointer(count_pointer)).get<long>();
+    if (count == succeeded || !out.outcomes[k].passed) continue;
+    out.outcomes[k].passed = false;
+    out.outcomes[k].message = "the metric has no value in " + std::to_string(succeeded - count) +
+                              " of the " + std::to_string(succeeded) +
+                              " succeeded samples (see its \"count\"): the bound cannot be "
+                              "checked in those";
+    s["checks"][k]["passed"] = false;
+  }
   io::CheckOutcome all_ok{"all samples succeeded",
                           "/failed",
                           static_cast<double>(out.failed),

@@ -81,9 +81,16 @@ SampleRecord run_sample(const CampaignPlan& plan, long index, const std::atomic<
     const sim::RunResult result = sim::simulate(e, nullptr, cancel);
     return sample_record(plan, draw, e, result);
   } catch (const std::exception& ex) {
-    // A bug, not a user error: recorded loudly, and the other samples still run.
-    return failed_record(plan, index, "internal_error",
-                         std::string("internal error: ") + ex.what());
+    // A bug, not a user error: recorded loudly, and the other samples still run. A plant that
+    // was drawn keeps its distance and ρ verdict in the record (and in /plants).
+    SampleRecord r =
+        failed_record(plan, index, "internal_error", std::string("internal error: ") + ex.what());
+    if (draw.index == index && draw.physical) {
+      const std::string failure = r.failure, reason = r.reason;
+      identify(plan, draw, r);
+      r.status = "failed", r.failure = failure, r.reason = reason;
+    }
+    return r;
   }
 }
 

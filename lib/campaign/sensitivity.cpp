@@ -74,9 +74,11 @@ std::vector<MetricSensitivity> SensitivityAccumulator::results() const {
     } else if (!(var_y_[j] > 0)) {
       s.note = "the metric is the same in every sample";
     } else if (!solvable) {
-      s.note = q == 0 ? "no factor varies"
-                      : "needs at least " + std::to_string(q + 2) +
-                            " succeeded samples with independent factors";
+      // Too few rows, or factors that are (near) linear combinations of each other.
+      s.note = q == 0       ? "no factor varies"
+               : n_ < q + 2 ? "needs at least " + std::to_string(q + 2) +
+                                  " succeeded samples for " + std::to_string(q) + " factors"
+                            : "the factors are collinear: their effects cannot be separated";
     }
     if (!s.note.empty()) {
       out.push_back(s);

@@ -19,29 +19,34 @@ MetricStatistics describe(const std::vector<double>& values, const std::vector<l
   const std::size_t n = values.size();
   s.count = static_cast<long>(n);
   if (n == 0) return s;
-  double sum = 0;
   std::size_t imin = 0, imax = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    sum += values[k];
+  for (std::size_t k = 1; k < n; ++k) {
     if (values[k] < values[imin]) imin = k;
     if (values[k] > values[imax]) imax = k;
   }
-  s.mean = sum / static_cast<double>(n);
+  s.min = values[imin], s.max = values[imax];
+  s.min_sample = indices[imin], s.max_sample = indices[imax];
+  // Sums of deviations from the smallest value: a metric that is the same in every sample gets
+  // exactly that mean and a zero spread (a plain sum would leave rounding residue, a mean
+  // above the max); the clamp holds the bound against the last rounding of the division.
+  const auto mean_from = [](auto first, auto last, double base, double lo, double hi) {
+    double sum = 0;
+    for (auto it = first; it != last; ++it) sum += *it - base;
+    return std::clamp(base + sum / static_cast<double>(last - first), lo, hi);
+  };
+  s.mean = mean_from(values.begin(), values.end(), s.min, s.min, s.max);
   double ss = 0;
   for (double v : values) ss += (v - s.mean) * (v - s.mean);
   // One value has no spread to estimate: not 0, which would read as "no variation".
   s.std = n > 1 ? std::sqrt(ss / static_cast<double>(n - 1)) : NAN;
-  s.min = values[imin], s.max = values[imax];
-  s.min_sample = indices[imin], s.max_sample = indices[imax];
   std::vector<double> sorted = values;
   std::sort(sorted.begin(), sorted.end());
   s.p5 = quantile_sorted(sorted, 0.05);
   s.p50 = quantile_sorted(sorted, 0.50);
   s.p95 = quantile_sorted(sorted, 0.95);
   const std::size_t tail = static_cast<std::size_t>(std::ceil(0.05 * static_cast<double>(n)));
-  double tail_sum = 0;
-  for (std::size_t k = n - tail; k < n; ++k) tail_sum += sorted[k];
-  s.cvar95 = tail_sum / static_cast<double>(tail);
+  const auto tail_begin = sorted.end() - static_cast<std::ptrdiff_t>(tail);
+  s.cvar95 = mean_from(tail_begin, sorted.end(), *tail_begin, *tail_begin, s.max);
   return s;
 }
 

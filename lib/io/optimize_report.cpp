@@ -144,9 +144,10 @@ nlohmann::json scored_json(const optimize::OptimizationPlan& plan,
                                  {"weight", plan.terms[k].weight}};
   nlohmann::json cons = nlohmann::json::object();
   for (std::size_t k = 0; k < plan.constraints.size(); ++k)
-    cons[plan.constraints[k].term.name] = {{"normalised", json_number(row.scored.constraints[k])},
-                                           {"max", plan.constraints[k].max},
-                                           {"satisfied", row.scored.constraints[k] <= 0}};
+    cons[plan.constraints[k].term.name] = {
+        {"normalised", json_number(row.scored.constraints[k])},
+        {"max", plan.constraints[k].max},
+        {"satisfied", plan.satisfied(row.scored.constraints[k])}};
   nlohmann::json values = nlohmann::json::object();
   for (int i = 0; i < plan.decision.size(); ++i)
     values[plan.decision.variables[i].name] = json_number(row.values[i]);

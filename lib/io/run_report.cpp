@@ -152,8 +152,13 @@ std::vector<CheckOutcome> evaluate_checks(nlohmann::json& summary,
   for (const auto& c : checks) {
     const nlohmann::json& v = summary.at(nlohmann::json::json_pointer(c.metric));
     const double value = v.is_number() ? v.get<double>() : NAN;
+    // A check with both bounds is two test cases: their names differ, as JUnit readers
+    // merge or drop cases of one name.
+    const bool both = c.has_max && c.has_min;
     auto add = [&](const char* cmp, double bound, bool within) {
-      CheckOutcome o{c.name, c.metric, value, cmp, bound, within && !run_failed, "", ""};
+      const std::string name =
+          both ? c.name + (std::string(cmp) == "<=" ? " (max)" : " (min)") : c.name;
+      CheckOutcome o{name, c.metric, value, cmp, bound, within && !run_failed, "", ""};
       if (run_failed)
         o.message = v.is_number() ? "the run failed (" + summary.value("failure", std::string()) +
                                         "): the metric covers only t <= " + until + " s"
@@ -165,7 +170,7 @@ std::vector<CheckOutcome> evaluate_checks(nlohmann::json& summary,
                              : "the metric has no value in this run (for an impedance fit: not "
                                "identifiable, see its \"identifiable\" and \"samples\")";
       out.push_back(o);
-      list.push_back({{"name", c.name},
+      list.push_back({{"name", name},
                       {"metric", c.metric},
                       {"value", finite_or_null(value)},
                       {"comparison", cmp},
@@ -200,8 +205,17 @@ void check_metric_terms(const spec::LoadedSpec& spec, const nlohmann::json& s,
                         const nlohmann::json& node, const std::string& path) {
   if (node.is_object()) {
     const auto kind = node.find("kind"), pointer = node.find("pointer");
-    if (kind != node.end() && *kind == "metric" && pointer != node.end() && pointer->is_string())
-      check_summary_metric(spec, s, pointer->get<std::string>(), path + "/pointer");
+    if (kind != node.end() && *kind == "metric" && pointer != node.end() && pointer->is_string()) {
+      const std::string metric = pointer->get<std::string>();
+      // summary.json's /plant echoes which plant ran, not how the schedule did: the same for
+      // every candidate, and an ensemble member's plant is not the one best.json reruns.
+      if (metric.rfind("/plant/", 0) == 0)
+        throw UserError(
+            spec.path.string(), path + "/pointer",
+            "\"" + metric + "\" describes the plant, not the run: no schedule changes it",
+            "metric terms read results such as /joints/<joint>/rms_error");
+      check_summary_metric(spec, s, metric, path + "/pointer");
+    }
     for (const auto& [key, value] : node.items())
       check_metric_terms(spec, s, value, path + "/" + spec::escape_pointer_token(key));
   } else if (node.is_array()) {

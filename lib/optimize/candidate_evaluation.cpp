@@ -130,7 +130,7 @@ Scored score(const OptimizationPlan& plan, const CandidateOutcome& outcome) {
   for (std::size_t k = 0; k < n_pareto; ++k)
     s.pareto.push_back(aggregate(plan.aggregate, plan.cvar_level, pareto[k]));
   s.feasible = s.ok;
-  for (double c : s.constraints) s.feasible = s.feasible && c <= 0;
+  for (double c : s.constraints) s.feasible = s.feasible && plan.satisfied(c);
   return s;
 }
 

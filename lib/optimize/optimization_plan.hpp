@@ -40,6 +40,9 @@ struct OptimizationPlan {
   std::optional<ParetoPlan> pareto;
 
   bool ensemble() const { return !member_samples.empty(); }
+  // A normalised constraint value that holds: within the tolerance NLopt is given, the one
+  // measure of feasibility for the solver, the best point, the reports and the exit code.
+  bool satisfied(double c) const { return c <= solver.constraint_tolerance; }  // NaN: no
 };
 
 }  // namespace rpbc::optimize

@@ -89,7 +89,8 @@ HistoryRow Optimizer::evaluate(const SubProblem& sub, const std::vector<double>&
   row.reason = row.scored.reason;
   row.objective = sub.objective ? sub.objective(row.scored) : row.scored.objective;
   row.feasible = row.scored.feasible;
-  for (const auto& c : sub.extra_constraints) row.feasible = row.feasible && c(row.scored) <= 0;
+  for (const auto& c : sub.extra_constraints)
+    row.feasible = row.feasible && plan_.satisfied(c(row.scored));
   row.values = values_at(u);
   row.unit = u;
   history_.push_back(row);

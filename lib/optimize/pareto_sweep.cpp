@@ -19,12 +19,11 @@ std::vector<double> best_start(const Optimizer& opt, const OptimizationPlan& pla
   for (const auto& row : opt.history()) {
     if (!row.scored.feasible) continue;
     bool ok = true;
-    for (const auto& c : sub.extra_constraints) ok = ok && c(row.scored) <= 0;
+    for (const auto& c : sub.extra_constraints) ok = ok && plan.satisfied(c(row.scored));
     if (!ok) continue;
     const double value = sub.objective(row.scored);
     if (value < best) best = value, chosen = &row;
   }
-  (void)plan;
   return chosen ? chosen->unit : fallback;
 }
 

@@ -34,7 +34,8 @@ struct ContactMetrics {
 };
 
 // Target impedance against the one attained: (I, b, k) fitted by least squares to
-// I q̃̈ + b q̃̇ + k q̃ = −T_I over the samples after the start transient.
+// I q̃̈ + b q̃̇ + k q̃ = w − T_I (w = f + k q₀, the target's offsets) over the samples at
+// t ≥ impedance_fit_start_s.
 // A scheduled controller has one fit per joint and phase, over the samples outside transitions.
 struct ImpedanceFit {
   std::string joint;

@@ -201,6 +201,11 @@ optimize::OptimizationPlan build_optimization(const LoadedSpec& spec) {
   // Objective, constraints, Pareto objectives.
   plan.terms = parse_objective_terms(spec);
   require_distinct_names(plan.terms, file, "/optimize/objective/terms");
+  if (std::all_of(plan.terms.begin(), plan.terms.end(),
+                  [](const optimize::Term& t) { return t.weight == 0; }))
+    throw UserError(file, "/optimize/objective/terms",
+                    "every term has weight 0: J would be 0 for any schedule",
+                    "give at least one term a positive weight");
   const auto& obj = o["objective"];
   const std::string agg = obj["aggregate"];
   plan.aggregate = agg == "worst"  ? optimize::Aggregate::Worst
@@ -228,8 +233,12 @@ optimize::OptimizationPlan build_optimization(const LoadedSpec& spec) {
   s.initial_step = o["initial_step"];
   s.seed = o["seed"].get<std::uint64_t>();
   s.population = o["population"].get<unsigned>();
+  // The constraints NLopt will see: the spec's, plus an ε-constraint sweep's m − 1 levels.
+  int n_constraints = static_cast<int>(plan.constraints.size());
+  if (o.contains("pareto") && o["pareto"]["method"] != "chebyshev")
+    n_constraints += static_cast<int>(o["pareto"]["objectives"].size()) - 1;
   try {
-    optimize::validate(s, plan.decision.size(), static_cast<int>(plan.constraints.size()) + 2);
+    optimize::validate(s, plan.decision.size(), n_constraints);
   } catch (const std::invalid_argument& ex) {
     // The solver names its field first ("algorithm: …"): that is the pointer, not the message.
     std::string what = ex.what();
