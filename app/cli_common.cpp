@@ -35,6 +35,14 @@ const CLI::Validator& non_empty_path() {
   return v;
 }
 
+const CLI::Validator& non_empty_seed() {
+  // An unset $SEED in a script must not fall back to the spec's seed unnoticed.
+  static const CLI::Validator v(
+      [](std::string& s) { return s.empty() ? std::string("the seed is empty") : std::string(); },
+      "SEED");
+  return v;
+}
+
 const CLI::Validator& decimal_integer() {
   static const CLI::Validator v(
       [](std::string& s) {

@@ -37,6 +37,9 @@ void validate_document(const nlohmann::json& doc, const std::filesystem::path& p
 // A CLI11 check for --out and other directory arguments: the empty string is refused.
 const CLI::Validator& non_empty_path();
 
+// Refuses an empty --seed (an unset variable), which would silently mean "the spec's seed".
+const CLI::Validator& non_empty_seed();
+
 // A CLI11 transform for integer options: decimal digits only (an optional '-'), leading zeros
 // dropped, so that "010" is ten and not CLI11's octal eight; " 1", "+1", "0x10" are refused.
 const CLI::Validator& decimal_integer();

@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "io/atomic_file.hpp"
 #include "io/campaign_report.hpp"
+#include "io/json_output.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
 #include "io/sha256.hpp"
@@ -55,6 +56,7 @@ void check_shard_files(const Shard& s) {
     (void)resolved.at("campaign").at("checks");
     (void)s.summary.at("plants").at("rho");
     (void)s.manifest.at("files").at("samples.csv").at("sha256").get<std::string>();
+    (void)s.manifest.at("files").at("summary.json").at("sha256").get<std::string>();
     const auto& t = s.summary.at("timing");
     (void)t.at("wall_time_s").get<double>();
     (void)t.at("samples_computed").get<long>();
@@ -64,11 +66,18 @@ void check_shard_files(const Shard& s) {
                     std::string("incomplete or foreign manifest.json/summary.json: ") + e.what(),
                     "give the --out directories of finished `rpbc montecarlo --shard K/N` runs");
   }
-  if (io::sha256_file_hex(s.dir / "samples.csv") !=
-      s.manifest["files"]["samples.csv"]["sha256"].get<std::string>())
-    throw UserError(
-        (s.dir / "samples.csv").string(), "",
-        "changed since its campaign finished (its SHA-256 differs from the manifest's)");
+  // What the merge takes from the shard: its rows, its summary (ρ, timing) and its resolved
+  // spec (name, checks), each as the campaign finished with it.
+  for (const char* file : {"samples.csv", "summary.json"})
+    if (s.manifest["files"][file]["sha256"] != io::sha256_file_hex(s.dir / file))
+      throw UserError(
+          (s.dir / file).string(), "",
+          "changed since its campaign finished (its SHA-256 differs from the manifest's)");
+  if (identity_of(s)["resolved_spec_sha256"] !=
+      io::sha256_hex(io::compact_json(s.manifest["resolved_spec"])))
+    throw UserError((s.dir / "manifest.json").string(), "/resolved_spec",
+                    "changed since its campaign finished (it no longer hashes to "
+                    "/campaign/resolved_spec_sha256)");
 }
 
 int run_merge(const MergeOptions& o) {
@@ -84,10 +93,11 @@ int run_merge(const MergeOptions& o) {
     // A shard still being written is refused as such (and stays unchanged while it is read).
     io::hold_read_lock(s.dir);
     if (!fs::exists(manifest))
-      throw UserError(d, "", "not a finished campaign: no manifest.json",
-                      fs::exists(s.dir / "samples.csv.partial")
-                          ? "it was interrupted: finish it with `rpbc montecarlo … --resume`"
-                          : "give the --out directories of `rpbc montecarlo --shard K/N`");
+      throw UserError(
+          d, "", "not a finished campaign: no manifest.json",
+          fs::exists(s.dir / "samples.csv.partial") || fs::exists(s.dir / "campaign.partial.json")
+              ? "it was interrupted: finish it with `rpbc montecarlo … --resume`"
+              : "give the --out directories of `rpbc montecarlo --shard K/N`");
     s.manifest = spec::load_json_file(manifest);
     if (s.manifest.value("kind", "") != "montecarlo" || !s.manifest.contains("campaign"))
       throw UserError(manifest.string(), "/kind", "not the manifest of a Monte Carlo campaign");

@@ -22,6 +22,7 @@
 #include "io/junit.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
+#include "io/sha256.hpp"
 #include "progress.hpp"
 #include "spec/campaign_loader.hpp"
 #include "spec/json_file.hpp"
@@ -154,6 +155,36 @@ int run_montecarlo(const MonteCarloOptions& o) {
       throw UserError((out / "manifest.json").string(), "",
                       "this directory holds a different campaign (spec, seed, samples or shard)",
                       "use another --out, or --force to start over");
+    // The exit code and any report come from samples.csv: it must be the file the campaign
+    // finished with (a Slurm requeue resumes every task, finished or not).
+    const auto recorded = [&](const char* file) {
+      const nlohmann::json::json_pointer p("/files/" + std::string(file) + "/sha256");
+      return old.contains(p) && old[p].is_string() ? old[p].get<std::string>() : std::string();
+    };
+    const auto intact = [&](const char* file) {
+      std::error_code ec;
+      return fs::is_regular_file(out / file, ec) && !recorded(file).empty() &&
+             io::sha256_file_hex(out / file) == recorded(file);
+    };
+    if (!intact("samples.csv"))
+      throw UserError((out / "samples.csv").string(), "",
+                      fs::exists(out / "samples.csv")
+                          ? "changed since the campaign finished (its SHA-256 differs from "
+                            "manifest.json's)"
+                          : "missing from the finished campaign",
+                      "restore it, or rerun with --force");
+    // A kill after manifest.json was written but before the identity was removed, or in the
+    // middle of a report's write.
+    fs::remove(out / kPartialIdentity);
+    io::remove_stale_temporaries(out);
+    if (!intact("summary.json") || !intact("sensitivity.csv")) {
+      // Lost or damaged reports: derived from samples.csv alone, so written again.
+      const campaign::Aggregate agg = io::write_campaign_reports(
+          out, agg_in, {old.value("wall_time_s", 0.0), 0, old.value("threads", threads)}, manifest,
+          o.junit_file);
+      if (!o.quiet) print_result(agg, out);
+      return exit_code_of(agg);
+    }
     const campaign::Aggregate agg = campaign::aggregate_samples(agg_in);
     if (!o.junit_file.empty())  // the report asked for, of the finished campaign
       io::write_file_atomically(
@@ -168,12 +199,19 @@ int run_montecarlo(const MonteCarloOptions& o) {
       throw UserError((out / kPartialIdentity).string(), "",
                       "the campaign here is a different one (spec, seed, samples or shard)",
                       "resume with the same command and options, or use --force");
+    io::remove_stale_temporaries(out);
     const campaign::Aggregate agg =
         io::write_campaign_reports(out, agg_in, {0.0, 0, threads}, manifest, o.junit_file);
     fs::remove(out / kPartialIdentity);
     if (!o.quiet) print_result(agg, out);
     return exit_code_of(agg);
   }
+  if (o.resume && fs::exists(out / kPartial) && !fs::exists(out / kPartialIdentity))
+    throw UserError(out.string(), "",
+                    "the interrupted campaign's samples are here (" + std::string(kPartial) +
+                        ") without its identity (" + kPartialIdentity +
+                        "): they cannot be checked against this command",
+                    "start over with --force");
   if (o.resume && fs::exists(out / kPartialIdentity) && fs::exists(out / kPartial)) {
     const nlohmann::json old = spec::load_json_file(out / kPartialIdentity);
     if (old != identity)
@@ -181,11 +219,16 @@ int run_montecarlo(const MonteCarloOptions& o) {
                       "the interrupted campaign here is a different one (spec, seed, samples or "
                       "shard)",
                       "resume with the same command and options, or use --force");
+    io::remove_stale_temporaries(out);
     reopen = true;
   } else {
-    if (!o.resume && !o.force && fs::exists(out / kPartial))
+    // Its rows, or (killed while writing the reports) its identity beside a full samples.csv.
+    const char* interrupted = fs::exists(out / kPartial)           ? kPartial
+                              : fs::exists(out / kPartialIdentity) ? kPartialIdentity
+                                                                   : nullptr;
+    if (!o.resume && !o.force && interrupted)
       throw UserError(out.string(), "",
-                      "an interrupted campaign is here (" + std::string(kPartial) + ")",
+                      "an interrupted campaign is here (" + std::string(interrupted) + ")",
                       "continue it with the same command and --resume, or start over with --force");
     io::prepare_output_dir(out, o.force, o.resume ? finals : all, "montecarlo");
     // A forced restart must not leave the old campaign's reports beside the new samples.
@@ -249,7 +292,7 @@ void add_montecarlo_command(CLI::App& root, Context& ctx) {
   sub->add_option("--samples", o->samples, "Number of samples (sets /campaign/samples)")
       ->transform(decimal_integer())
       ->check(CLI::Range(1L, 10000000L));
-  sub->add_option("--seed", o->seed, "Master seed (sets /campaign/seed)");
+  sub->add_option("--seed", o->seed, "Master seed (sets /campaign/seed)")->check(non_empty_seed());
   sub->add_option("--threads", o->threads, "Worker threads (default 0: all hardware threads)")
       ->transform(decimal_integer());
   // Given twice, the last value wins (a script may append to a stored command line).

@@ -204,7 +204,8 @@ void add_simulate_command(CLI::App& root, Context& ctx) {
                        : "expected a sample index 0, 1, 2, …, got \"" + text + "\"";
           },
           "INDEX"));
-  sub->add_option("--seed", o->seed, "With --sample: the campaign's master seed (/campaign/seed)");
+  sub->add_option("--seed", o->seed, "With --sample: the campaign's master seed (/campaign/seed)")
+      ->check(non_empty_seed());
   add_set_option(*sub, o->sets);
   sub->callback([o, sub, &ctx] {
     o->junit_given = sub->get_option("--junit")->count() > 0;

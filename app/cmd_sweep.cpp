@@ -232,7 +232,8 @@ void add_sweep_command(CLI::App& root, Context& ctx) {
                   "A Monte Carlo campaign of N samples at each point (sets /campaign/samples)")
       ->transform(decimal_integer())
       ->check(CLI::Range(1L, 10000000L));
-  sub->add_option("--seed", o->seed, "With --samples: the master seed (sets /campaign/seed)");
+  sub->add_option("--seed", o->seed, "With --samples: the master seed (sets /campaign/seed)")
+      ->check(non_empty_seed());
   sub->add_option("--threads", o->threads, "Worker threads (default 0: all hardware threads)")
       ->transform(decimal_integer());
   for (const char* name : {"--samples", "--seed", "--threads"})

@@ -1,5 +1,6 @@
 // rpbc command-line entry point: builds the CLI from app/commands.hpp and maps every outcome to
-// the documented exit codes (0 ok, 2 bad input, 3 check failed, 70 internal error).
+// the documented exit codes (0 ok, 2 bad input, 3 check failed, 70 internal error, 74 an
+// output that could not be written).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <exception>
@@ -97,6 +98,9 @@ int main(int argc, char** argv) {
                  std::string(e.what()) + " (hint: " + parse_error_hint(argc, argv) + ")",
                  rpbc::kExitUserError);
     return rpbc::kExitUserError;
+  } catch (const rpbc::OutputError& e) {
+    report_error(jsonl, "error", e.what(), rpbc::kExitOutputError);
+    return rpbc::kExitOutputError;
   } catch (const rpbc::UserError& e) {
     report_error(jsonl, "error", e.what(), rpbc::kExitUserError);
     return rpbc::kExitUserError;

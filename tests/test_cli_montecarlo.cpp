@@ -566,3 +566,95 @@ TEST_CASE("campaign checks bound failure categories, 0 when none occurred", "[cl
   CHECK(first.exit_code == 2);
   CHECK_THAT(first.err, Catch::Contains("/campaign/checks/0/metric"));
 }
+
+TEST_CASE("a resume checks a finished campaign's files and repairs what a kill left",
+          "[cli][montecarlo]") {
+  const fs::path base = cli_temp_dir() / "mc_finished_resume";
+  fs::remove_all(base);
+  const fs::path ref = base / "ref";
+  REQUIRE(run_rpbc(campaign_args(4) + out_arg(ref)).exit_code == 0);
+  auto copy = [&](const std::string& name) {
+    fs::copy(ref, base / name, fs::copy_options::recursive);
+    return base / name;
+  };
+  // Lost reports and a kill's leftovers (a temporary, the identity file): written again, the
+  // leftovers removed, the same results.
+  const fs::path lost = copy("lost");
+  fs::remove(lost / "summary.json");
+  std::ofstream(lost / "manifest.json.tmp.4.1") << "half";
+  std::ofstream(lost / "campaign.partial.json") << "{}";
+  const Run repaired = run_rpbc(campaign_args(4) + " --resume" + out_arg(lost));
+  INFO(repaired.err);
+  CHECK(repaired.exit_code == 0);
+  require_same_results(ref, lost);
+  CHECK_FALSE(fs::exists(lost / "manifest.json.tmp.4.1"));
+  CHECK_FALSE(fs::exists(lost / "campaign.partial.json"));
+  // Killed while writing the reports (samples.csv complete, the identity still there): a plain
+  // rerun is pointed to --resume, not to --force, which would throw the samples away.
+  const fs::path reports = copy("reports");
+  for (const char* f : {"summary.json", "sensitivity.csv", "manifest.json"})
+    fs::remove(reports / f);
+  std::ofstream(reports / "campaign.partial.json") << "{}";
+  const Run rerun = run_rpbc(campaign_args(4) + out_arg(reports));
+  CHECK(rerun.exit_code == 2);
+  CHECK_THAT(rerun.err, Catch::Contains("interrupted campaign"));
+  CHECK_THAT(rerun.err, Catch::Contains("--resume"));
+  // An edited samples.csv: refused, not trusted for the exit code.
+  const fs::path edited = copy("edited");
+  std::string rows = read_all(edited / "samples.csv");
+  rows[rows.find_last_of("0123456789")] ^= 1;  // a digit of the last cell changed
+  std::ofstream(edited / "samples.csv", std::ios::binary | std::ios::trunc) << rows;
+  const Run refused = run_rpbc(campaign_args(4) + " --resume" + out_arg(edited));
+  CHECK(refused.exit_code == 2);
+  CHECK_THAT(refused.err, Catch::Contains("changed since the campaign finished"));
+  // Rows of an interrupted campaign without its identity: refused, not silently discarded.
+  const fs::path orphan = base / "orphan";
+  fs::create_directories(orphan);
+  fs::copy_file(ref / "samples.csv", orphan / "samples.csv.partial");
+  const Run orphaned = run_rpbc(campaign_args(4) + " --resume" + out_arg(orphan));
+  CHECK(orphaned.exit_code == 2);
+  CHECK_THAT(orphaned.err, Catch::Contains("without its identity"));
+  CHECK(read_all(orphan / "samples.csv.partial") == read_all(ref / "samples.csv"));
+  // An empty --seed (an unset variable) is refused, not read as the spec's seed.
+  for (const std::string& cmd :
+       {campaign_args(2) + " --seed ''" + out_arg(base / "seed"),
+        "simulate " + shell_quote(source_path("experiments/paper_low_impedance.json").string()) +
+            " --sample 1 --seed ''" + out_arg(base / "seed")}) {
+    const Run r = run_rpbc(cmd);
+    INFO(cmd);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Catch::Contains("--seed"));
+  }
+  CHECK_FALSE(fs::exists(base / "seed"));
+}
+
+TEST_CASE("merge refuses a shard whose summary or resolved spec changed after it finished",
+          "[cli][montecarlo]") {
+  const fs::path base = cli_temp_dir() / "mc_merge_tamper";
+  fs::remove_all(base);
+  for (const char* k : {"1", "2"})
+    REQUIRE(
+        run_rpbc(campaign_args(4) + " --shard " + k + "/2" + out_arg(base / (std::string("s") + k)))
+            .exit_code == 0);
+  auto tampered = [&](const std::string& name, const std::string& file, auto edit) {
+    const fs::path dir = base / name;
+    fs::copy(base / "s1", dir, fs::copy_options::recursive);
+    auto doc = nlohmann::json::parse(read_all(dir / file));
+    edit(doc);
+    std::ofstream(dir / file, std::ios::trunc) << doc.dump(2);
+    return dir;
+  };
+  const fs::path rho = tampered("rho", "summary.json", [](auto& s) { s["plants"]["rho"] = 123; });
+  const fs::path spec =
+      tampered("spec", "manifest.json", [](auto& m) { m["resolved_spec"]["duration_s"] = 0.3; });
+  for (const auto& [dir, what] : {std::pair{rho, std::string("summary.json")},
+                                  std::pair{spec, std::string("/resolved_spec")}}) {
+    const Run r =
+        run_rpbc("merge " + shell_quote((base / ("out_" + dir.filename().string())).string()) +
+                 " " + shell_quote(dir.string()) + " " + shell_quote((base / "s2").string()));
+    INFO(r.err);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Catch::Contains(what));
+    CHECK_THAT(r.err, Catch::Contains("changed since its campaign finished"));
+  }
+}

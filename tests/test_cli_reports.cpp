@@ -312,3 +312,22 @@ TEST_CASE("the two bounds of one check are JUnit test cases of distinct names", 
       CHECK(std::find(names.begin(), names.end(), c["name"].get<std::string>()) != names.end());
   }
 }
+
+TEST_CASE("an output that cannot be written once the run began is exit 74 and not a user error",
+          "[cli][reports]") {
+  // A file size limit (as a full disk would) stops the time series' write: one line naming
+  // the file, no half-written file under its name, and not the exit code of a bad input.
+  const fs::path dir = cli_temp_dir() / "output_error";
+  fs::remove_all(dir);
+  const std::string cmd = "trap '' XFSZ; ulimit -f 40; " + shell_quote(RPBC_BINARY) + " simulate " +
+                          paper_low() + kShort + " --set /duration_s=0.4 --out " + q(dir) + " 2>" +
+                          q(dir.string() + ".err") + "; echo $? > " + q(dir.string() + ".rc");
+  REQUIRE(std::system(("bash -c " + shell_quote(cmd)).c_str()) == 0);
+  CHECK(std::stoi(read_all(dir.string() + ".rc")) == 74);
+  const std::string err = read_all(dir.string() + ".err");
+  CHECK_THAT(err, Catch::Contains("timeseries.csv"));
+  CHECK_THAT(err, Catch::Contains("File too large"));
+  CHECK_FALSE(fs::exists(dir / "timeseries.csv"));
+  for (const auto& e : fs::directory_iterator(dir))
+    CHECK(e.path().filename().string().find(".tmp.") == std::string::npos);
+}

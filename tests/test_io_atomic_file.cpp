@@ -119,3 +119,34 @@ TEST_CASE("io: a failed write on commit is a UserError and leaves no file", "[io
   CHECK_FALSE(fs::exists(target));
   CHECK(entries(dir.path) == 0);
 }
+
+TEST_CASE("io: AtomicFile takes another name when a killed run's temporary has its own", "[io]") {
+  // A container's pid repeats on every start: a temporary left by a killed run can carry the
+  // very name this process would pick next. It must be passed over, not fail nor be reused.
+  ScratchDir dir("atomic_stale_name");
+  const fs::path target = dir.path / "summary.json";
+  std::string next;
+  {
+    AtomicFile probe(target);  // learn this process's next counter; removed uncommitted
+    next = probe.temp_path().string();
+  }
+  const std::string prefix = next.substr(0, next.rfind('.') + 1);
+  const long counter = std::stol(next.substr(next.rfind('.') + 1));
+  for (long k = counter + 1; k <= counter + 20; ++k)
+    std::ofstream(prefix + std::to_string(k)) << "stale " << k;
+  write_file_atomically(target, "new\n");
+  CHECK(slurp(target) == "new\n");
+  for (long k = counter + 1; k <= counter + 20; ++k)
+    CHECK(slurp(prefix + std::to_string(k)) == "stale " + std::to_string(k));
+}
+
+TEST_CASE("io: temporary names are <name>.tmp.<pid>.<n>", "[io]") {
+  using rpbc::io::is_temporary_name;
+  CHECK(is_temporary_name("summary.json.tmp.123.0"));
+  CHECK(is_temporary_name("samples.csv.tmp.4.17"));
+  CHECK_FALSE(is_temporary_name("summary.json"));
+  CHECK_FALSE(is_temporary_name("notes.tmp.txt"));
+  CHECK_FALSE(is_temporary_name("x.tmp.12.a"));
+  CHECK_FALSE(is_temporary_name("x.tmp.12."));
+  CHECK_FALSE(is_temporary_name(".tmp.1.2"));
+}

@@ -112,3 +112,19 @@ TEST_CASE("io: prepare_output_dir rejects an unwritable directory", "[io]") {
   CHECK_THROWS_AS(prepare_output_dir(ro, false, kFiles, "simulate"), rpbc::UserError);
   fs::permissions(ro, fs::perms::owner_all);
 }
+
+TEST_CASE("io: prepare_output_dir removes a killed run's temporaries once it accepts", "[io]") {
+  ScratchDir dir("outdir_stale_temporaries");
+  std::ofstream(dir.path / "summary.json") << "{}\n";
+  std::ofstream(dir.path / "summary.json.tmp.4.1") << "half";
+  std::ofstream(dir.path / "manifest.json.tmp.77.0") << "half";
+  std::ofstream(dir.path / "notes.tmp.txt") << "mine";
+  // Refused (results without --force): nothing is touched.
+  CHECK_THROWS_AS(prepare_output_dir(dir.path, false, kFiles, "simulate"), rpbc::UserError);
+  CHECK(fs::exists(dir.path / "summary.json.tmp.4.1"));
+  prepare_output_dir(dir.path, true, kFiles, "simulate");
+  CHECK_FALSE(fs::exists(dir.path / "summary.json.tmp.4.1"));
+  CHECK_FALSE(fs::exists(dir.path / "manifest.json.tmp.77.0"));
+  CHECK(fs::exists(dir.path / "notes.tmp.txt"));
+  CHECK(fs::exists(dir.path / "summary.json"));
+}

@@ -13,7 +13,7 @@ namespace rpbc::io {
 
 namespace {
 [[noreturn]] void fail(const std::filesystem::path& p, const std::string& what) {
-  throw UserError(p.string(), "", what + ": " + std::strerror(errno));
+  throw OutputError(p.string(), "", what + ": " + std::strerror(errno));
 }
 
 void write_all(int fd, std::string_view data, const std::filesystem::path& p) {
@@ -50,14 +50,22 @@ AppendLog AppendLog::create(const std::filesystem::path& path, std::string_view 
 
 AppendLog AppendLog::reopen(const std::filesystem::path& path, std::string_view header,
                             const std::function<bool(std::string_view, long)>& accept) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw UserError(path.string(), "", "not a regular file", "use --force to start over");
   std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, "cannot read");
+  if (!in) throw UserError(path.string(), "", std::string("cannot read: ") + std::strerror(errno));
   std::string line;
   std::getline(in, line);
-  if (!in || line + '\n' != header)
+  if (!in || line + '\n' != header) {
+    // A header cut short: the run was killed (or the disk filled) while it started.
+    if (!line.empty() && header.starts_with(line) && in.eof())
+      throw UserError(path.string(), "", "its header is incomplete: the run ended as it started",
+                      "nothing was done yet; start over with --force");
     throw UserError(path.string(), "",
-                    "its columns are not those of this campaign (a different spec or model?)",
+                    "its columns are not those of this run (a different spec or model?)",
                     "resume only with the command that started it, or use --force");
+  }
   long kept = 0;
   std::streamoff good_end = in.tellg();
   while (std::getline(in, line)) {

@@ -24,7 +24,7 @@ std::string errno_text(int err) {
 }
 
 [[noreturn]] void fail(const fs::path& target, const std::string& what, int err) {
-  throw UserError(target.string(), "", what + ": " + errno_text(err));
+  throw OutputError(target.string(), "", what + ": " + errno_text(err));
 }
 
 // Unique within the process; the pid makes it unique across concurrent runs.
@@ -87,10 +87,16 @@ class AtomicFile::FdBuf : public std::streambuf {
 };
 
 AtomicFile::AtomicFile(fs::path target) : target_(std::move(target)) {
-  temp_ = target_;
-  temp_ += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(temp_counter++);
-  const int fd = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-  if (fd < 0) fail(target_, "cannot create temporary file '" + temp_.string() + "'", errno);
+  // A name that exists is a killed run's leftover (a container's pid repeats on every start)
+  // or another pid namespace's: take the next one, never the existing file.
+  int fd = -1;
+  for (int attempt = 0; fd < 0; ++attempt) {
+    temp_ = target_;
+    temp_ += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(temp_counter++);
+    fd = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && (errno != EEXIST || attempt >= 1000))
+      fail(target_, "cannot create temporary file '" + temp_.string() + "'", errno);
+  }
   buf_ = std::make_unique<FdBuf>(fd);
   stream_.rdbuf(buf_.get());
 }
@@ -137,6 +143,27 @@ void write_file_atomically(const fs::path& target, std::string_view content) {
   AtomicFile file(target);
   file.stream().write(content.data(), static_cast<std::streamsize>(content.size()));
   file.commit();
+}
+
+bool is_temporary_name(std::string_view file) {
+  // <name>.tmp.<pid>.<n>, both decimal.
+  const std::size_t at = file.rfind(".tmp.");
+  if (at == std::string_view::npos || at == 0) return false;
+  const std::string_view rest = file.substr(at + 5);
+  const std::size_t dot = rest.find('.');
+  auto digits = [](std::string_view s) {
+    return !s.empty() && s.find_first_not_of("0123456789") == std::string_view::npos;
+  };
+  return dot != std::string_view::npos && digits(rest.substr(0, dot)) &&
+         digits(rest.substr(dot + 1));
+}
+
+void remove_stale_temporaries(const std::filesystem::path& dir) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec))
+    if (entry.is_regular_file(ec) && !entry.is_symlink(ec) &&
+        is_temporary_name(entry.path().filename().string()))
+      std::filesystem::remove(entry.path(), ec);
 }
 
 void remove_temporaries(const std::filesystem::path& dir,

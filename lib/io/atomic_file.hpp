@@ -43,4 +43,11 @@ void write_file_atomically(const std::filesystem::path& target, std::string_view
 void remove_temporaries(const std::filesystem::path& dir,
                         std::initializer_list<std::string_view> names);
 
+// True for a name AtomicFile gives its temporary files, <name>.tmp.<pid>.<n>.
+bool is_temporary_name(std::string_view file);
+
+// Removes every such temporary file directly in `dir`: for a command that holds the
+// directory's lock, so no live run is writing one (prepare_output_dir).
+void remove_stale_temporaries(const std::filesystem::path& dir);
+
 }  // namespace rpbc::io

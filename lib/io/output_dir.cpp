@@ -13,6 +13,7 @@
 #include <set>
 #include <system_error>
 
+#include "io/atomic_file.hpp"
 #include "spec/error.hpp"
 
 namespace rpbc::io {
@@ -168,6 +169,8 @@ void prepare_output_dir(const fs::path& dir, bool force,
                     "pass --force to overwrite");
   }
   check_writable(dir);
+  // A run killed mid-write left its temporary files; the lock says none is being written now.
+  remove_stale_temporaries(dir);
 }
 
 }  // namespace rpbc::io

@@ -11,7 +11,8 @@ namespace rpbc::io {
 // writable directory. If any of `files_we_write` (names relative to `dir`) already exists
 // there, refuses unless `force`. Refuses, even with `force`, a directory that holds another
 // command's results (a campaign's samples.csv for `command` "simulate", an interrupted
-// campaign's partial log for "merge", …). Throws rpbc::UserError naming `dir`.
+// campaign's partial log for "merge", …). Throws rpbc::UserError naming `dir`. Once accepted,
+// removes the temporary files a killed run left there (remove_stale_temporaries).
 void prepare_output_dir(const std::filesystem::path& dir, bool force,
                         const std::vector<std::string>& files_we_write, const std::string& command);
 

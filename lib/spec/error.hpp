@@ -46,10 +46,19 @@ class WrongFileKind : public UserError {
   using UserError::UserError;
 };
 
+// An output that could not be written once the work began (disk full, file size limit, an I/O
+// error): not a mistake in the input, so the CLI gives it its own exit code, kExitOutputError.
+// Still a UserError (one line naming the file), for every caller that handles those.
+class OutputError : public UserError {
+ public:
+  using UserError::UserError;
+};
+
 // Exit codes shared by every subcommand.
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitUserError = 2;    // bad input: nothing was run
 inline constexpr int kExitCheckFailed = 3;  // ran, but a run failed or a check did not pass
 inline constexpr int kExitInternalError = 70;
+inline constexpr int kExitOutputError = 74;  // sysexits' EX_IOERR: an output could not be written
 
 }  // namespace rpbc

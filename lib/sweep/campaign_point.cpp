@@ -64,6 +64,8 @@ PointResult run_campaign_point(const SweepPoint& point, const std::filesystem::p
   std::optional<campaign::SamplesLog> opened;
   try {
     opened.emplace(campaign::open_samples_log(plan, range, partial, reopen));
+  } catch (const OutputError&) {
+    throw;  // the disk, not the file's content
   } catch (const UserError& e) {
     // A row that is not the point's next sample cannot come from a kill. Name the file the
     // user has (not the copy), and the remedy that keeps the rest of the sweep.
