@@ -1,11 +1,14 @@
 #include "cli_common.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <system_error>
 
 #include "io/campaign_report.hpp"
@@ -134,8 +137,16 @@ void check_report_path(const std::string& option, bool given, const std::string&
   }
   if (!fs::is_directory(parent, ec))
     throw UserError(path, option, parent.string() + " is not a directory");
-  if (::access(parent.c_str(), W_OK) != 0)
-    throw UserError(path, option, "the directory " + parent.string() + " is not writable");
+  // Permission bits do not tell the whole story (root, /proc, read-only mounts): try it, so a
+  // report that cannot be written is refused before the run, not after it.
+  const fs::path probe = parent / (".rpbc-report-probe." + std::to_string(::getpid()));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0)
+    throw UserError(
+        path, option,
+        "the directory " + parent.string() + " is not writable: " + std::strerror(errno));
+  ::close(fd);
+  ::unlink(probe.c_str());
 }
 
 void check_inputs_not_outputs(const std::filesystem::path& out_dir,

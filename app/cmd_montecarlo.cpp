@@ -180,8 +180,10 @@ int run_montecarlo(const MonteCarloOptions& o) {
     if (!intact("summary.json") || !intact("sensitivity.csv")) {
       // Lost or damaged reports: derived from samples.csv alone, so written again.
       const campaign::Aggregate agg = io::write_campaign_reports(
-          out, agg_in, {old.value("wall_time_s", 0.0), 0, old.value("threads", threads)}, manifest,
-          o.junit_file);
+          out, agg_in,
+          {old.value("wall_time_s", 0.0), old.value("samples_computed", 0L),
+           old.value("threads", threads)},
+          manifest, o.junit_file);
       if (!o.quiet) print_result(agg, out);
       return exit_code_of(agg);
     }

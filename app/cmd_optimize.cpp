@@ -98,6 +98,7 @@ int run_optimize(const OptimizeOptions& o) {
   if (o.pareto && !plan.pareto)
     throw UserError(spec.path.string(), "/optimize", "--pareto needs /optimize/pareto");
   if (!o.pareto) plan.pareto.reset();
+  spec::validate_for_run(plan, spec.path.string());
   check_thread_count(o.threads);
   const int threads = o.threads > 0
                           ? o.threads

@@ -144,8 +144,8 @@ int run_simulate(const SimulateOptions& o) {
     std::error_code ec;
     std::filesystem::remove(out / "timeseries.csv", ec);
     if (ec)
-      throw UserError((out / "timeseries.csv").string(), "",
-                      "cannot remove an older run's time series: " + ec.message());
+      throw OutputError((out / "timeseries.csv").string(), "",
+                        "cannot remove an older run's time series: " + ec.message());
   }
   if (!o.junit_file.empty()) {
     // The checks, and the run itself: a failed run fails the report even with no check.

@@ -150,6 +150,7 @@ int run_sweep(const SweepOptions& o) {
                         "the interrupted sweep here is a different one (spec, axes, samples or "
                         "seed)",
                         "resume with the same command and options, or use --force");
+      io::remove_stale_temporaries(out);  // as prepare_output_dir does for a fresh start
       finished = sweep::finished_points(points, request.campaign(), out);
     }
   }

@@ -76,6 +76,9 @@ TEST_CASE("a metric the same in every sample has that mean and CVaR and no sprea
       CHECK(s.p95 == x);
     }
   }
+  // Deviations from the min beyond the double range: still the mean (0 here), not the max.
+  const MetricStatistics wide = describe({-1e308, 1e308}, {0, 1});
+  CHECK(wide.mean == 0);
   // Near-constant values: every statistic within [min, max].
   std::mt19937_64 gen(3);
   std::uniform_int_distribution<int> ulps(0, 2);

@@ -581,13 +581,16 @@ TEST_CASE("a resume checks a finished campaign's files and repairs what a kill l
   // leftovers removed, the same results.
   const fs::path lost = copy("lost");
   fs::remove(lost / "summary.json");
-  std::ofstream(lost / "manifest.json.tmp.4.1") << "half";
+  std::ofstream(lost / "manifest.json.tmp.999999999.1") << "half";
   std::ofstream(lost / "campaign.partial.json") << "{}";
   const Run repaired = run_rpbc(campaign_args(4) + " --resume" + out_arg(lost));
   INFO(repaired.err);
   CHECK(repaired.exit_code == 0);
   require_same_results(ref, lost);
-  CHECK_FALSE(fs::exists(lost / "manifest.json.tmp.4.1"));
+  const auto timing = nlohmann::json::parse(read_all(lost / "summary.json"))["timing"];
+  CHECK(timing["samples_computed"] == 4);  // from the manifest: a merge sums it
+  CHECK(timing["samples_per_second"].get<double>() > 0);
+  CHECK_FALSE(fs::exists(lost / "manifest.json.tmp.999999999.1"));
   CHECK_FALSE(fs::exists(lost / "campaign.partial.json"));
   // Killed while writing the reports (samples.csv complete, the identity still there): a plain
   // rerun is pointed to --resume, not to --force, which would throw the samples away.

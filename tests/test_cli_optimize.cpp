@@ -36,6 +36,12 @@ std::string pareto_args(const std::string& extra) {
          extra;
 }
 
+// A shell test for interrupt_when: the evaluation log in `dir` has more than `lines` lines.
+std::string log_has_more_lines_than(const fs::path& dir, int lines) {
+  return "[ \"$(cat " + shell_quote((dir / "evaluations.partial.jsonl").string()) +
+         " 2>/dev/null | wc -l)\" -gt " + std::to_string(lines) + " ]";
+}
+
 std::string out_arg(const fs::path& p) {
   return " --out " + shell_quote(p.string());
 }
@@ -127,21 +133,12 @@ TEST_CASE("an interrupted optimisation resumed equals the uninterrupted one", "[
   REQUIRE(run_rpbc(args + out_arg(base / "whole")).exit_code == 0);
   const fs::path dir = base / "interrupted";
   // SIGINT once a few evaluations are in the log.
-  const fs::path rc = base / "rc";
-  const std::string script =
-      shell_quote(RPBC_BINARY) + " " + args + out_arg(dir) + " >/dev/null 2>" +
-      shell_quote((base / "err").string()) + " & pid=$!; for i in $(seq 1 3000); do n=$(cat " +
-      shell_quote((dir / "evaluations.partial.jsonl").string()) +
-      " 2>/dev/null | wc -l); [ \"$n\" -gt 6 ] && break; sleep 0.005; done; kill -INT $pid; wait "
-      "$pid; echo $? > " +
-      shell_quote(rc.string());
-  REQUIRE(std::system(("bash -c " + shell_quote(script) + " 2>/dev/null").c_str()) == 0);
-  const int code = std::stoi(read_all(rc));
+  const int code = interrupt_when(args, dir, log_has_more_lines_than(dir, 6));
   if (code == 0) {
     WARN("the run finished before the interrupt arrived; the resume path was not exercised");
   } else {
     CHECK(code == 130);
-    CHECK_THAT(read_all(base / "err"), Catch::Contains("--resume"));
+    CHECK_THAT(read_all(dir.string() + ".err"), Catch::Contains("--resume"));
     CHECK_FALSE(fs::exists(dir / "history.csv"));
     CHECK(run_rpbc(args + out_arg(dir)).exit_code == 2);  // refused without --resume
     const Run resumed = run_rpbc(args + " --resume" + out_arg(dir));
@@ -477,30 +474,24 @@ TEST_CASE("an interrupted continuation of a finished optimisation leaves no stal
   REQUIRE(run_rpbc(balanced_args(4) + out_arg(dir)).exit_code == 0);
   REQUIRE(fs::exists(dir / "history.csv"));
   // Continue with a larger budget and interrupt once new evaluations are in the log.
-  const fs::path rc = base / "rc";
-  const std::string script =
-      shell_quote(RPBC_BINARY) + " " + balanced_args(60, "--resume") + out_arg(dir) +
-      " >/dev/null 2>" + shell_quote((base / "err").string()) +
-      " & pid=$!; for i in $(seq 1 3000); do n=$(cat " +
-      shell_quote((dir / "evaluations.partial.jsonl").string()) +
-      " 2>/dev/null | wc -l); [ \"$n\" -gt 7 ] && break; sleep 0.005; done; kill -INT $pid; "
-      "wait $pid; echo $? > " +
-      shell_quote(rc.string());
-  REQUIRE(std::system(("bash -c " + shell_quote(script) + " 2>/dev/null").c_str()) == 0);
-  const int code = std::stoi(read_all(rc));
-  if (code == 0) {
-    WARN("the continuation finished before the interrupt arrived");
-  } else {
-    CHECK(code == 130);
-    CHECK(fs::exists(dir / "evaluations.partial.jsonl"));
-    for (const char* f :
-         {"history.csv", "summary.json", "best.json", "manifest.json", "evaluations.jsonl"}) {
-      INFO(f);
-      CHECK_FALSE(fs::exists(dir / f));
-    }
-    const Run resumed = run_rpbc(balanced_args(60, "--resume") + out_arg(dir));
-    INFO(resumed.err);
-    CHECK(resumed.exit_code == 0);
-    CHECK(fs::exists(dir / "history.csv"));
+  const int code =
+      interrupt_when(balanced_args(200, "--resume"), dir, log_has_more_lines_than(dir, 7));
+  // 200 evaluations take far longer than the few the interrupt waits for.
+  REQUIRE(code == 130);
+  CHECK(fs::exists(dir / "evaluations.partial.jsonl"));
+  for (const char* f :
+       {"history.csv", "summary.json", "best.json", "manifest.json", "evaluations.jsonl"}) {
+    INFO(f);
+    CHECK_FALSE(fs::exists(dir / f));
   }
+  const Run resumed = run_rpbc(balanced_args(200, "--resume") + out_arg(dir));
+  INFO(resumed.err);
+  CHECK(resumed.exit_code == 0);
+  CHECK(fs::exists(dir / "history.csv"));
+  // A log cut to nothing (killed between its creation and its header): said as such.
+  std::ofstream(dir / "evaluations.partial.jsonl", std::ios::trunc);
+  fs::remove(dir / "evaluations.jsonl");
+  const Run empty = run_rpbc(balanced_args(4, "--resume") + out_arg(dir));
+  CHECK(empty.exit_code == 2);
+  CHECK_THAT(empty.err, Catch::Contains("it is empty"));
 }

@@ -330,4 +330,11 @@ TEST_CASE("an output that cannot be written once the run began is exit 74 and no
   CHECK_FALSE(fs::exists(dir / "timeseries.csv"));
   for (const auto& e : fs::directory_iterator(dir))
     CHECK(e.path().filename().string().find(".tmp.") == std::string::npos);
+  // A report into a directory that cannot take files is the user's mistake, said before the
+  // run (exit 2, nothing written), not an output error after it.
+  const Run proc = run_rpbc("simulate " + paper_low() + kShort + " --out " + q(dir / "proc") +
+                            " --junit /proc/rpbc_report.xml");
+  CHECK(proc.exit_code == 2);
+  CHECK_THAT(proc.err, Catch::Contains("not writable"));
+  CHECK_FALSE(fs::exists(dir / "proc" / "summary.json"));
 }

@@ -427,6 +427,20 @@ TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[
       CHECK(read_all(dir / p / "samples.csv") == read_all(base / "whole" / p / "samples.csv"));
     }
   }
+  SECTION("a finished point's summary that is not one is a user error on resume") {
+    const Run whole = run_rpbc(sweep_planar(" --quiet" + out_arg(base / "whole")));
+    REQUIRE((whole.exit_code == 0 || whole.exit_code == 3));
+    const fs::path dir = base / "edited";
+    fs::copy(base / "whole", dir, fs::copy_options::recursive);
+    for (const char* f : {"sweep.csv", "manifest.json"}) fs::remove(dir / f);
+    std::ofstream(dir / "points" / "0" / "summary.json", std::ios::trunc) << "{}";
+    leave_partial_identity(base / "whole", dir);
+    const Run r = run_rpbc(sweep_planar(" --resume" + out_arg(dir)));
+    INFO(r.err);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Catch::Contains("points/0/summary.json"));
+    CHECK_THAT(r.err, Catch::Contains("not a run summary of this point"));
+  }
   SECTION("the progress of a resume counts the finished points' failures") {
     // Every point fails its check: the last progress line says 4 of 4 failed, resumed or not.
     const std::string args =
@@ -451,7 +465,7 @@ TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[
     // A finished sweep resumed exits as it did.
     CHECK(run_rpbc(args + " --resume" + out_arg(dir)).exit_code == 3);
   }
-  SECTION("a point's directory that cannot be made is exit 2 on any thread count") {
+  SECTION("a point's directory that cannot be made is an output error on any thread count") {
     const Run whole = run_rpbc(sweep_planar(" --quiet" + out_arg(base / "whole")));
     REQUIRE((whole.exit_code == 0 || whole.exit_code == 3));
     const fs::path dir = base / "blocked";
@@ -461,7 +475,7 @@ TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[
     for (const char* threads : {" --threads 1", " --threads 2"}) {
       const Run r = run_rpbc(sweep_planar(threads + std::string(" --resume") + out_arg(dir)));
       INFO(r.err);
-      CHECK(r.exit_code == 2);
+      CHECK(r.exit_code == 74);  // found once the work began: not a mistake in the input
       CHECK_THAT(r.err, Catch::Contains("cannot create the point's directory"));
     }
   }
@@ -493,4 +507,15 @@ TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[
     CHECK_THAT(finished.err, Catch::Contains("different sweep"));
     CHECK(run_rpbc(sweep_planar(" --resume --force" + out_arg(dir))).exit_code == 2);
   }
+}
+
+TEST_CASE("an escaped key in a pointer is named escaped in the error", "[cli][sweep]") {
+  // /controller/K/a~1b is the key "a/b": the error must name that pointer, not /controller/K/a/b,
+  // so that the sweep can tell which axis caused it.
+  const Run r = run_rpbc(
+      "sweep " + shell_quote(source_path("experiments/planar_2link_sinusoid.json").string()) +
+      " --vary '/controller/K/a~1b=1,2' --dry-run");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("/controller/K/a~1b"));
+  CHECK_THAT(r.err, Catch::Contains("the value comes from --vary"));
 }

@@ -116,15 +116,20 @@ TEST_CASE("io: prepare_output_dir rejects an unwritable directory", "[io]") {
 TEST_CASE("io: prepare_output_dir removes a killed run's temporaries once it accepts", "[io]") {
   ScratchDir dir("outdir_stale_temporaries");
   std::ofstream(dir.path / "summary.json") << "{}\n";
-  std::ofstream(dir.path / "summary.json.tmp.4.1") << "half";
-  std::ofstream(dir.path / "manifest.json.tmp.77.0") << "half";
+  // Pids beyond any pid_max: writers that are dead. This process's own pid: an earlier
+  // process's (a container repeats pids). The parent's: a live writer, whose file stays.
+  const std::string dead = "summary.json.tmp.999999999.1";
+  const std::string own = "manifest.json.tmp." + std::to_string(::getpid()) + ".0";
+  const std::string live = "report.xml.tmp." + std::to_string(::getppid()) + ".0";
+  for (const auto& f : {dead, own, live}) std::ofstream(dir.path / f) << "half";
   std::ofstream(dir.path / "notes.tmp.txt") << "mine";
   // Refused (results without --force): nothing is touched.
   CHECK_THROWS_AS(prepare_output_dir(dir.path, false, kFiles, "simulate"), rpbc::UserError);
-  CHECK(fs::exists(dir.path / "summary.json.tmp.4.1"));
+  CHECK(fs::exists(dir.path / dead));
   prepare_output_dir(dir.path, true, kFiles, "simulate");
-  CHECK_FALSE(fs::exists(dir.path / "summary.json.tmp.4.1"));
-  CHECK_FALSE(fs::exists(dir.path / "manifest.json.tmp.77.0"));
+  CHECK_FALSE(fs::exists(dir.path / dead));
+  CHECK_FALSE(fs::exists(dir.path / own));
+  CHECK(fs::exists(dir.path / live));
   CHECK(fs::exists(dir.path / "notes.tmp.txt"));
   CHECK(fs::exists(dir.path / "summary.json"));
 }

@@ -129,12 +129,16 @@ TEST_CASE("optimize spec mistakes are user errors with the JSON path", "[optimiz
   const auto local = error({"/optimize/algorithm=\"LN_AUGLAG_EQ\"", constraint});
   CHECK(local.pointer() == "/optimize/local_algorithm");
   CHECK_THAT(local.message(), Catch::StartsWith("\"LN_AUGLAG_EQ\" passes"));
-  // An ε-constraint sweep's levels are constraints too.
-  const auto swept =
-      error({"/optimize/algorithm=\"LN_AUGLAG_EQ\"",
-             "/optimize/pareto={\"objectives\": [{\"kind\": \"peak_contact_force\"}, "
-             "{\"kind\": \"energy_consumed\"}]}"});
+  // An ε-constraint sweep's levels are constraints too, for a --pareto run only.
+  const auto pareto_plan = spec::build_optimization(
+      balanced({"/optimize/algorithm=\"LN_AUGLAG_EQ\"",
+                "/optimize/pareto={\"objectives\": [{\"kind\": \"peak_contact_force\"}, "
+                "{\"kind\": \"energy_consumed\"}]}"}));
+  const auto swept = test::user_error_of([&] { spec::validate_for_run(pareto_plan, "spec.json"); });
   CHECK(swept.pointer() == "/optimize/local_algorithm");
+  auto plain = pareto_plan;
+  plain.pareto.reset();
+  CHECK_NOTHROW(spec::validate_for_run(plain, "spec.json"));
   CHECK_NOTHROW(spec::build_optimization(balanced({"/optimize/algorithm=\"LN_AUGLAG_EQ\""})));
   CHECK(error({"/optimize/algorithm=\"LD_MMA\""}).pointer() == "/optimize/algorithm");
   CHECK(error({"/optimize/variables/3={\"joints\": [\"knee\"], \"fields\": [\"k\"], \"lower\": "

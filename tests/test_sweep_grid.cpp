@@ -80,6 +80,21 @@ TEST_CASE("sweep grid: malformed --vary arguments are user errors", "[sweep]") {
   CHECK(message({"/a="}).find("is empty") != std::string::npos);
   CHECK(message({"/a=1", "/a=2"}).find("varied twice") != std::string::npos);
   CHECK(message({"/a=1", "/b=2"}) == "no error");
+  // An axis inside another's block, in either order: one would replace the other.
+  CHECK(message({"/plant/seed=1,2", "/plant={}"}).find("lies inside the axis /plant") !=
+        std::string::npos);
+  CHECK(message({"/plant={}", "/plant/seed=1,2"}).find("/plant/seed lies inside") !=
+        std::string::npos);
+  CHECK(message({"/plant/seed=1", "/planted=2"}) == "no error");  // a prefix, not a block
+  // The grid's bound: refused before anything is loaded.
+  // (Built by appending: GCC 12 warns falsely on "," + std::to_string(i) here.)
+  std::string a = "/a=1", b = "/b=1";
+  for (int i = 2; i <= 1000; ++i) {
+    const std::string v = std::to_string(i);
+    a += ',', a += v, b += ',', b += v;
+  }
+  CHECK_THROWS_AS(grid_size(parse_axes({a, b})), UserError);
+  CHECK(grid_size(parse_axes({a, "/b=1,2,3,4,5,6,7,8,9,10"})) == 10000);
 }
 
 TEST_CASE("sweep points: each point is the spec that --set with its values loads", "[sweep]") {

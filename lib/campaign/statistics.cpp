@@ -30,9 +30,15 @@ MetricStatistics describe(const std::vector<double>& values, const std::vector<l
   // exactly that mean and a zero spread (a plain sum would leave rounding residue, a mean
   // above the max); the clamp holds the bound against the last rounding of the division.
   const auto mean_from = [](auto first, auto last, double base, double lo, double hi) {
+    const double n = static_cast<double>(last - first);
     double sum = 0;
     for (auto it = first; it != last; ++it) sum += *it - base;
-    return std::clamp(base + sum / static_cast<double>(last - first), lo, hi);
+    if (!std::isfinite(sum)) {  // deviations beyond the double range (values near ±1e308)
+      double mean = 0;
+      for (auto it = first; it != last; ++it) mean += *it / n;
+      return std::clamp(mean, lo, hi);
+    }
+    return std::clamp(base + sum / n, lo, hi);
   };
   s.mean = mean_from(values.begin(), values.end(), s.min, s.min, s.max);
   double ss = 0;

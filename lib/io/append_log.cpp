@@ -59,8 +59,10 @@ AppendLog AppendLog::reopen(const std::filesystem::path& path, std::string_view 
   std::getline(in, line);
   if (!in || line + '\n' != header) {
     // A header cut short: the run was killed (or the disk filled) while it started.
-    if (!line.empty() && header.starts_with(line) && in.eof())
-      throw UserError(path.string(), "", "its header is incomplete: the run ended as it started",
+    if (header.starts_with(line) && in.eof())
+      throw UserError(path.string(), "",
+                      line.empty() ? "it is empty: the run ended as it started"
+                                   : "its header is incomplete: the run ended as it started",
                       "nothing was done yet; start over with --force");
     throw UserError(path.string(), "",
                     "its columns are not those of this run (a different spec or model?)",

@@ -1,12 +1,15 @@
 #include "io/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <array>
 #include <atomic>
 #include <cerrno>
+#include <charconv>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <streambuf>
 #include <string>
@@ -160,10 +163,19 @@ bool is_temporary_name(std::string_view file) {
 
 void remove_stale_temporaries(const std::filesystem::path& dir) {
   std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(dir, ec))
-    if (entry.is_regular_file(ec) && !entry.is_symlink(ec) &&
-        is_temporary_name(entry.path().filename().string()))
-      std::filesystem::remove(entry.path(), ec);
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_regular_file(ec) || entry.is_symlink(ec) || !is_temporary_name(name)) continue;
+    // Only a dead writer's: the directory's lock covers its own command's files, not a JUnit
+    // report another run may be writing here. Our own pid's are an earlier process's (a
+    // container repeats pids), as the caller writes nothing yet.
+    const std::string pid_text = name.substr(name.rfind(".tmp.") + 5);
+    long pid = 0;
+    std::from_chars(pid_text.data(), pid_text.data() + pid_text.find('.'), pid);
+    const bool dead = pid <= 0 || pid > std::numeric_limits<pid_t>::max() || pid == ::getpid() ||
+                      (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH);
+    if (dead) std::filesystem::remove(entry.path(), ec);
+  }
 }
 
 void remove_temporaries(const std::filesystem::path& dir,

@@ -46,8 +46,10 @@ void remove_temporaries(const std::filesystem::path& dir,
 // True for a name AtomicFile gives its temporary files, <name>.tmp.<pid>.<n>.
 bool is_temporary_name(std::string_view file);
 
-// Removes every such temporary file directly in `dir`: for a command that holds the
-// directory's lock, so no live run is writing one (prepare_output_dir).
+// Removes every such temporary file directly in `dir` whose writer is dead (no process has its
+// pid, or it is this process's, which writes none yet): for a command that holds the
+// directory's lock (prepare_output_dir). A writer alive under that pid in another pid
+// namespace is not told apart.
 void remove_stale_temporaries(const std::filesystem::path& dir);
 
 }  // namespace rpbc::io

@@ -27,6 +27,7 @@ campaign::Aggregate write_campaign_reports(const std::filesystem::path& dir,
   write_file_atomically(dir / "summary.json", summary_text);
   manifest["wall_time_s"] = timing.wall_time_s;
   manifest["threads"] = timing.threads;
+  manifest["samples_computed"] = timing.samples_computed;  // for reports written again later
   manifest["provenance"] = provenance();
   manifest["files"] = {{"samples.csv", {{"sha256", sha256_file_hex(dir / "samples.csv")}}},
                        {"sensitivity.csv", {{"sha256", sha256_hex(agg.sensitivity_csv)}}},

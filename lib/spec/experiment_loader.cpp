@@ -46,7 +46,7 @@ VectorN per_joint(const nlohmann::json& map, const model::Model& m, const std::s
   VectorN out = VectorN::Constant(m.dof(), fill);
   std::set<int> seen;
   for (auto it = map.begin(); it != map.end(); ++it) {
-    const int j = require_joint(m, it.key(), file, pointer + "/" + it.key());
+    const int j = require_joint(m, it.key(), file, pointer + "/" + escape_pointer_token(it.key()));
     out[j] = it.value().get<double>();
     seen.insert(j);
   }
@@ -392,7 +392,8 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
     out = per_joint(c[block][key], m, file, ptr, {}, NAN);  // NaN: make_controller's default
     for (int j = 0; j < m.dof(); ++j)
       if (!std::isnan(out[j]) && !(out[j] >= 0))
-        throw UserError(file, ptr + "/" + m.joints[j].name, "gains must be non-negative");
+        throw UserError(file, ptr + "/" + escape_pointer_token(m.joints[j].name),
+                        "gains must be non-negative");
   };
   optional_gains("computed_torque", "K_p", cfg.ct_K_p);
   optional_gains("computed_torque", "K_d", cfg.ct_K_d);

@@ -60,6 +60,28 @@ void require_distinct_names(const std::vector<optimize::Term>& terms, const std:
 
 }  // namespace
 
+namespace {
+// NLopt's settings for a run that hands it n_constraints constraints, refused at their pointer.
+void validate_solver(const optimize::OptimizationPlan& plan, const std::string& file,
+                     int n_constraints) {
+  try {
+    optimize::validate(plan.solver, plan.decision.size(), n_constraints);
+  } catch (const std::invalid_argument& ex) {
+    // The solver names its field first ("algorithm: …"): that is the pointer, not the message.
+    std::string what = ex.what();
+    std::string field = "algorithm";
+    const std::size_t colon = what.find(": ");
+    if (colon != std::string::npos && what.find(' ') > colon) {
+      field = what.substr(0, colon);
+      what.erase(0, colon + 2);
+    } else if (what.find("local") != std::string::npos) {
+      field = "local_algorithm";
+    }
+    throw UserError(file, "/optimize/" + field, what);
+  }
+}
+}  // namespace
+
 optimize::Term parse_term(const nlohmann::json& doc, const sim::Experiment& e,
                           const std::string& file, const std::string& pointer) {
   using K = optimize::TermKind;
@@ -201,11 +223,6 @@ optimize::OptimizationPlan build_optimization(const LoadedSpec& spec) {
   // Objective, constraints, Pareto objectives.
   plan.terms = parse_objective_terms(spec);
   require_distinct_names(plan.terms, file, "/optimize/objective/terms");
-  if (std::all_of(plan.terms.begin(), plan.terms.end(),
-                  [](const optimize::Term& t) { return t.weight == 0; }))
-    throw UserError(file, "/optimize/objective/terms",
-                    "every term has weight 0: J would be 0 for any schedule",
-                    "give at least one term a positive weight");
   const auto& obj = o["objective"];
   const std::string agg = obj["aggregate"];
   plan.aggregate = agg == "worst"  ? optimize::Aggregate::Worst
@@ -233,25 +250,8 @@ optimize::OptimizationPlan build_optimization(const LoadedSpec& spec) {
   s.initial_step = o["initial_step"];
   s.seed = o["seed"].get<std::uint64_t>();
   s.population = o["population"].get<unsigned>();
-  // The constraints NLopt will see: the spec's, plus an ε-constraint sweep's m − 1 levels.
-  int n_constraints = static_cast<int>(plan.constraints.size());
-  if (o.contains("pareto") && o["pareto"]["method"] != "chebyshev")
-    n_constraints += static_cast<int>(o["pareto"]["objectives"].size()) - 1;
-  try {
-    optimize::validate(s, plan.decision.size(), n_constraints);
-  } catch (const std::invalid_argument& ex) {
-    // The solver names its field first ("algorithm: …"): that is the pointer, not the message.
-    std::string what = ex.what();
-    std::string field = "algorithm";
-    const std::size_t colon = what.find(": ");
-    if (colon != std::string::npos && what.find(' ') > colon) {
-      field = what.substr(0, colon);
-      what.erase(0, colon + 2);
-    } else if (what.find("local") != std::string::npos) {
-      field = "local_algorithm";
-    }
-    throw UserError(file, "/optimize/" + field, what);
-  }
+  // What every run needs (a Pareto sweep's own constraints: validate_for_run).
+  validate_solver(plan, file, static_cast<int>(plan.constraints.size()));
 
   if (o.contains("pareto")) {
     const auto& p = o["pareto"];
@@ -294,6 +294,21 @@ optimize::OptimizationPlan build_optimization(const LoadedSpec& spec) {
     }
   }
   return plan;
+}
+
+void validate_for_run(const optimize::OptimizationPlan& plan, const std::string& file) {
+  if (plan.pareto) {
+    // An ε-constraint sweep adds m − 1 level constraints, which NLopt must take.
+    const int levels = plan.pareto->method == optimize::ParetoMethod::EpsilonConstraint
+                           ? static_cast<int>(plan.pareto->objectives.size()) - 1
+                           : 0;
+    validate_solver(plan, file, static_cast<int>(plan.constraints.size()) + levels);
+  } else if (std::all_of(plan.terms.begin(), plan.terms.end(),
+                         [](const optimize::Term& t) { return t.weight == 0; })) {
+    throw UserError(file, "/optimize/objective/terms",
+                    "every term has weight 0: J would be 0 for any schedule",
+                    "give at least one term a positive weight");
+  }
 }
 
 }  // namespace rpbc::spec

@@ -17,4 +17,9 @@ std::vector<optimize::Term> parse_objective_terms(const LoadedSpec& spec);
 
 optimize::OptimizationPlan build_optimization(const LoadedSpec& spec);
 
+// What the run about to start needs beyond build_optimization's checks, once it is known
+// whether it sweeps a Pareto front (plan.pareto) or optimises J: the sweep's ε levels are
+// constraints the algorithm must take; J needs a term of positive weight. Throws UserError.
+void validate_for_run(const optimize::OptimizationPlan& plan, const std::string& file);
+
 }  // namespace rpbc::spec

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "spec/error.hpp"
+#include "spec/json_pointer_util.hpp"
 #include "spec/name_hint.hpp"
 
 namespace rpbc::spec {
@@ -89,13 +90,15 @@ std::optional<control::ImpedanceSchedule> build_schedule(
     if (!ic) {
       std::vector<std::string> names;
       for (int k : impedance_joints) names.push_back(m.joints[k].name);
-      throw UserError(file, base + "/impedance/" + it.key(),
+      throw UserError(file, base + "/impedance/" + escape_pointer_token(it.key()),
                       "\"" + it.key() + "\" is not an impedance-controlled joint",
                       name_hint(it.key(), names, "IC joints"));
     }
     for (auto ph_it = it.value().begin(); ph_it != it.value().end(); ++ph_it)
       if (!unique.count(ph_it.key()))
-        throw UserError(file, base + "/impedance/" + it.key() + "/" + ph_it.key(),
+        throw UserError(file,
+                        base + "/impedance/" + escape_pointer_token(it.key()) + "/" +
+                            escape_pointer_token(ph_it.key()),
                         "no phase named \"" + ph_it.key() + "\"",
                         name_hint(ph_it.key(), ph.names, "phases"));
   }
@@ -103,7 +106,8 @@ std::optional<control::ImpedanceSchedule> build_schedule(
   for (int s = 0; s < m_ic; ++s) {
     const std::string& joint = m.joints[impedance_joints[s]].name;
     for (int p = 0; p < ph.size(); ++p) {
-      const std::string ptr = base + "/impedance/" + joint + "/" + ph.names[p];
+      const std::string ptr = base + "/impedance/" + escape_pointer_token(joint) + "/" +
+                              escape_pointer_token(ph.names[p]);
       const nlohmann::json entry = imp.contains(joint) && imp[joint].contains(ph.names[p])
                                        ? imp[joint][ph.names[p]]
                                        : nlohmann::json::object();

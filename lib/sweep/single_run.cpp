@@ -7,6 +7,7 @@
 #include "io/optimize_report.hpp"
 #include "io/run_report.hpp"
 #include "sim/simulate.hpp"
+#include "spec/error.hpp"
 #include "spec/json_file.hpp"
 #include "sweep/check_reason.hpp"
 
@@ -54,7 +55,14 @@ std::optional<PointResult> finished_single_point(const SweepPoint& point,
                                                  const std::filesystem::path& dir) {
   const std::filesystem::path file = dir / "summary.json";
   if (!std::filesystem::exists(file)) return std::nullopt;
-  return single_point_result(point, spec::load_json_file(file));
+  nlohmann::json summary = spec::load_json_file(file);
+  try {
+    return single_point_result(point, std::move(summary));
+  } catch (const nlohmann::json::exception& e) {
+    // Edited or foreign: a user's file, not a bug.
+    throw UserError(file.string(), "", std::string("not a run summary of this point: ") + e.what(),
+                    "delete it to run the point again, or start the sweep over with --force");
+  }
 }
 
 }  // namespace rpbc::sweep

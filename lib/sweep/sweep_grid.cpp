@@ -41,10 +41,23 @@ std::vector<SweepAxis> parse_axes(const std::vector<std::string>& texts) {
   std::vector<SweepAxis> axes;
   for (const auto& t : texts) {
     SweepAxis a = parse_axis(t);
-    for (const auto& b : axes)
+    for (const auto& b : axes) {
       if (b.pointer == a.pointer)
         throw UserError("--vary", a.pointer, "the pointer is varied twice",
                         "give all its values in one --vary");
+      // One axis inside the other's block: at each point one of them would replace the other.
+      const auto inside = [](const std::string& inner, const std::string& outer) {
+        return inner.size() > outer.size() && inner.rfind(outer + "/", 0) == 0;
+      };
+      if (inside(a.pointer, b.pointer) || inside(b.pointer, a.pointer)) {
+        const bool a_inner = inside(a.pointer, b.pointer);
+        throw UserError("--vary", a.pointer,
+                        "the axis " + (a_inner ? a.pointer : b.pointer) + " lies inside the axis " +
+                            (a_inner ? b.pointer : a.pointer) +
+                            ": the block's values would replace it at every point",
+                        "vary the block's fields as axes of their own");
+      }
+    }
     axes.push_back(std::move(a));
   }
   return axes;

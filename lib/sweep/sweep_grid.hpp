@@ -22,7 +22,8 @@ SweepAxis parse_axis(const std::string& text);
 std::vector<SweepAxis> parse_axes(const std::vector<std::string>& texts);
 
 // Number of points (1 for no axes); a UserError when it exceeds kMaxSweepPoints.
-inline constexpr long kMaxSweepPoints = 1000000;
+// Every point's spec is loaded and held before any runs (about 40 KB each, 4 GB at the limit).
+inline constexpr long kMaxSweepPoints = 100000;
 long grid_size(const std::vector<SweepAxis>& axes);
 
 // The value index on each axis of point `index` (mixed radix, last axis fastest).

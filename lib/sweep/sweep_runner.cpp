@@ -67,8 +67,8 @@ SweepOutcome run_single_points(const std::vector<SweepPoint>& points,
           std::error_code ec;
           std::filesystem::create_directories(dir, ec);
           if (ec)
-            throw UserError(dir.string(), "",
-                            "cannot create the point's directory: " + ec.message());
+            throw OutputError(dir.string(), "",
+                              "cannot create the point's directory: " + ec.message());
           io::write_file_atomically(dir / "summary.json", io::dump_json(r.summary));
         } catch (...) {
           // The sweep's output, not the point, failed: stop, and report it on the caller's
