@@ -69,7 +69,7 @@ void check_shard_files(const Shard& s) {
   // What the merge takes from the shard: its rows, its summary (ρ, timing) and its resolved
   // spec (name, checks), each as the campaign finished with it.
   for (const char* file : {"samples.csv", "summary.json"})
-    if (s.manifest["files"][file]["sha256"] != io::sha256_file_hex(s.dir / file))
+    if (!io::matches_manifest_hash(s.dir, s.manifest, file))
       throw UserError(
           (s.dir / file).string(), "",
           "changed since its campaign finished (its SHA-256 differs from the manifest's)");

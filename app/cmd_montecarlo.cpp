@@ -22,7 +22,6 @@
 #include "io/junit.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
-#include "io/sha256.hpp"
 #include "progress.hpp"
 #include "spec/campaign_loader.hpp"
 #include "spec/json_file.hpp"
@@ -157,14 +156,9 @@ int run_montecarlo(const MonteCarloOptions& o) {
                       "use another --out, or --force to start over");
     // The exit code and any report come from samples.csv: it must be the file the campaign
     // finished with (a Slurm requeue resumes every task, finished or not).
-    const auto recorded = [&](const char* file) {
-      const nlohmann::json::json_pointer p("/files/" + std::string(file) + "/sha256");
-      return old.contains(p) && old[p].is_string() ? old[p].get<std::string>() : std::string();
-    };
     const auto intact = [&](const char* file) {
       std::error_code ec;
-      return fs::is_regular_file(out / file, ec) && !recorded(file).empty() &&
-             io::sha256_file_hex(out / file) == recorded(file);
+      return fs::is_regular_file(out / file, ec) && io::matches_manifest_hash(out, old, file);
     };
     if (!intact("samples.csv"))
       throw UserError((out / "samples.csv").string(), "",

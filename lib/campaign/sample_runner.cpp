@@ -83,13 +83,14 @@ SampleRecord run_sample(const CampaignPlan& plan, long index, const std::atomic<
   } catch (const std::exception& ex) {
     // A bug, not a user error: recorded loudly, and the other samples still run. A plant that
     // was drawn keeps its distance and ρ verdict in the record (and in /plants).
-    SampleRecord r =
-        failed_record(plan, index, "internal_error", std::string("internal error: ") + ex.what());
-    if (draw.index == index && draw.physical) {
-      const std::string failure = r.failure, reason = r.reason;
-      identify(plan, draw, r);
-      r.status = "failed", r.failure = failure, r.reason = reason;
-    }
+    const std::string reason = std::string("internal error: ") + ex.what();
+    if (!(draw.index == index && draw.physical))
+      return failed_record(plan, index, "internal_error", reason);
+    SampleRecord r;
+    identify(plan, draw, r);
+    r.status = "failed";
+    r.failure = "internal_error";
+    r.reason = one_line(reason);
     return r;
   }
 }

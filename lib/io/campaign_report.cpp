@@ -38,6 +38,13 @@ campaign::Aggregate write_campaign_reports(const std::filesystem::path& dir,
   return agg;
 }
 
+bool matches_manifest_hash(const std::filesystem::path& dir, const nlohmann::json& manifest,
+                           const std::string& file) {
+  const nlohmann::json::json_pointer recorded("/files/" + file + "/sha256");
+  return manifest.contains(recorded) && manifest[recorded].is_string() &&
+         manifest[recorded].get<std::string>() == sha256_file_hex(dir / file);
+}
+
 namespace {
 
 // (key, path) of each file a resolved spec reads: the one list behind input_file_paths and

@@ -25,6 +25,12 @@ campaign::Aggregate write_campaign_reports(const std::filesystem::path& dir,
                                            const CampaignTiming& timing, nlohmann::json manifest,
                                            const std::string& junit_file);
 
+// True when dir/file hashes to the SHA-256 that manifest.json recorded for it
+// (/files/<file>/sha256); false when none is recorded. Throws UserError if the file cannot be
+// read. The check that a finished campaign's files are the ones it finished with.
+bool matches_manifest_hash(const std::filesystem::path& dir, const nlohmann::json& manifest,
+                           const std::string& file);
+
 // The files a resolved spec reads (the model, the gait CSV if any), resolved against spec_dir.
 std::vector<std::filesystem::path> input_file_paths(const nlohmann::json& resolved_spec,
                                                     const std::filesystem::path& spec_dir);
