@@ -1,7 +1,8 @@
 // `rpbc sweep SPEC.json --vary /json/pointer=v1,v2,… [--vary …] --out DIR`: a grid over any
 // spec fields, one `rpbc simulate` (or, with --samples, one `rpbc montecarlo`) per point.
 // Every point is validated before any runs; sweep.csv, points/<i>/ and manifest.json are
-// written atomically (lib/io/sweep_report.hpp). Exit 3 when a point or a check failed.
+// written atomically (lib/io/sweep_report.hpp); --junit FILE adds every point's checks as a
+// JUnit report. Exit 3 when a point or a check failed.
 // --resume continues an interrupted sweep: the points it finished are read back, not rerun.
 #include <algorithm>
 #include <chrono>
@@ -26,12 +27,28 @@ namespace {
 namespace fs = std::filesystem;
 
 struct SweepOptions {
-  std::string spec_file, out_dir, progress = "auto", seed;
+  std::string spec_file, out_dir, progress = "auto", seed, junit_file;
   std::vector<std::string> sets, vary;
   long samples = 0;  // 0: single runs
   int threads = 0;   // 0: every hardware thread
-  bool force = false, quiet = false, dry_run = false, resume = false;
+  bool force = false, quiet = false, dry_run = false, resume = false, junit_given = false;
 };
+
+// Every point's input files (a --vary may name another model or gait file), each once.
+std::vector<fs::path> sweep_inputs(const std::vector<sweep::SweepPoint>& points) {
+  std::vector<fs::path> inputs;
+  for (const auto& p : points)
+    for (const auto& f : spec_inputs(p.spec))
+      if (std::find(inputs.begin(), inputs.end(), f) == inputs.end()) inputs.push_back(f);
+  return inputs;
+}
+
+void write_junit(const std::string& file, const std::string& name,
+                 const std::vector<sweep::SweepPoint>& points,
+                 const std::vector<sweep::PointResult>& results, double wall_time_s) {
+  if (!file.empty())
+    io::write_file_atomically(file, io::sweep_junit_xml(name, points, results, wall_time_s));
+}
 
 int exit_code_of(const std::vector<sweep::PointResult>& results) {
   for (const auto& r : results)
@@ -109,6 +126,9 @@ int run_sweep(const SweepOptions& o) {
                    threads};
   const nlohmann::json identity = io::sweep_identity(run, points.size());
   const fs::path partial = out / io::kSweepPartialIdentity;
+  // A resume repeats the same command, so it may rewrite its own report.
+  check_report_path("--junit", o.junit_given, o.junit_file, o.force || o.resume, out,
+                    sweep_inputs(points), outputs);
   // What is already in the directory decides between a fresh start and a resume; nobody else
   // may be changing it meanwhile.
   if (fs::is_directory(out)) io::lock_output_dir(out);
@@ -123,6 +143,18 @@ int run_sweep(const SweepOptions& o) {
                       "this directory holds a different sweep (spec, axes, samples or seed)",
                       "use another --out, or --force to start over");
     if (!o.quiet) std::cout << "sweep already complete in " << out.string() << '\n';
+    if (!o.junit_file.empty()) {  // the report asked for, of the finished sweep's points
+      std::vector<sweep::PointResult> results;
+      for (auto& f : sweep::finished_points(points, request.campaign(), out)) {
+        if (!f)
+          throw UserError(out.string(), "",
+                          "a point of this finished sweep has lost its results (points/" +
+                              std::to_string(results.size()) + ")",
+                          "start the sweep over with --force");
+        results.push_back(std::move(*f));
+      }
+      write_junit(o.junit_file, name, points, results, old.value("wall_time_s", 0.0));
+    }
     // As the finished sweep exited: 3 if a point was not ok.
     for (const auto& p : old.at("points"))
       if (p.at("status") != "ok") return kExitCheckFailed;
@@ -210,6 +242,7 @@ int run_sweep(const SweepOptions& o) {
     return 128 + (sig > 0 ? sig : 2);
   }
   io::write_sweep_reports(out, run, outcome.results);
+  write_junit(o.junit_file, name, points, outcome.results, run.wall_time_s);
   fs::remove(partial);
   if (!o.quiet) print_outcome(name, outcome.results, run.wall_time_s, threads, out);
   return exit_code_of(outcome.results);
@@ -242,7 +275,10 @@ void add_sweep_command(CLI::App& root, Context& ctx) {
   sub->add_option("--out", o->out_dir, "Output directory (default: results/<name>_sweep)")
       ->check(non_empty_path());
   sub->add_option("--progress", o->progress, "auto, bar, jsonl (stderr) or none");
-  sub->add_flag("--dry-run", o->dry_run, "Validate every point, print the grid and stop");
+  sub->add_option("--junit", o->junit_file,
+                  "Also write every point's checks as a JUnit XML report (a testsuite per point)");
+  sub->add_flag("--dry-run", o->dry_run, "Validate every point, print the grid and stop")
+      ->excludes("--junit");
   CLI::Option* force =
       sub->add_flag("--force", o->force, "Overwrite results already in the output directory");
   sub->add_flag("--resume", o->resume,
@@ -252,7 +288,10 @@ void add_sweep_command(CLI::App& root, Context& ctx) {
       ->excludes("--dry-run");
   sub->add_flag("--quiet", o->quiet, "Print nothing but warnings and errors");
   add_set_option(*sub, o->sets);
-  sub->callback([o, &ctx] { ctx.exit_code = run_sweep(*o); });
+  sub->callback([o, sub, &ctx] {
+    o->junit_given = sub->get_option("--junit")->count() > 0;
+    ctx.exit_code = run_sweep(*o);
+  });
 }
 
 }  // namespace rpbc::cli

@@ -519,3 +519,86 @@ TEST_CASE("an escaped key in a pointer is named escaped in the error", "[cli][sw
   CHECK_THAT(r.err, Catch::Contains("/controller/K/a~1b"));
   CHECK_THAT(r.err, Catch::Contains("the value comes from --vary"));
 }
+
+namespace {
+
+// The <testcase> elements of a JUnit document's testsuite `suite` (0-based, in order), each
+// without its classname (the suite's name).
+std::vector<std::string> junit_cases(const std::string& xml, int suite) {
+  std::size_t at = 0;
+  for (int s = 0; s <= suite; ++s) {
+    at = xml.find("<testsuite ", at);
+    REQUIRE(at != std::string::npos);
+    ++at;
+  }
+  const std::size_t end = xml.find("</testsuite>", at);
+  std::vector<std::string> cases;
+  for (std::size_t b = xml.find("<testcase ", at); b < end; b = xml.find("<testcase ", b + 1)) {
+    std::string c = xml.substr(b, xml.find("</testcase>", b) - b);
+    const std::size_t cn = c.find(" classname=\"");
+    REQUIRE(cn != std::string::npos);
+    c.erase(cn, c.find('"', cn + 12) + 1 - cn);
+    cases.push_back(c);
+  }
+  return cases;
+}
+
+std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("sweep: --junit holds each point's checks and run as rpbc simulate reports them",
+          "[cli][sweep]") {
+  const fs::path base = cli_temp_dir() / "sweep_junit";
+  fs::remove_all(base);
+  fs::create_directories(base);
+  // Point 2 fails a check, points 1 and 3 their runs (the solver may take one step per output).
+  const std::string axes =
+      " --vary /checks/0/max=1,1e-30 --vary /integrator/max_steps_per_output=500,1";
+  const Run r =
+      run_rpbc("sweep " + shell_quote(kPlanar) + kPlanarSets + axes + " --progress none --quiet" +
+               out_arg(base / "out") + " --junit " + shell_quote((base / "sweep.xml").string()));
+  INFO(r.err);
+  REQUIRE(r.exit_code == 3);
+  const std::string xml = read_all(base / "sweep.xml");
+  CHECK(count_of(xml, "<testsuite ") == 4);
+  CHECK_THAT(xml, Catch::StartsWith("<?xml") && Catch::Contains("tests=\"12\" failures=\""));
+  CHECK_THAT(xml, Catch::Contains("planar_2link_sinusoid point 2: /checks/0/max=1e-30 "
+                                  "/integrator/max_steps_per_output=500\" tests=\"3\" "
+                                  "failures=\"1\""));
+  const std::vector<std::pair<std::string, std::string>> points = {
+      {"1", "500"}, {"1", "1"}, {"1e-30", "500"}, {"1e-30", "1"}};
+  for (int p = 0; p < 4; ++p) {
+    // The same point as one rpbc simulate: the same test cases, word for word.
+    const fs::path xml_p = base / ("point" + std::to_string(p) + ".xml");
+    const Run sim = run_rpbc("simulate " + shell_quote(kPlanar) + kPlanarSets +
+                             " --set /checks/0/max=" + points[p].first +
+                             " --set /integrator/max_steps_per_output=" + points[p].second +
+                             " --quiet" + out_arg(base / ("sim" + std::to_string(p))) +
+                             " --junit " + shell_quote(xml_p.string()));
+    INFO("point " << p << ": " << sim.err);
+    CHECK(sim.exit_code == (p == 0 ? 0 : 3));
+    CHECK(junit_cases(xml, p) == junit_cases(read_all(xml_p), 0));
+  }
+  CHECK(count_of(junit_cases(xml, 1).back(), "<failure") == 1);  // the run failed
+  CHECK(count_of(junit_cases(xml, 2)[0], "<failure") == 1);      // the check failed
+  // A finished sweep asked again writes the same report from its files.
+  const Run again = run_rpbc("sweep " + shell_quote(kPlanar) + kPlanarSets + axes +
+                             " --progress none --quiet --resume" + out_arg(base / "out") +
+                             " --junit " + shell_quote((base / "again.xml").string()));
+  CHECK(again.exit_code == 3);
+  CHECK(read_all(base / "again.xml") == xml);
+  // The report is refused where it would overwrite a file or an output of the sweep.
+  for (const fs::path& bad : {base / "sweep.xml", base / "out" / "sweep.csv"}) {
+    const Run refused =
+        run_rpbc("sweep " + shell_quote(kPlanar) + kPlanarSets + axes + " --progress none" +
+                 out_arg(base / "new") + " --junit " + shell_quote(bad.string()));
+    CHECK(refused.exit_code == 2);
+    CHECK_THAT(refused.err, Catch::Contains("--junit"));
+  }
+  CHECK_FALSE(fs::exists(base / "new" / "sweep.csv"));
+}

@@ -72,3 +72,22 @@ TEST_CASE("io: a sweep's check reason quotes the numbers compared in full", "[io
   const std::string xml = rpbc::io::junit_xml("suite", {none}, 0.0);
   CHECK_THAT(xml, Catch::Contains("no value (required &lt;= 5)") && !Catch::Contains("nan"));
 }
+
+TEST_CASE("io: a junit document of several suites sums their counts", "[io]") {
+  const CheckOutcome pass{"p", "/m", 1, "<=", 2, true, "", ""};
+  const CheckOutcome fail{"f", "/m", 3, "<=", 2, false, "", ""};
+  const std::string x = rpbc::io::junit_xml_suites(
+      "all", {{"one", {pass, fail}, 0.5}, {"two", {fail, fail, pass}, 0}, {"none", {}, 0}}, 2);
+  CHECK(count(x, "<testsuite ") == 3);
+  CHECK(count(x, "<testcase ") == 5);
+  CHECK(count(x, "<failure ") == 3);
+  CHECK_THAT(x, Catch::Contains("<testsuites name=\"all\" tests=\"5\" failures=\"3\" errors=\"0\" "
+                                "time=\"2\">"));
+  CHECK_THAT(x, Catch::Contains("<testsuite name=\"one\" tests=\"2\" failures=\"1\" errors=\"0\" "
+                                "time=\"0.5\""));
+  CHECK_THAT(x, Catch::Contains("<testsuite name=\"two\" tests=\"3\" failures=\"2\""));
+  CHECK_THAT(x, Catch::Contains("<testsuite name=\"none\" tests=\"0\" failures=\"0\""));
+  // A single suite is the one-suite document of junit_xml, whose suite shares the run's time.
+  CHECK(junit_xml("s", {pass, fail}, 1.5) ==
+        rpbc::io::junit_xml_suites("s", {{"s", {pass, fail}, 1.5}}, 1.5));
+}

@@ -70,27 +70,43 @@ CheckOutcome run_status_outcome(const std::string& status, const std::string& re
 
 std::string junit_xml(const std::string& suite_name, const std::vector<CheckOutcome>& checks,
                       double wall_time_s) {
-  std::size_t failures = 0;
-  for (const CheckOutcome& c : checks) failures += c.passed ? 0 : 1;
-  const std::string name = xml_escape(suite_name);
-  const std::string counts = " tests=\"" + std::to_string(checks.size()) + "\" failures=\"" +
-                             std::to_string(failures) + "\" errors=\"0\" time=\"" +
-                             shortest_number(wall_time_s) + "\"";
+  return junit_xml_suites(suite_name, {JUnitSuite{suite_name, checks, wall_time_s}}, wall_time_s);
+}
 
-  std::string x = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  x += "<testsuites name=\"" + name + "\"" + counts + ">\n";
-  x += "  <testsuite name=\"" + name + "\"" + counts + " skipped=\"0\">\n";
-  for (const CheckOutcome& c : checks) {
-    const std::string detail = xml_escape(describe(c));
-    x += "    <testcase name=\"" + xml_escape(c.name) + "\" classname=\"" + name + "\">\n";
-    if (!c.passed) {
-      const std::string msg = c.message.empty() ? detail : xml_escape(c.message);
-      x += "      <failure message=\"" + msg + "\" type=\"check\">" + detail + "</failure>\n";
+std::string junit_xml_suites(const std::string& name, const std::vector<JUnitSuite>& suites,
+                             double wall_time_s) {
+  const auto counts = [](std::size_t tests, std::size_t failures, double time_s) {
+    return " tests=\"" + std::to_string(tests) + "\" failures=\"" + std::to_string(failures) +
+           "\" errors=\"0\" time=\"" + shortest_number(time_s) + "\"";
+  };
+  std::size_t tests = 0, failures = 0;
+  std::string body;
+  for (const JUnitSuite& suite : suites) {
+    std::size_t suite_failures = 0;
+    for (const CheckOutcome& c : suite.cases) suite_failures += c.passed ? 0 : 1;
+    tests += suite.cases.size();
+    failures += suite_failures;
+    const std::string suite_name = xml_escape(suite.name);
+    body += "  <testsuite name=\"" + suite_name + "\"" +
+            counts(suite.cases.size(), suite_failures, suite.time_s) + " skipped=\"0\">\n";
+    for (const CheckOutcome& c : suite.cases) {
+      const std::string detail = xml_escape(describe(c));
+      body +=
+          "    <testcase name=\"" + xml_escape(c.name) + "\" classname=\"" + suite_name + "\">\n";
+      if (!c.passed) {
+        const std::string msg = c.message.empty() ? detail : xml_escape(c.message);
+        body += "      <failure message=\"" + msg + "\" type=\"check\">" + detail + "</failure>\n";
+      }
+      body += "      <system-out>" + detail + "</system-out>\n";
+      body += "    </testcase>\n";
     }
-    x += "      <system-out>" + detail + "</system-out>\n";
-    x += "    </testcase>\n";
+    body += "  </testsuite>\n";
   }
-  x += "  </testsuite>\n</testsuites>\n";
+  std::string x = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  x += "<testsuites name=\"" + xml_escape(name) + "\"" + counts(tests, failures, wall_time_s) +
+       ">\n";
+  x += body;
+  x += "</testsuites>\n";
   return x;
 }
 

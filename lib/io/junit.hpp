@@ -29,6 +29,16 @@ std::string check_comparison(const CheckOutcome& c);
 std::string junit_xml(const std::string& suite_name, const std::vector<CheckOutcome>& checks,
                       double wall_time_s);
 
+// One <testsuite> of a document with several (a sweep: one per point).
+struct JUnitSuite {
+  std::string name;
+  std::vector<CheckOutcome> cases;
+  double time_s = 0;
+};
+// A complete document: <testsuites name=name> holding the suites in order, its counts their sums.
+std::string junit_xml_suites(const std::string& name, const std::vector<JUnitSuite>& suites,
+                             double wall_time_s);
+
 // XML-escapes &, <, >, " and ' (and, so attributes survive, tab and newlines); drops the
 // control characters XML 1.0 forbids.
 std::string xml_escape(const std::string& s);

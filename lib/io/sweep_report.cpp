@@ -3,11 +3,13 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <stdexcept>
 
 #include "io/atomic_file.hpp"
 #include "io/campaign_report.hpp"
 #include "io/csv_cells.hpp"
 #include "io/json_output.hpp"
+#include "io/junit.hpp"
 #include "io/provenance.hpp"
 #include "io/sha256.hpp"
 #include "spec/overrides.hpp"
@@ -60,6 +62,20 @@ std::string sweep_csv(const std::vector<sweep::SweepAxis>& axes,
     out += '\n';
   }
   return out;
+}
+
+std::string sweep_junit_xml(const std::string& name, const std::vector<sweep::SweepPoint>& points,
+                            const std::vector<sweep::PointResult>& results, double wall_time_s) {
+  if (points.size() != results.size())
+    throw std::logic_error("sweep_junit_xml: one result per point expected");
+  std::vector<JUnitSuite> suites;
+  suites.reserve(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    std::string suite = name + " point " + std::to_string(points[i].index) + ":";
+    for (const auto& a : points[i].assignments) suite += " " + a;
+    suites.push_back({std::move(suite), results[i].outcomes, 0.0});
+  }
+  return junit_xml_suites(name, suites, wall_time_s);
 }
 
 std::vector<std::string> sweep_output_names() {

@@ -45,6 +45,11 @@ nlohmann::json sweep_identity_of_manifest(const nlohmann::json& manifest);
 // An interrupted sweep's identity, written when it starts and removed when its reports are.
 inline constexpr const char* kSweepPartialIdentity = "sweep.partial.json";
 
+// Every point's checks and run status as one JUnit document (`rpbc sweep --junit`): a testsuite
+// per point, in point order, named "<name> point <i>: <its --vary values>".
+std::string sweep_junit_xml(const std::string& name, const std::vector<sweep::SweepPoint>& points,
+                            const std::vector<sweep::PointResult>& results, double wall_time_s);
+
 // The files a sweep writes into its output directory (for prepare_output_dir and --force).
 std::vector<std::string> sweep_output_names();
 

@@ -129,6 +129,7 @@ PointResult campaign_point_result(const SweepPoint& point, const campaign::Aggre
     out.status = "check_failed";
     out.reason = failed;
   }
+  out.outcomes = agg.outcomes;  // the checks and "all samples succeeded"
   out.summary = agg.summary;
   return out;
 }

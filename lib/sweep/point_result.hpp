@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "io/junit.hpp"
+
 namespace rpbc::sweep {
 
 struct PointResult {
@@ -13,7 +15,9 @@ struct PointResult {
   std::vector<double> values;        // one per column; NaN: no value (an empty cell)
   long samples_ok = 0, samples_failed = 0;  // campaigns
   nlohmann::json summary;                   // a single run's summary.json
-  bool cancelled = false;                   // interrupted: no result
+  // The point's JUnit cases: its checks, then its run's status (a campaign: all samples ok).
+  std::vector<io::CheckOutcome> outcomes;
+  bool cancelled = false;  // interrupted: no result
 };
 
 }  // namespace rpbc::sweep
