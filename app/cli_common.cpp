@@ -119,9 +119,21 @@ void check_report_path(const std::string& option, bool given, const std::string&
       throw UserError(path, option, "is an input of this run (" + in.string() + ")",
                       "write the report to another file");
   }
+  // Whether `inner` is `outer` or lies below it (component by component).
+  const auto within = [](const fs::path& inner, const fs::path& outer) {
+    const auto [o, i] = std::mismatch(outer.begin(), outer.end(), inner.begin(), inner.end());
+    return o == outer.end();
+  };
+  // The run creates --out and its parents as directories, and writes below its outputs (a
+  // sweep's points/<i>/ directories).
+  if (within(out_abs, file_abs))
+    throw UserError(path, option, "is a directory above --out, which the run creates",
+                    "write the report to another file, e.g. " + (out_dir / "junit.xml").string());
   for (const std::string& name : outputs)
-    if (file_abs == canonical(out_dir / name))
-      throw UserError(path, option, "is " + name + ", an output of this run in " + out_dir.string(),
+    if (within(file_abs, canonical(out_dir / name)))
+      throw UserError(path, option,
+                      (file_abs == canonical(out_dir / name) ? "is " : "lies inside ") + name +
+                          ", an output of this run in " + out_dir.string(),
                       "write the report to another file, e.g. " + (out_dir / "junit.xml").string());
   if (fs::exists(file, ec) && !force)
     throw UserError(path, option, "the file already exists", "pass --force to overwrite it");

@@ -242,8 +242,8 @@ int run_sweep(const SweepOptions& o) {
     return 128 + (sig > 0 ? sig : 2);
   }
   io::write_sweep_reports(out, run, outcome.results);
+  fs::remove(partial);  // the sweep is complete: a --resume rewrites a report that failed below
   write_junit(o.junit_file, name, points, outcome.results, run.wall_time_s);
-  fs::remove(partial);
   if (!o.quiet) print_outcome(name, outcome.results, run.wall_time_s, threads, out);
   return exit_code_of(outcome.results);
 }

@@ -566,7 +566,9 @@ TEST_CASE("sweep: --junit holds each point's checks and run as rpbc simulate rep
   REQUIRE(r.exit_code == 3);
   const std::string xml = read_all(base / "sweep.xml");
   CHECK(count_of(xml, "<testsuite ") == 4);
-  CHECK_THAT(xml, Catch::StartsWith("<?xml") && Catch::Contains("tests=\"12\" failures=\""));
+  // Point 2 fails one check; points 1 and 3 fail both checks (their metrics cover only the start)
+  // and their run.
+  CHECK_THAT(xml, Catch::StartsWith("<?xml") && Catch::Contains("tests=\"12\" failures=\"7\""));
   CHECK_THAT(xml, Catch::Contains("planar_2link_sinusoid point 2: /checks/0/max=1e-30 "
                                   "/integrator/max_steps_per_output=500\" tests=\"3\" "
                                   "failures=\"1\""));
@@ -592,13 +594,31 @@ TEST_CASE("sweep: --junit holds each point's checks and run as rpbc simulate rep
                              " --junit " + shell_quote((base / "again.xml").string()));
   CHECK(again.exit_code == 3);
   CHECK(read_all(base / "again.xml") == xml);
-  // The report is refused where it would overwrite a file or an output of the sweep.
-  for (const fs::path& bad : {base / "sweep.xml", base / "out" / "sweep.csv"}) {
+  // The report is refused, before anything runs, where it would overwrite a file or an output of
+  // the sweep (also one inside a point's directory), or be a directory the sweep creates.
+  const std::string point_summary = read_all(base / "out" / "points" / "0" / "summary.json");
+  // (--force allows overwriting an existing file, not the sweep's own outputs.)
+  struct Refusal {
+    fs::path out, report;
+    std::string flags;
+  };
+  const std::vector<Refusal> refusals = {
+      {base / "new", base / "sweep.xml", ""},
+      {base / "new", base / "out" / "sweep.csv", ""},
+      {base / "out", base / "out" / "points" / "0" / "summary.json", " --force"},
+      {base / "out", base / "out" / "points" / "0" / "summary.json", " --resume"},
+      {base / "out", base / "out" / "points" / "3" / "report.xml", " --force"},
+      {base / "nest" / "out", base / "nest", ""}};
+  for (const auto& [out, bad, flags] : refusals) {
     const Run refused =
-        run_rpbc("sweep " + shell_quote(kPlanar) + kPlanarSets + axes + " --progress none" +
-                 out_arg(base / "new") + " --junit " + shell_quote(bad.string()));
+        run_rpbc("sweep " + shell_quote(kPlanar) + kPlanarSets + axes + " --progress none" + flags +
+                 out_arg(out) + " --junit " + shell_quote(bad.string()));
+    INFO(bad << ": " << refused.err);
     CHECK(refused.exit_code == 2);
     CHECK_THAT(refused.err, Catch::Contains("--junit"));
   }
-  CHECK_FALSE(fs::exists(base / "new" / "sweep.csv"));
+  CHECK_FALSE(fs::exists(base / "new"));
+  CHECK_FALSE(fs::exists(base / "nest"));
+  CHECK(read_all(base / "out" / "points" / "0" / "summary.json") == point_summary);
+  CHECK(fs::exists(base / "out" / "points" / "3" / "summary.json"));
 }

@@ -44,6 +44,10 @@ TEST_CASE("io: junit XML escapes special characters", "[io]") {
   CHECK_THAT(x, Catch::Contains("name=\"a&lt;b&gt;&amp;&quot;c&apos;\""));
   CHECK_THAT(x, Catch::Contains("message=\"x &lt; y &amp; &quot;z&quot; &apos;w&apos;&#10;\""));
   CHECK_THAT(x, Catch::Contains("name=\"s&amp;s\""));
+  // U+FFFE and U+FFFF are not XML characters; U+FFFD is.
+  CHECK(rpbc::io::xml_escape("a\xEF\xBF\xBE"
+                             "b\xEF\xBF\xBF"
+                             "c\xEF\xBF\xBD") == "abc\xEF\xBF\xBD");
   CHECK(rpbc::io::xml_escape(std::string("a\x01"
                                          "b")) == "ab");
 }

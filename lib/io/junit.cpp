@@ -26,8 +26,15 @@ std::string check_comparison(const CheckOutcome& c) {
 std::string xml_escape(const std::string& s) {
   std::string out;
   out.reserve(s.size());
-  for (char ch : s) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char ch = s[i];
     const auto u = static_cast<unsigned char>(ch);
+    // U+FFFE and U+FFFF (UTF-8 EF BF BE, EF BF BF) are not XML characters either.
+    if (u == 0xEF && i + 2 < s.size() && static_cast<unsigned char>(s[i + 1]) == 0xBF &&
+        (static_cast<unsigned char>(s[i + 2]) & 0xFE) == 0xBE) {
+      i += 2;
+      continue;
+    }
     switch (ch) {
       case '&':
         out += "&amp;";

@@ -71,7 +71,9 @@ std::string sweep_junit_xml(const std::string& name, const std::vector<sweep::Sw
   std::vector<JUnitSuite> suites;
   suites.reserve(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
-    std::string suite = name + " point " + std::to_string(points[i].index) + ":";
+    // (A --vary of /name names its points' suites; the document keeps the sweep's name.)
+    std::string suite =
+        points[i].spec.experiment.name + " point " + std::to_string(points[i].index) + ":";
     for (const auto& a : points[i].assignments) suite += " " + a;
     suites.push_back({std::move(suite), results[i].outcomes, 0.0});
   }

@@ -46,7 +46,7 @@ nlohmann::json sweep_identity_of_manifest(const nlohmann::json& manifest);
 inline constexpr const char* kSweepPartialIdentity = "sweep.partial.json";
 
 // Every point's checks and run status as one JUnit document (`rpbc sweep --junit`): a testsuite
-// per point, in point order, named "<name> point <i>: <its --vary values>".
+// per point, in point order, named "<the point's spec name> point <i>: <its --vary values>".
 std::string sweep_junit_xml(const std::string& name, const std::vector<sweep::SweepPoint>& points,
                             const std::vector<sweep::PointResult>& results, double wall_time_s);
 
