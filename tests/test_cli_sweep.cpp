@@ -543,12 +543,6 @@ std::vector<std::string> junit_cases(const std::string& xml, int suite) {
   return cases;
 }
 
-std::size_t count_of(const std::string& text, const std::string& what) {
-  std::size_t n = 0;
-  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
-}
-
 }  // namespace
 
 TEST_CASE("sweep: --junit holds each point's checks and run as rpbc simulate reports them",
@@ -565,7 +559,7 @@ TEST_CASE("sweep: --junit holds each point's checks and run as rpbc simulate rep
   INFO(r.err);
   REQUIRE(r.exit_code == 3);
   const std::string xml = read_all(base / "sweep.xml");
-  CHECK(count_of(xml, "<testsuite ") == 4);
+  CHECK(count_occurrences(xml, "<testsuite ") == 4);
   // Point 2 fails one check; points 1 and 3 fail both checks (their metrics cover only the start)
   // and their run.
   CHECK_THAT(xml, Catch::StartsWith("<?xml") && Catch::Contains("tests=\"12\" failures=\"7\""));
@@ -586,8 +580,8 @@ TEST_CASE("sweep: --junit holds each point's checks and run as rpbc simulate rep
     CHECK(sim.exit_code == (p == 0 ? 0 : 3));
     CHECK(junit_cases(xml, p) == junit_cases(read_all(xml_p), 0));
   }
-  CHECK(count_of(junit_cases(xml, 1).back(), "<failure") == 1);  // the run failed
-  CHECK(count_of(junit_cases(xml, 2)[0], "<failure") == 1);      // the check failed
+  CHECK(count_occurrences(junit_cases(xml, 1).back(), "<failure") == 1);  // the run failed
+  CHECK(count_occurrences(junit_cases(xml, 2)[0], "<failure") == 1);      // the check failed
   // A finished sweep asked again writes the same report from its files.
   const Run again = run_rpbc("sweep " + shell_quote(kPlanar) + kPlanarSets + axes +
                              " --progress none --quiet --resume" + out_arg(base / "out") +

@@ -5,19 +5,11 @@
 
 #include "io/junit.hpp"
 #include "sweep/check_reason.hpp"
+#include "test_support.hpp"
 
 using rpbc::io::CheckOutcome;
 using rpbc::io::junit_xml;
-
-namespace {
-
-std::size_t count(const std::string& s, const std::string& needle) {
-  std::size_t n = 0;
-  for (auto p = s.find(needle); p != std::string::npos; p = s.find(needle, p + 1)) ++n;
-  return n;
-}
-
-}  // namespace
+using rpbc::test::count_occurrences;
 
 TEST_CASE("io: junit XML counts tests and failures", "[io]") {
   const std::vector<CheckOutcome> checks = {
@@ -27,9 +19,9 @@ TEST_CASE("io: junit XML counts tests and failures", "[io]") {
   };
   const std::string x = junit_xml("campaign", checks, 1.5);
   CHECK(x.rfind("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites ", 0) == 0);
-  CHECK(count(x, "tests=\"3\" failures=\"2\"") == 2);  // testsuites and testsuite
-  CHECK(count(x, "<testcase ") == 3);
-  CHECK(count(x, "<failure ") == 2);
+  CHECK(count_occurrences(x, "tests=\"3\" failures=\"2\"") == 2);  // testsuites and testsuite
+  CHECK(count_occurrences(x, "<testcase ") == 3);
+  CHECK(count_occurrences(x, "<failure ") == 2);
   CHECK_THAT(x, Catch::Contains("time=\"1.5\""));
   CHECK_THAT(x, Catch::Contains("message=\"peak_torque = 120.5 (required &lt;= 100)\""));
   CHECK_THAT(x, Catch::Contains("message=\"too little energy\""));
@@ -54,8 +46,8 @@ TEST_CASE("io: junit XML escapes special characters", "[io]") {
 
 TEST_CASE("io: junit XML with no checks is a valid empty suite", "[io]") {
   const std::string x = junit_xml("empty", {}, 0);
-  CHECK(count(x, "tests=\"0\" failures=\"0\"") == 2);
-  CHECK(count(x, "<testcase ") == 0);
+  CHECK(count_occurrences(x, "tests=\"0\" failures=\"0\"") == 2);
+  CHECK(count_occurrences(x, "<testcase ") == 0);
 }
 
 TEST_CASE("io: a sweep's check reason quotes the numbers compared in full", "[io]") {
@@ -82,9 +74,9 @@ TEST_CASE("io: a junit document of several suites sums their counts", "[io]") {
   const CheckOutcome fail{"f", "/m", 3, "<=", 2, false, "", ""};
   const std::string x = rpbc::io::junit_xml_suites(
       "all", {{"one", {pass, fail}, 0.5}, {"two", {fail, fail, pass}, 0}, {"none", {}, 0}}, 2);
-  CHECK(count(x, "<testsuite ") == 3);
-  CHECK(count(x, "<testcase ") == 5);
-  CHECK(count(x, "<failure ") == 3);
+  CHECK(count_occurrences(x, "<testsuite ") == 3);
+  CHECK(count_occurrences(x, "<testcase ") == 5);
+  CHECK(count_occurrences(x, "<failure ") == 3);
   CHECK_THAT(x, Catch::Contains("<testsuites name=\"all\" tests=\"5\" failures=\"3\" errors=\"0\" "
                                 "time=\"2\">"));
   CHECK_THAT(x, Catch::Contains("<testsuite name=\"one\" tests=\"2\" failures=\"1\" errors=\"0\" "

@@ -46,6 +46,13 @@ inline std::string read_all_text(const std::filesystem::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+// How often `needle` occurs in `text` (overlapping occurrences counted).
+inline std::size_t count_occurrences(const std::string& text, const std::string& needle) {
+  std::size_t n = 0;
+  for (auto at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+  return n;
+}
+
 // A fresh directory per test case, removed afterwards.
 struct ScratchDir {
   std::filesystem::path path;
