@@ -110,6 +110,11 @@ void check_report_path(const std::string& option, bool given, const std::string&
     return c.has_filename() ? c : c.parent_path();
   };
   const fs::path file_abs = canonical(file), out_abs = canonical(out_dir);
+  // Whether `inner` is `outer` or lies below it (component by component).
+  const auto within = [](const fs::path& inner, const fs::path& outer) {
+    return std::mismatch(outer.begin(), outer.end(), inner.begin(), inner.end()).first ==
+           outer.end();
+  };
   if (fs::is_directory(file, ec) || file_abs == out_abs || !file.has_filename())
     throw UserError(path, option, file_abs == out_abs ? "is the --out directory" : "is a directory",
                     "give a file name, e.g. " + (fs::path(path) / "junit.xml").string());
@@ -119,11 +124,6 @@ void check_report_path(const std::string& option, bool given, const std::string&
       throw UserError(path, option, "is an input of this run (" + in.string() + ")",
                       "write the report to another file");
   }
-  // Whether `inner` is `outer` or lies below it (component by component).
-  const auto within = [](const fs::path& inner, const fs::path& outer) {
-    const auto [o, i] = std::mismatch(outer.begin(), outer.end(), inner.begin(), inner.end());
-    return o == outer.end();
-  };
   // The run creates --out and its parents as directories, and writes below its outputs (a
   // sweep's points/<i>/ directories).
   if (within(out_abs, file_abs))
@@ -140,10 +140,7 @@ void check_report_path(const std::string& option, bool given, const std::string&
   const fs::path parent = fs::absolute(file, ec).parent_path();
   if (!fs::exists(parent, ec)) {
     // The run creates its output directory and the ones above it: a report there is fine.
-    const fs::path made = fs::weakly_canonical(fs::absolute(out_dir, ec), ec);
-    const fs::path dir = fs::weakly_canonical(parent, ec);
-    const auto [d, m] = std::mismatch(dir.begin(), dir.end(), made.begin(), made.end());
-    if (d == dir.end()) return;
+    if (within(out_abs, canonical(parent))) return;
     throw UserError(path, option, "the directory " + parent.string() + " does not exist",
                     "create it first, or write the report into --out");
   }

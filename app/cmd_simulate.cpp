@@ -149,10 +149,10 @@ int run_simulate(const SimulateOptions& o) {
   }
   if (!o.junit_file.empty()) {
     // The checks, and the run itself: a failed run fails the report even with no check.
-    std::vector<io::CheckOutcome> cases = outcomes;
-    cases.push_back(io::run_status_outcome(result.status, result.reason));
-    io::write_file_atomically(o.junit_file,
-                              io::junit_xml(spec.experiment.name, cases, result.wall_time_s));
+    io::write_file_atomically(
+        o.junit_file,
+        io::junit_xml(spec.experiment.name, io::run_cases(outcomes, result.status, result.reason),
+                      result.wall_time_s));
   }
 
   int failed_checks = 0;

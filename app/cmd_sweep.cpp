@@ -19,6 +19,7 @@
 #include "io/sweep_report.hpp"
 #include "progress.hpp"
 #include "spec/json_file.hpp"
+#include "spec/json_pointer_util.hpp"
 #include "sweep/sweep_runner.hpp"
 
 namespace rpbc::cli {
@@ -101,7 +102,7 @@ int run_sweep(const SweepOptions& o) {
       if (axis.pointer == pointer)
         throw UserError("", "--set", pointer + " is also varied by --vary",
                         "drop the --set, or the axis");
-      if (pointer.starts_with(axis.pointer + "/"))
+      if (spec::pointer_within(pointer, axis.pointer))  // (equal: refused above)
         throw UserError(
             "", "--set",
             pointer + " lies inside " + axis.pointer + ", which --vary replaces at every point",

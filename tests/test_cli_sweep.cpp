@@ -287,6 +287,14 @@ void leave_partial_identity(const fs::path& whole, const fs::path& dir) {
   std::ofstream(dir / "sweep.partial.json") << id.dump();
 }
 
+// dir as a kill after every point finished leaves a copy of the finished sweep `whole`: its
+// points, its identity, no sweep.csv or manifest.json.
+void copy_as_interrupted(const fs::path& whole, const fs::path& dir) {
+  fs::copy(whole, dir, fs::copy_options::recursive);
+  for (const char* f : {"sweep.csv", "manifest.json"}) fs::remove(dir / f);
+  leave_partial_identity(whole, dir);
+}
+
 }  // namespace
 
 TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[cli][sweep]") {
@@ -431,10 +439,8 @@ TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[
     const Run whole = run_rpbc(sweep_planar(" --quiet" + out_arg(base / "whole")));
     REQUIRE((whole.exit_code == 0 || whole.exit_code == 3));
     const fs::path dir = base / "edited";
-    fs::copy(base / "whole", dir, fs::copy_options::recursive);
-    for (const char* f : {"sweep.csv", "manifest.json"}) fs::remove(dir / f);
+    copy_as_interrupted(base / "whole", dir);
     std::ofstream(dir / "points" / "0" / "summary.json", std::ios::trunc) << "{}";
-    leave_partial_identity(base / "whole", dir);
     const Run r = run_rpbc(sweep_planar(" --resume" + out_arg(dir)));
     INFO(r.err);
     CHECK(r.exit_code == 2);
@@ -451,12 +457,10 @@ TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[
     const std::string last = "\"done\":4,\"total\":4,\"failed\":4";
     CHECK_THAT(whole.err, Catch::Contains(last));
     const fs::path dir = base / "checks";
-    fs::copy(base / "whole", dir, fs::copy_options::recursive);
-    for (const char* f : {"sweep.csv", "manifest.json"}) fs::remove(dir / f);
+    copy_as_interrupted(base / "whole", dir);
     fs::remove_all(dir / "points" / "3");
     // A kill during a summary's write leaves its temporary file: it goes.
     std::ofstream(dir / "points" / "0" / "summary.json.tmp.1.0") << "{";
-    leave_partial_identity(base / "whole", dir);
     const Run resumed = run_rpbc(args + " --resume" + out_arg(dir));
     REQUIRE(resumed.exit_code == 3);
     CHECK_THAT(resumed.err, Catch::Contains(last));
@@ -492,9 +496,7 @@ TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[
     const Run whole = run_rpbc(sweep_planar(" --quiet" + out_arg(base / "whole")));
     REQUIRE((whole.exit_code == 0 || whole.exit_code == 3));
     const fs::path dir = base / "other";
-    fs::copy(base / "whole", dir, fs::copy_options::recursive);
-    for (const char* f : {"sweep.csv", "manifest.json"}) fs::remove(dir / f);
-    leave_partial_identity(base / "whole", dir);
+    copy_as_interrupted(base / "whole", dir);
     const std::string other = "sweep " + shell_quote(kPlanar) + kPlanarSets +
                               " --vary /controller/K/shoulder=40,61"
                               " --vary /controller/Lambda/elbow=15,25 --progress none --resume";

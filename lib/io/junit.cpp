@@ -75,6 +75,12 @@ CheckOutcome run_status_outcome(const std::string& status, const std::string& re
   return o;
 }
 
+std::vector<CheckOutcome> run_cases(std::vector<CheckOutcome> checks, const std::string& status,
+                                    const std::string& reason) {
+  checks.push_back(run_status_outcome(status, reason));
+  return checks;
+}
+
 std::string junit_xml(const std::string& suite_name, const std::vector<CheckOutcome>& checks,
                       double wall_time_s) {
   return junit_xml_suites(suite_name, {JUnitSuite{suite_name, checks, wall_time_s}}, wall_time_s);

@@ -21,6 +21,11 @@ struct CheckOutcome {
 // reason, so a CI report of a run that failed is never green for want of failed checks.
 CheckOutcome run_status_outcome(const std::string& status, const std::string& reason);
 
+// A single run's JUnit cases, as `rpbc simulate --junit` writes them (and a sweep for each of
+// its points): the checks, then run_status_outcome.
+std::vector<CheckOutcome> run_cases(std::vector<CheckOutcome> checks, const std::string& status,
+                                    const std::string& reason);
+
 // The comparison a check made, for consoles and reasons: "2500.0004 <= 2500" in the shortest
 // round-trip form of both numbers (never rounded to equal), or "no value (required <= 5)".
 std::string check_comparison(const CheckOutcome& c);

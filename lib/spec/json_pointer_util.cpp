@@ -25,6 +25,10 @@ std::string pointer_append(const std::string& base, std::size_t index) {
   return base + "/" + std::to_string(index);
 }
 
+bool pointer_within(const std::string& p, const std::string& q) {
+  return p == q || p.rfind(q + "/", 0) == 0;
+}
+
 std::string pointer_from_tokens(const std::vector<std::string>& tokens) {
   std::string out;
   for (const auto& t : tokens) out = pointer_append(out, t);

@@ -15,6 +15,9 @@ std::string escape_pointer_token(std::string_view token);
 std::string pointer_append(const std::string& base, std::string_view key);
 std::string pointer_append(const std::string& base, std::size_t index);
 
+// Whether pointer p is q or lies inside it ("/a/b" is within "/a", "/ab" is not).
+bool pointer_within(const std::string& p, const std::string& q);
+
 // Joins unescaped tokens into a pointer; no tokens gives "".
 std::string pointer_from_tokens(const std::vector<std::string>& tokens);
 

@@ -4,6 +4,7 @@
 
 #include "spec/error.hpp"
 #include "spec/json_file.hpp"
+#include "spec/json_pointer_util.hpp"
 
 namespace rpbc::spec {
 namespace {
@@ -133,7 +134,7 @@ UserError with_override_hint(const UserError& e, const std::vector<std::string>&
     const std::string& p = e.pointer();
     // The override wrote the value, a part of it, or (a new key) inside it.
     if (!pointer.empty() && !p.empty() &&
-        (p == pointer || p.rfind(pointer + "/", 0) == 0 || pointer.rfind(p + "/", 0) == 0)) {
+        (pointer_within(p, pointer) || pointer_within(pointer, p))) {
       const std::string hint = "the value comes from " + option + " " + *it;
       return UserError(e.file(), e.pointer(), e.message(),
                        e.hint().empty() ? hint : e.hint() + "; " + hint);

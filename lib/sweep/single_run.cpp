@@ -46,9 +46,8 @@ PointResult single_point_result(const SweepPoint& point, nlohmann::json summary)
     out.status = "check_failed";
     out.reason = failed;
   }
-  out.outcomes = outcomes;
-  out.outcomes.push_back(io::run_status_outcome(summary.at("status").get<std::string>(),
-                                                summary.value("reason", std::string())));
+  out.outcomes = io::run_cases(outcomes, summary.at("status").get<std::string>(),
+                               summary.value("reason", std::string()));
   out.samples_ok = ok ? 1 : 0;
   out.samples_failed = ok ? 0 : 1;
   out.summary = std::move(summary);

@@ -1,6 +1,7 @@
 #include "sweep/sweep_grid.hpp"
 
 #include "spec/error.hpp"
+#include "spec/json_pointer_util.hpp"
 #include "spec/overrides.hpp"
 
 namespace rpbc::sweep {
@@ -46,11 +47,9 @@ std::vector<SweepAxis> parse_axes(const std::vector<std::string>& texts) {
         throw UserError("--vary", a.pointer, "the pointer is varied twice",
                         "give all its values in one --vary");
       // One axis inside the other's block: at each point one of them would replace the other.
-      const auto inside = [](const std::string& inner, const std::string& outer) {
-        return inner.size() > outer.size() && inner.rfind(outer + "/", 0) == 0;
-      };
-      if (inside(a.pointer, b.pointer) || inside(b.pointer, a.pointer)) {
-        const bool a_inner = inside(a.pointer, b.pointer);
+      if (spec::pointer_within(a.pointer, b.pointer) ||
+          spec::pointer_within(b.pointer, a.pointer)) {
+        const bool a_inner = spec::pointer_within(a.pointer, b.pointer);
         throw UserError("--vary", a.pointer,
                         "the axis " + (a_inner ? a.pointer : b.pointer) + " lies inside the axis " +
                             (a_inner ? b.pointer : a.pointer) +

@@ -4,17 +4,13 @@
 #include "io/run_report.hpp"
 #include "spec/error.hpp"
 #include "spec/json_file.hpp"
+#include "spec/json_pointer_util.hpp"
 #include "spec/optimize_loader.hpp"
 #include "spec/overrides.hpp"
 #include "spec/schema.hpp"
 
 namespace rpbc::sweep {
 namespace {
-
-// p is q or lies inside q.
-bool within(const std::string& p, const std::string& q) {
-  return p == q || p.rfind(q + "/", 0) == 0;
-}
 
 std::string join(const std::vector<std::string>& parts, const char* sep) {
   std::string out;
@@ -31,14 +27,15 @@ std::string join(const std::vector<std::string>& parts, const char* sep) {
   // The --vary value wrote the value (or the block) at fault, or created the key in it.
   for (const auto& a : assignments) {
     const std::string pointer = a.substr(0, a.find('='));
-    if (!e.pointer().empty() && (within(e.pointer(), pointer) || within(pointer, e.pointer()))) {
+    if (!e.pointer().empty() && (spec::pointer_within(e.pointer(), pointer) ||
+                                 spec::pointer_within(pointer, e.pointer()))) {
       cause = "the value comes from --vary " + a + " (" + where + ")";
       break;
     }
   }
   if (cause.empty())
     for (auto it = request.sets.rbegin(); it != request.sets.rend(); ++it)
-      if (!e.pointer().empty() && within(e.pointer(), it->substr(0, it->find('=')))) {
+      if (!e.pointer().empty() && spec::pointer_within(e.pointer(), it->substr(0, it->find('=')))) {
         cause = "the value comes from --set " + *it + " (" + where + ")";
         break;
       }
@@ -63,10 +60,10 @@ std::vector<std::string> campaign_overrides(const SweepRequest& request) {
 void check_axes(const SweepRequest& request) {
   if (!request.campaign()) return;
   for (const auto& a : request.axes) {
-    if (within("/campaign/samples", a.pointer))
+    if (spec::pointer_within("/campaign/samples", a.pointer))
       throw UserError("--vary", a.pointer, "conflicts with --samples, which sets /campaign/samples",
                       "vary the sample count in separate sweeps");
-    if (!request.seed.empty() && within("/campaign/seed", a.pointer))
+    if (!request.seed.empty() && spec::pointer_within("/campaign/seed", a.pointer))
       throw UserError("--vary", a.pointer, "conflicts with --seed, which sets /campaign/seed",
                       "drop --seed to vary the seed");
   }
