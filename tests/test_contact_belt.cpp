@@ -1,4 +1,5 @@
 // The belt contact law (paper Eqs. 14–15) and its joint-space map T_e = −Σ JᵀF.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 
@@ -49,11 +50,54 @@ TEST_CASE("belt friction opposes the slip relative to the moving belt", "[contac
   contact::contact_forces(s.m, ws, s.env, qd, c, Te);
   const double Fz = 7.0e4 * 0.01;
   CHECK(c[0].tangential_force_N == Approx(-0.5 * Fz * std::tanh(1.25 / 0.05)));
-  // Foot moving with the belt: no slip, no friction.
-  qd[1] = 1.25 / 0.969;  // thigh rotation moves the sole backwards at ≈ −1.25 m/s? check sign below
-  model::update_kinematics(s.m, ws, q);
+  // Point 0 moving with the belt (ẋ = −1.25 m/s, by the thigh's rate): no slip, no friction.
+  const auto& heel = s.m.contact_points[0];
+  Jacobian3 J;
+  model::point_jacobian(s.m, ws, heel.body, heel.position, J);
+  REQUIRE(std::abs(J(0, 1)) > 0.1);
+  qd[1] = -1.25 / J(0, 1);
   contact::contact_forces(s.m, ws, s.env, qd, c, Te);
-  for (auto& pc : c) CHECK(pc.tangential_force_N * (pc.velocity.x() + 1.25) <= 0);
+  CHECK(c[0].velocity.x() == Approx(-1.25));
+  CHECK(std::abs(c[0].tangential_force_N) < 1e-9 * Fz);
+  // Any slip s = ẋ + v_belt: F_t = −μ F_z tanh(s / v_s) (Eq. 15), each point at its own ẋ.
+  for (double slip : {-0.3, -0.02, 0.01, 0.04, 0.5}) {
+    qd[1] = (slip - 1.25) / J(0, 1);
+    contact::contact_forces(s.m, ws, s.env, qd, c, Te);
+    INFO("slip " << slip << " m/s at point 0");
+    CHECK(c[0].velocity.x() + 1.25 == Approx(slip));
+    for (auto& pc : c) {
+      const double s_point = pc.velocity.x() + 1.25;
+      CHECK(pc.tangential_force_N ==
+            Approx(-0.5 * pc.normal_force_N * std::tanh(s_point / 0.05)).margin(1e-12));
+      CHECK(pc.tangential_force_N * s_point <= 0);
+    }
+  }
+}
+
+TEST_CASE("belt damping resists penetration only", "[contact]") {
+  // F_z = K d + c·max(0, −ż): damping pushes back while the point sinks, never pulls it in.
+  Setup s;
+  s.env.belt.damping_Ns_per_m = 300;
+  model::Workspace ws(s.m);
+  VectorN q = VectorN::Zero(4), qd = VectorN::Zero(4), Te;
+  q[0] = -0.01;
+  contact::PointContact c[2];
+  model::update_kinematics(s.m, ws, q);
+  for (double hip_rate : {-0.2, -0.01, 0.0, 0.05}) {
+    qd[0] = hip_rate;  // the hip slide moves both points vertically at its rate
+    qd[3] = 0.3;       // and the ankle gives heel and toe different vertical velocities
+    contact::contact_forces(s.m, ws, s.env, qd, c, Te);
+    for (auto& pc : c) {
+      INFO("hip rate " << hip_rate << ": point at z' = " << pc.velocity.z() << " m/s");
+      REQUIRE(pc.penetration_m == Approx(0.01));
+      CHECK(pc.normal_force_N ==
+            Approx(7.0e4 * pc.penetration_m + 300 * std::max(0.0, -pc.velocity.z())));
+    }
+  }
+  // And the sinking case does add damping (the check above is not vacuous).
+  qd[0] = -0.2, qd[3] = 0;
+  contact::contact_forces(s.m, ws, s.env, qd, c, Te);
+  CHECK(c[0].normal_force_N == Approx(7.0e4 * 0.01 + 300 * 0.2));
 }
 
 TEST_CASE("contact torques equal minus J transpose F", "[contact]") {

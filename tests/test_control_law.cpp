@@ -1,5 +1,6 @@
-// The controller's algebra: compensator gains realise the target impedance (Eq. 12), the
-// robust laws, and the control law against its definition (Eqs. 4–10).
+// The controller's algebra: compensator gains realise the target impedance (Eq. 12) and the
+// robust laws (Eq. 13). The control law itself (Eqs. 4–10) is checked through the closed loop
+// it produces, Eq. 11, in test_sim_closed_loop.cpp.
 #include <catch2/catch.hpp>
 #include <cmath>
 
@@ -52,4 +53,27 @@ TEST_CASE("deadzone law is linear inside and continuous at epsilon", "[control]"
   CHECK(d_edge_out.norm() == Approx(rho));
   robust_adjustment(RobustLaw::None, rho, eps, w, d_in);
   CHECK(d_in.norm() == 0);
+}
+
+TEST_CASE("robust laws stay finite for a tiny epsilon and a tiny Y^T r", "[control]") {
+  // ρ/ε and ρ/‖w‖ overflow here; δΘ itself is bounded by ρ.
+  const double rho = 10.0, tiny = 1e-320;  // subnormal: the schema allows any ε > 0
+  ParamVector zero = ParamVector::Zero(3), w(3), d;
+  robust_adjustment(RobustLaw::Deadzone, rho, tiny, zero, d);  // r = 0 at the initial state
+  CHECK(d.allFinite());
+  CHECK(d.norm() == 0);
+  w << 3e-321, -4e-321, 0;  // ‖w‖ = 5e-321 ≤ ε
+  robust_adjustment(RobustLaw::Deadzone, rho, tiny, w, d);
+  REQUIRE(d.allFinite());
+  CHECK(d.norm() <= rho);
+  CHECK(d.dot(w) <= 0);
+  // The switching law: ‖w‖² underflows to 0 for a subnormal w, which then counts as w = 0.
+  robust_adjustment(RobustLaw::Switching, rho, 1.0, w, d);
+  REQUIRE(d.allFinite());
+  CHECK(d.norm() == 0);
+  w << 3e-150, -4e-150, 0;  // tiny but with a representable square: δΘ has magnitude ρ
+  robust_adjustment(RobustLaw::Switching, rho, 1.0, w, d);
+  REQUIRE(d.allFinite());
+  CHECK(d.norm() == Approx(rho));
+  CHECK(d.dot(w) < 0);
 }

@@ -1,5 +1,6 @@
 // The closed loop of the paper on the shipped prosthesis robot: properties the theory
 // promises (Section II) and the study's trends (Section IV), checked on short runs.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 
@@ -7,6 +8,7 @@
 #include "io/run_report.hpp"
 #include "model/kinematics.hpp"
 #include "model/regressor.hpp"
+#include "sim/ode_integrator.hpp"
 #include "sim/simulate.hpp"
 #include "spec/experiment_loader.hpp"
 #include "test_support.hpp"
@@ -41,6 +43,41 @@ TEST_CASE("with exact parameters and no contact every tracking error decays", "[
     // Started on the reference with exact Θ₀ and no force, the loop stays on it up to the
     // integration tolerance.
     CHECK(j.peak_square_error < 1e-14);
+  }
+}
+
+TEST_CASE("with exact parameters and no contact a start off the reference decays", "[sim]") {
+  // The same loop started 1e-2 rad and 0.1 rad/s off the reference: the MC errors decay at the
+  // rates K/M and Λ, the IC errors as the target impedance I q̃̈ + b q̃̇ + k q̃ = 0 dictates (the
+  // knee's slow pole, k/b ≈ 6.7 /s, leaves e^(−13) of the start after 2 s).
+  const auto spec = paper("low", {"/plant/kind=\"nominal\"", "/environment/kind=\"none\"",
+                                  "/reference/joints/hip/offset={\"offset\": 0}",
+                                  "/integrator/rtol=1e-9", "/integrator/atol=1e-11"});
+  const sim::Experiment& e = spec.experiment;
+  const int n = e.dof();
+  sim::ClosedLoopWorkspace ws(e);
+  sim::ClosedLoopContext ctx{&e, &ws};
+  sim::OdeSystem system;
+  system.n_states = e.n_states();
+  system.context = &ctx;
+  system.rhs = sim::closed_loop_rhs;
+  sim::OdeIntegrator integrator(system, e.ode);
+  std::vector<double> x(e.n_states());
+  sim::initial_state(e, x.data());
+  for (int j = 0; j < n; ++j) x[j] += 1e-2 * (j % 2 ? -1 : 1), x[n + j] += 0.1;
+  integrator.reset(0.0, x.data());
+  const double t_end = 2.0;
+  const sim::AdvanceResult end = integrator.advance(t_end);
+  REQUIRE(end.status == sim::AdvanceStatus::Reached);
+  const double* xe = integrator.state();
+  VectorN q_d(n), qd_d(n), qdd_d(n);
+  e.reference.evaluate(t_end, q_d, qd_d, qdd_d);
+  for (int j = 0; j < n; ++j) {
+    const double err = xe[j] - q_d[j], err_rate = xe[n + j] - qd_d[j];
+    INFO(e.model.joints[j].name << ": q error " << err << " rad, rate error " << err_rate
+                                << " rad/s at t = 2 s");
+    CHECK(std::abs(err) < 1e-4 * 1e-2);
+    CHECK(std::abs(err_rate) < 1e-4 * 0.1);
   }
 }
 
@@ -84,6 +121,74 @@ TEST_CASE("the closed-loop right-hand side satisfies Eq. 11 with full feed-throu
   const VectorN rhs = Y * (theta_hat - e.plant.theta);
   INFO("lhs " << lhs.transpose() << "\nrhs " << rhs.transpose());
   CHECK((lhs - rhs).norm() <= 1e-5 * (1 + rhs.norm()));
+}
+
+TEST_CASE(
+    "V's rate along the closed loop is the paper's and not positive when rho bounds the error",
+    "[sim]") {
+  // V = ½rᵀMr + Σ_MC Λ_j K_j q̃_j². With Eq. 11 and Ṁ − 2C skew:
+  //   V̇ = −Σ_MC K_j (q̃̇_j² + Λ_j² q̃_j²) − Σ_IC K_j r_j² + (Yᵀr)·(δΘ − Θ̃),   Θ̃ = Θ − Θ₀,
+  // and the switching law's δΘ = −ρ Yᵀr/‖Yᵀr‖ makes the last term ≤ (‖Θ̃‖ − ρ)‖Yᵀr‖ ≤ 0. V̇ is
+  // taken by a central difference along ẋ and compared with that formula; without the robust
+  // term (ρ = 0) the same states must show V̇ > 0 somewhere, or the check would be vacuous.
+  // Small errors (q̃ ~ 1e-6 rad) make the linear term dominate the quadratic ones.
+  auto rates = [](double rho_relative, std::vector<double>& vdot, std::vector<double>& bound) {
+    const auto spec = paper(
+        "low", {"/controller/robust/law=\"switching\"", "/controller/robust/switching_hold_s=0",
+                "/controller/robust/rho_relative=" + std::to_string(rho_relative)});
+    const sim::Experiment& e = spec.experiment;
+    const auto& cfg = e.controller.config;
+    const int n = e.dof(), N = e.n_states();
+    const ParamVector theta_tilde = e.plant.theta - e.controller.theta0;
+    if (rho_relative > 0) REQUIRE(theta_tilde.norm() <= cfg.rho * (1 + 1e-12));
+    sim::ClosedLoopWorkspace ws(e);
+    std::vector<double> x(N), xdot(N), xp(N), xm(N);
+    const double h = 2e-7;  // the difference's O(h²) error: 2e-5 of the scale here, 5e-4 at 1e-6
+    for (int k = 0; k < 24; ++k) {
+      const double t = 0.045 * k;  // across a stride: heel, toe, both and no contact
+      e.reference.evaluate(t, ws.q_d, ws.qd_d, ws.qdd_d);
+      for (int j = 0; j < n; ++j) {
+        x[j] = ws.q_d[j] + 1e-6 * std::sin(1.0 + 3.0 * j + k);
+        x[n + j] = ws.qd_d[j] + 1e-5 * std::cos(2.0 * j + 0.7 * k);
+      }
+      for (int c = 0; c < e.n_impedance(); ++c) x[2 * n + c] = 1e-6 * std::sin(c + 2.0 * k);
+      sim::evaluate_closed_loop(e, ws, t, x.data(), xdot.data());
+      sim::evaluate_closed_loop(e, ws, t, x.data(), nullptr);  // the signals and M at x
+      const control::ControlSignals s = ws.signals;
+      double formula = s.Ytr.dot(s.delta_theta - theta_tilde), quadratic = 0;
+      for (int j = 0; j < n; ++j) {
+        const bool mc = e.controller.ic_slot[j] < 0;
+        const double qt = s.tracking_error[j], qtd = ws.qd[j] - ws.qd_d[j];
+        quadratic -= mc ? cfg.K[j] * (qtd * qtd + cfg.Lambda[j] * cfg.Lambda[j] * qt * qt)
+                        : cfg.K[j] * s.r[j] * s.r[j];
+      }
+      formula += quadratic;
+      for (int i = 0; i < N; ++i) xp[i] = x[i] + h * xdot[i], xm[i] = x[i] - h * xdot[i];
+      sim::evaluate_closed_loop(e, ws, t + h, xp.data(), nullptr);
+      const double Vp = control::lyapunov_function(e.controller, ws.model_ws.M, ws.signals);
+      sim::evaluate_closed_loop(e, ws, t - h, xm.data(), nullptr);
+      const double Vm = control::lyapunov_function(e.controller, ws.model_ws.M, ws.signals);
+      const double measured = (Vp - Vm) / (2 * h);
+      const double scale = std::abs(quadratic) + s.Ytr.norm() * (cfg.rho + theta_tilde.norm());
+      INFO("t " << t << ": V' measured " << measured << ", formula " << formula);
+      CHECK(std::abs(measured - formula) <= 1e-4 * scale);
+      vdot.push_back(measured);
+      bound.push_back(quadratic + s.Ytr.norm() * (theta_tilde.norm() - cfg.rho));
+    }
+  };
+  std::vector<double> vdot, bound;
+  rates(0.1, vdot, bound);  // ρ = 0.1‖Θ₀‖ = ‖Θ̃‖
+  for (std::size_t k = 0; k < vdot.size(); ++k) {
+    INFO("state " << k << ": V' " << vdot[k] << ", bound " << bound[k]);
+    CHECK(vdot[k] < 0);
+    CHECK(vdot[k] <= bound[k] + 1e-4 * std::abs(bound[k]));
+  }
+  std::vector<double> vdot_free, unused;
+  rates(0.0, vdot_free, unused);
+  const auto rising =
+      std::count_if(vdot_free.begin(), vdot_free.end(), [](double v) { return v > 0; });
+  INFO("states with V' > 0 without the robust term: " << rising << " of " << vdot_free.size());
+  CHECK(rising > 0);
 }
 
 TEST_CASE("the right-hand side does not depend on what the workspace computed before", "[sim]") {
@@ -143,10 +248,11 @@ TEST_CASE("with contact and a small epsilon the attained impedance matches the t
   }
 }
 
-TEST_CASE("V does not increase under the switching law when rho bounds the error", "[sim][slow]") {
-  // The switching law sampled and held (the exact law stalls any error-controlled solver);
-  // the plant's ‖Θ − Θ₀‖ = 0.1‖Θ₀‖ = ρ. V starts at 0 on the reference and, were δΘ exact,
-  // would stay there: what it gains is the hold's error, which vanishes with the hold time.
+TEST_CASE("V under the sampled switching law vanishes with the hold time", "[sim][slow]") {
+  // (V̇ ≤ 0 itself, at states, is the test of V's rate above.) The switching law sampled and held
+  // (the exact law stalls any error-controlled solver); the plant's ‖Θ − Θ₀‖ = 0.1‖Θ₀‖ = ρ. V
+  // starts at 0 on the reference and, were δΘ exact, would stay there: what it gains is the hold's
+  // error, which vanishes with the hold time.
   auto vmax = [&](const char* hold) {
     const auto spec = paper(
         "low", {"/controller/robust/law=\"switching\"", "/duration_s=0.01", "/output/rate_hz=20000",
@@ -398,4 +504,80 @@ TEST_CASE("a plant whose mass matrix loses definiteness fails as such, with the 
   CHECK_FALSE(r.ok);
   CHECK(r.failure == "mass_matrix_indefinite");
   CHECK_THAT(r.reason, Catch::Contains("not positive definite at t = "));
+}
+
+TEST_CASE("the energy and peak metrics are those of the time series", "[sim]") {
+  // Recomputed from the written columns alone: per joint ∫max(0, ±u q̇) by the trapezoidal rule
+  // over the output samples, the run's as the sums of the joints', the peak of the signed
+  // Σ u q̇, max |u| and the peak normal forces.
+  const auto spec = spec::load_experiment(test::source_path("experiments/paper_low_impedance.json"),
+                                          {"/duration_s=0.6"});
+  const sim::Experiment& e = spec.experiment;
+  RowCollector sink;
+  const sim::RunResult r = sim::simulate(e, &sink);
+  REQUIRE(r.ok);
+  const auto columns = sim::timeseries_columns(e);
+  auto column = [&](const std::string& name) {
+    const auto it = std::find(columns.begin(), columns.end(), name);
+    REQUIRE(it != columns.end());
+    return static_cast<std::size_t>(it - columns.begin());
+  };
+  const int n = e.dof();
+  REQUIRE(sink.rows.size() > 500);
+  double consumed = 0, regenerated = 0, peak_power = -INFINITY;
+  for (int j = 0; j < n; ++j) {
+    const std::string& name = e.model.joints[j].name;
+    const std::size_t u = column("u_" + name), qd = column("dq_" + name);
+    double plus = 0, minus = 0, max_u = 0;
+    for (std::size_t k = 0; k < sink.rows.size(); ++k) {
+      const auto& row = sink.rows[k];
+      max_u = std::max(max_u, std::abs(row[u]));
+      if (k == 0) continue;
+      const auto& prev = sink.rows[k - 1];
+      const double p = row[u] * row[qd], p_prev = prev[u] * prev[qd], dt = row[0] - prev[0];
+      plus += 0.5 * dt * (std::max(0.0, p) + std::max(0.0, p_prev));
+      minus += 0.5 * dt * (std::max(0.0, -p) + std::max(0.0, -p_prev));
+    }
+    INFO(name << ": consumed " << plus << " J, regenerated " << minus << " J, max |u| " << max_u);
+    CHECK(r.joints[j].energy_consumed_J == Approx(plus).epsilon(1e-12).margin(1e-12));
+    CHECK(r.joints[j].energy_regenerated_J == Approx(minus).epsilon(1e-12).margin(1e-12));
+    CHECK(r.joints[j].max_abs_torque == max_u);
+    consumed += plus, regenerated += minus;
+  }
+  const std::size_t power = column("power_W");
+  for (const auto& row : sink.rows) {
+    double sum = 0;
+    for (int j = 0; j < n; ++j) {
+      const std::string& name = e.model.joints[j].name;
+      sum += row[column("u_" + name)] * row[column("dq_" + name)];
+    }
+    CHECK(row[power] == Approx(sum).epsilon(1e-12).margin(1e-12));
+    peak_power = std::max(peak_power, sum);
+  }
+  CHECK(consumed > 1e-3);  // the window has work both ways: the comparison is not of zeros
+  CHECK(regenerated > 1e-3);
+  CHECK(r.energy_consumed_J == Approx(consumed).epsilon(1e-12));
+  CHECK(r.energy_regenerated_J == Approx(regenerated).epsilon(1e-12));
+  CHECK(r.peak_power_W == Approx(peak_power).epsilon(1e-12));
+  for (std::size_t p = 0; p < e.environment.points.size(); ++p) {
+    const std::size_t fn = column("Fn_" + e.model.contact_points[e.environment.points[p]].name);
+    double peak = 0;
+    for (const auto& row : sink.rows) peak = std::max(peak, row[fn]);
+    CHECK(r.contacts[p].peak_normal_force_N == peak);
+  }
+}
+
+TEST_CASE("a switching-law spec sampled below its hold rate warns that its maxima alias", "[sim]") {
+  auto aliasing_warned = [](std::vector<std::string> sets) {
+    const auto spec = paper("low", std::move(sets));
+    return std::any_of(spec.warnings.begin(), spec.warnings.end(), [](const std::string& w) {
+      return w.find("can miss that chattering") != std::string::npos;
+    });
+  };
+  const std::string switching = "/controller/robust/law=\"switching\"";
+  CHECK(aliasing_warned({switching}));  // hold 1e-5 s, outputs every 1e-3 s
+  CHECK(aliasing_warned({switching, "/controller/robust/switching_hold_s=0"}));
+  CHECK_FALSE(aliasing_warned({switching, "/output/rate_hz=100000"}));  // one per hold
+  CHECK_FALSE(aliasing_warned({}));                                     // the deadzone law
+  CHECK_FALSE(aliasing_warned({switching, "/controller/robust/rho_relative=0"}));
 }

@@ -1,6 +1,7 @@
 #pragma once
-// The robust adjustment δΘ of Θ̂ = Θ₀ + δΘ (paper Eq. 13), making rᵀY(Θ̃ + δΘ) ≤ 0 when
-// ‖Θ̃‖ ≤ ρ. Switching law: δΘ = −ρ Yᵀr/‖Yᵀr‖ (0 when Yᵀr = 0), asymptotic but chattering.
+// The robust adjustment δΘ of Θ̂ = Θ₀ + δΘ (paper Eq. 13), making rᵀY(δΘ − Θ̃) ≤ 0 when
+// ‖Θ̃‖ ≤ ρ, Θ̃ = Θ − Θ₀ (the paper writes Θ̃ + δΘ with the opposite sign of Θ̃; the bound is
+// symmetric). Switching law: δΘ = −ρ Yᵀr/‖Yᵀr‖ (0 when Yᵀr = 0), asymptotic but chattering.
 // Deadzone law: the same outside ‖Yᵀr‖ ≤ ε and −(ρ/ε)Yᵀr inside, uniformly ultimately bounded.
 #include <cmath>
 
@@ -16,10 +17,21 @@ inline double robust_adjustment(RobustLaw law, double rho, double epsilon, const
   const double norm = w.norm();
   delta_theta.setZero(w.size());
   if (law == RobustLaw::None || rho == 0) return norm;
+  // δΘ = (−ρ/d)·w with d = ε inside the deadzone, ‖w‖ outside. For a tiny d, ρ/d overflows
+  // (and ∞·0 is NaN at r = 0): then −ρ·(w/d), bounded since |w_i/d| ≤ 1. The common case keeps
+  // the plain product, so its results do not change by a rounding.
+  auto scaled = [&](double d) {
+    const double gain = -rho / d;
+    if (std::isfinite(gain)) {
+      delta_theta = gain * w;
+    } else {
+      delta_theta = -rho * (w / d);
+    }
+  };
   if (law == RobustLaw::Deadzone && norm <= epsilon) {
-    delta_theta = (-rho / epsilon) * w;
+    scaled(epsilon);
   } else if (norm > 0) {
-    delta_theta = (-rho / norm) * w;
+    scaled(norm);
   }
   return norm;
 }

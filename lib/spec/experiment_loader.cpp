@@ -503,6 +503,29 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
   if (e.n_impedance() > 0 && e.impedance_fit_start_s >= e.duration_s)
     out.warnings.push_back(
         "impedance_fit_start_s is not before the end of the run: no attained impedance");
+  {
+    // The sampled switching law flips δΘ at its hold instants, far faster than the default
+    // output rate: the metrics taken at the output samples alias that chattering (energies
+    // measured 9.4 J at 1 kHz against 88.6 J at 20 and 100 kHz on 0.1 s of the paper's case).
+    const auto& law = e.controller.config;
+    const double hold = law.switching_hold_s;
+    if (law.kind == control::ControllerKind::RobustPassivity &&
+        law.law == control::RobustLaw::Switching && law.rho > 0 && !e.digital.enabled &&
+        (hold == 0 || e.output_rate_hz * hold < 1)) {
+      std::ostringstream os;
+      os << "the switching law changes the torque at every hold instant (";
+      if (hold > 0) {
+        os << "every " << hold << " s";
+      } else {
+        os << "continuously";
+      }
+      os << "), between the output samples (every " << 1.0 / e.output_rate_hz
+         << " s): energy_consumed_J, energy_regenerated_J, peak_power_W and the maxima "
+            "(max_abs_torque, peak forces) are taken at the output samples and can miss that "
+            "chattering; compare with a higher /output/rate_hz";
+      out.warnings.push_back(os.str());
+    }
+  }
   out.write_timeseries = doc["output"]["timeseries"];
 
   out.checks = parse_checks(doc["checks"], file, "/checks");
