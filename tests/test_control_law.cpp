@@ -67,13 +67,16 @@ TEST_CASE("robust laws stay finite for a tiny epsilon and a tiny Y^T r", "[contr
   REQUIRE(d.allFinite());
   CHECK(d.norm() <= rho);
   CHECK(d.dot(w) <= 0);
-  // The switching law: ‖w‖² underflows to 0 for a subnormal w, which then counts as w = 0.
+  // The switching law at a subnormal w (‖w‖² underflows to 0): still magnitude ρ, opposing w.
   robust_adjustment(RobustLaw::Switching, rho, 1.0, w, d);
   REQUIRE(d.allFinite());
-  CHECK(d.norm() == 0);
-  w << 3e-150, -4e-150, 0;  // tiny but with a representable square: δΘ has magnitude ρ
-  robust_adjustment(RobustLaw::Switching, rho, 1.0, w, d);
+  CHECK(d.norm() == Approx(rho).epsilon(1e-2));  // a subnormal w has few significant digits
+  CHECK(d.dot(w) < 0);
+  // ε < ‖w‖ though ‖w‖² underflows: outside the deadzone, so the switching law's magnitude ρ.
+  w << 1e-200, 0, 0;
+  const double norm = robust_adjustment(RobustLaw::Deadzone, rho, tiny, w, d);
+  CHECK(norm == Approx(1e-200));
   REQUIRE(d.allFinite());
   CHECK(d.norm() == Approx(rho));
-  CHECK(d.dot(w) < 0);
+  CHECK(d[0] == Approx(-rho));
 }

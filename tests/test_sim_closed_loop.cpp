@@ -563,6 +563,7 @@ TEST_CASE("the energy and peak metrics are those of the time series", "[sim]") {
     const std::size_t fn = column("Fn_" + e.model.contact_points[e.environment.points[p]].name);
     double peak = 0;
     for (const auto& row : sink.rows) peak = std::max(peak, row[fn]);
+    CHECK(peak > 0);  // the window has contact: not a comparison of zeros
     CHECK(r.contacts[p].peak_normal_force_N == peak);
   }
 }
@@ -580,4 +581,10 @@ TEST_CASE("a switching-law spec sampled below its hold rate warns that its maxim
   CHECK_FALSE(aliasing_warned({switching, "/output/rate_hz=100000"}));  // one per hold
   CHECK_FALSE(aliasing_warned({}));                                     // the deadzone law
   CHECK_FALSE(aliasing_warned({switching, "/controller/robust/rho_relative=0"}));
+  CHECK_FALSE(aliasing_warned({switching, "/controller/type=\"computed_torque\""}));  // no δΘ
+  // A digital controller flips δΘ at its control steps instead of the holds.
+  const std::string digital = "/controller/digital/enabled=true";
+  CHECK(aliasing_warned({switching, digital, "/controller/digital/sample_rate_hz=20000"}));
+  CHECK_FALSE(aliasing_warned({switching, digital, "/controller/digital/sample_rate_hz=1000"}));
+  CHECK_FALSE(aliasing_warned({digital, "/controller/digital/sample_rate_hz=20000"}));
 }

@@ -14,12 +14,15 @@ enum class RobustLaw { None, Switching, Deadzone };
 // Writes δΘ for w = Yᵀr; returns ‖w‖.
 inline double robust_adjustment(RobustLaw law, double rho, double epsilon, const ParamVector& w,
                                 ParamVector& delta_theta) {
-  const double norm = w.norm();
+  // ‖w‖ as sqrt(Σw²) underflows to 0 once every |w_i| < ~1e-154; Eigen's stableNorm (scaled,
+  // slower) only then, so the common case keeps its bits.
+  double norm = w.norm();
+  if (norm < 1e-150) norm = w.stableNorm();
   delta_theta.setZero(w.size());
   if (law == RobustLaw::None || rho == 0) return norm;
   // δΘ = (−ρ/d)·w with d = ε inside the deadzone, ‖w‖ outside. For a tiny d, ρ/d overflows
-  // (and ∞·0 is NaN at r = 0): then −ρ·(w/d), bounded since |w_i/d| ≤ 1. The common case keeps
-  // the plain product, so its results do not change by a rounding.
+  // (and ∞·0 is NaN at r = 0): then −ρ·(w/d), bounded since |w_i| ≤ ‖w‖ ≤ d. The common case
+  // keeps the plain product, so its results do not change by a rounding.
   auto scaled = [&](double d) {
     const double gain = -rho / d;
     if (std::isfinite(gain)) {
