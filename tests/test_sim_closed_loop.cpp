@@ -510,8 +510,7 @@ TEST_CASE("the energy and peak metrics are those of the time series", "[sim]") {
   // Recomputed from the written columns alone: per joint ∫max(0, ±u q̇) by the trapezoidal rule
   // over the output samples, the run's as the sums of the joints', the peak of the signed
   // Σ u q̇, max |u| and the peak normal forces.
-  const auto spec = spec::load_experiment(test::source_path("experiments/paper_low_impedance.json"),
-                                          {"/duration_s=0.6"});
+  const auto spec = paper("low", {"/duration_s=0.6"});  // the sink gets the rows regardless
   const sim::Experiment& e = spec.experiment;
   RowCollector sink;
   const sim::RunResult r = sim::simulate(e, &sink);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -229,6 +230,33 @@ reference::Reference build_reference(const nlohmann::json& ref, const model::Mod
     warnings.insert(warnings.end(), more.begin(), more.end());
   }
   return out;
+}
+
+// The sampled switching law flips δΘ at its hold instants (or a digital controller's steps),
+// far faster than the default output rate: the metrics taken at the output samples alias that
+// chattering (energies measured 9.4 J at 1 kHz against 88.6 J at 20 and 100 kHz on 0.1 s of the
+// paper's case; docs/outputs.md). The warning for such a spec, if it is one.
+std::optional<std::string> switching_aliasing_warning(const sim::Experiment& e) {
+  const auto& cfg = e.controller.config;
+  const double period = e.digital.enabled ? e.digital.period_s() : cfg.switching_hold_s;
+  // One sample per period or more: no warning; the margin absorbs the rounding of 1/rate.
+  if (!(cfg.kind == control::ControllerKind::RobustPassivity &&
+        cfg.law == control::RobustLaw::Switching && cfg.rho > 0 &&
+        (period == 0 || e.output_rate_hz * period < 1 - 1e-9)))
+    return std::nullopt;
+  std::ostringstream os;
+  os << "the switching law changes the torque ";
+  if (period == 0) {
+    os << "continuously (switching_hold_s = 0)";
+  } else {
+    os << "at every " << (e.digital.enabled ? "control step" : "hold instant") << " (every "
+       << period << " s)";
+  }
+  os << ", between the output samples (every " << 1.0 / e.output_rate_hz
+     << " s): every metric taken at the output samples (errors, maxima such as "
+        "max_abs_torque and the peak forces, energy_consumed_J, energy_regenerated_J, "
+        "peak_power_W, V) can miss that chattering; compare with a higher /output/rate_hz";
+  return os.str();
 }
 
 }  // namespace
@@ -503,32 +531,7 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
   if (e.n_impedance() > 0 && e.impedance_fit_start_s >= e.duration_s)
     out.warnings.push_back(
         "impedance_fit_start_s is not before the end of the run: no attained impedance");
-  {
-    // The sampled switching law flips δΘ at its hold instants (or a digital controller's
-    // steps), far faster than the default output rate: the metrics taken at the output samples
-    // alias that chattering (energies measured 9.4 J at 1 kHz against 88.6 J at 20 and 100 kHz
-    // on 0.1 s of the paper's case; docs/outputs.md).
-    const auto& cfg = e.controller.config;
-    const double period = e.digital.enabled ? e.digital.period_s() : cfg.switching_hold_s;
-    // (One sample per period or more: no warning; the margin absorbs the rounding of 1/rate.)
-    if (cfg.kind == control::ControllerKind::RobustPassivity &&
-        cfg.law == control::RobustLaw::Switching && cfg.rho > 0 &&
-        (period == 0 || e.output_rate_hz * period < 1 - 1e-9)) {
-      std::ostringstream os;
-      os << "the switching law changes the torque ";
-      if (period == 0) {
-        os << "continuously (switching_hold_s = 0)";
-      } else {
-        os << "at every " << (e.digital.enabled ? "control step" : "hold instant") << " (every "
-           << period << " s)";
-      }
-      os << ", between the output samples (every " << 1.0 / e.output_rate_hz
-         << " s): every metric taken at the output samples (errors, maxima such as "
-            "max_abs_torque and the peak forces, energy_consumed_J, energy_regenerated_J, "
-            "peak_power_W, V) can miss that chattering; compare with a higher /output/rate_hz";
-      out.warnings.push_back(os.str());
-    }
-  }
+  if (auto w = switching_aliasing_warning(e)) out.warnings.push_back(*w);
   out.write_timeseries = doc["output"]["timeseries"];
 
   out.checks = parse_checks(doc["checks"], file, "/checks");
