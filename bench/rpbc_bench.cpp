@@ -15,6 +15,7 @@
 #include "model/dynamics.hpp"
 #include "model/kinematics.hpp"
 #include "model/regressor.hpp"
+#include "sim/newton_jacobian.hpp"
 #include "sim/simulate.hpp"
 #include "sim/sundials_kernels.hpp"
 #include "spec/experiment_loader.hpp"
@@ -216,6 +217,18 @@ int main(int argc, char** argv) {
         bench::keep(xdot);
       },
       N);
+  // The analytic Newton-matrix Jacobian (newton_jacobian.hpp) at a new state each call; the
+  // state at t = 0.3 s is in stance, so the contact's differences are included.
+  {
+    std::vector<double> J(static_cast<std::size_t>(e.n_states()) * e.n_states());
+    per_call["newton_jacobian"] = bench::median_ns_per_call(
+        [&] {
+          const bool odd = (++call & 1) != 0;
+          sim::newton_jacobian(e, cws, odd ? 0.3 : 0.3001, odd ? x.data() : x2.data(), J.data());
+          bench::keep(J);
+        },
+        N / 4);
+  }
   // CVODE's Newton matrix: factor and one solve with the dense LU (sundials_kernels.hpp).
   {
     const int ns = e.n_states();
@@ -244,15 +257,30 @@ int main(int argc, char** argv) {
     SUNContext_Free(&sunctx);
   }
 
-  // The paper's 5 s case, repeated.
-  std::vector<double> walls;
-  sim::RunResult last;
-  for (int r = 0; r < 7; ++r) {
-    last = sim::simulate(e);
-    walls.push_back(last.wall_time_s);
-  }
-  std::nth_element(walls.begin(), walls.begin() + 3, walls.end());
-  const double wall = walls[3];
+  // The paper's 5 s case, repeated, with each Newton-matrix Jacobian (the spec's default first).
+  auto five_seconds = [](const sim::Experiment& experiment) {
+    std::vector<double> walls;
+    sim::RunResult last;
+    for (int r = 0; r < 7; ++r) {
+      last = sim::simulate(experiment);
+      walls.push_back(last.wall_time_s);
+    }
+    std::nth_element(walls.begin(), walls.begin() + 3, walls.end());
+    const double wall = walls[3];
+    return nlohmann::json{{"status", last.status},
+                          {"wall_time_ms", wall * 1e3},
+                          {"real_time_factor", experiment.duration_s / wall},
+                          {"steps", last.solver.steps},
+                          {"rhs_evals", last.solver.rhs_evals},
+                          {"rhs_evals_jacobian", last.solver.rhs_evals_jacobian},
+                          {"jacobian_evals", last.solver.jacobian_evals},
+                          {"root_evals", last.solver.root_evals},
+                          {"output_samples", last.samples}};
+  };
+  const nlohmann::json default_case = five_seconds(e);
+  sim::Experiment e_dq = e;
+  e_dq.ode.jacobian = sim::NewtonJacobian::DifferenceQuotient;
+  const nlohmann::json dq_case = five_seconds(e_dq);
   struct rusage usage {};
   getrusage(RUSAGE_SELF, &usage);
 
@@ -262,15 +290,8 @@ int main(int argc, char** argv) {
   out["compiler"] = kCompiler;
   out["model"] = m.name;
   out["ns_per_call"] = per_call;
-  out["paper_low_impedance_5s"] = {{"status", last.status},
-                                   {"wall_time_ms", wall * 1e3},
-                                   {"real_time_factor", e.duration_s / wall},
-                                   {"steps", last.solver.steps},
-                                   {"rhs_evals", last.solver.rhs_evals},
-                                   {"rhs_evals_jacobian", last.solver.rhs_evals_jacobian},
-                                   {"jacobian_evals", last.solver.jacobian_evals},
-                                   {"root_evals", last.solver.root_evals},
-                                   {"output_samples", last.samples}};
+  out["paper_low_impedance_5s"] = default_case;
+  out["paper_low_impedance_5s_difference_quotient_jacobian"] = dq_case;
   out["peak_rss_MiB"] = usage.ru_maxrss / 1024.0;
   std::cout << out.dump(2) << '\n';
   return 0;

@@ -52,6 +52,7 @@ def record(build, mc_samples, repeats):
 def markdown(r):
     ns = r["core"]["ns_per_call"]
     sim = r["core"]["paper_low_impedance_5s"]
+    dq = r["core"]["paper_low_impedance_5s_difference_quotient_jacobian"]
     mc = r["montecarlo"]
     rows = [
         ("forward kinematics", f"{ns['kinematics']:,.0f} ns"),
@@ -76,8 +77,13 @@ def markdown(r):
         ("control step, robust_passivity, paper's schedule (kinematics + gains + law)",
          f"{ns['control_step_robust_passivity_scheduled']:,.0f} ns"),
         ("closed-loop right-hand side", f"{ns['closed_loop_rhs']:,.0f} ns"),
+        ("Newton-matrix Jacobian, analytic, at a new state (one right-hand side included)",
+         f"{ns['newton_jacobian']:,.0f} ns"),
         ("paper case, 5 s", f"{sim['wall_time_ms']:.1f} ms, {sim['real_time_factor']:.0f}× real time, "
                             f"{sim['steps']:,} steps, {sim['rhs_evals']:,} + {sim['rhs_evals_jacobian']:,} RHS"),
+        ("paper case, 5 s, CVODE's difference-quotient Jacobian",
+         f"{dq['wall_time_ms']:.1f} ms, {dq['real_time_factor']:.0f}× real time, "
+         f"{dq['steps']:,} steps, {dq['rhs_evals']:,} + {dq['rhs_evals_jacobian']:,} RHS"),
         ("Monte Carlo, 5 s paper case, 1 thread", f"{mc['samples_per_second']['threads_1']:.1f} samples/s"),
         ("Monte Carlo, 5 s paper case, 2 threads", f"{mc['samples_per_second']['threads_2']:.1f} samples/s"),
     ]

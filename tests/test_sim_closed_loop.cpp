@@ -10,17 +10,14 @@
 #include "model/regressor.hpp"
 #include "sim/ode_integrator.hpp"
 #include "sim/simulate.hpp"
+#include "sim_support.hpp"
 #include "spec/experiment_loader.hpp"
 #include "test_support.hpp"
 
 using namespace rpbc;
 
 namespace {
-spec::LoadedSpec paper(const std::string& which, std::vector<std::string> sets = {}) {
-  sets.push_back("/output/timeseries=false");
-  return spec::load_experiment(test::source_path("experiments/paper_" + which + "_impedance.json"),
-                               sets);
-}
+using test::paper;
 
 // Keeps every row of a run's time series.
 struct RowCollector : sim::TimeseriesSink {
@@ -55,17 +52,12 @@ TEST_CASE("with exact parameters and no contact a start off the reference decays
                                   "/integrator/rtol=1e-9", "/integrator/atol=1e-11"});
   const sim::Experiment& e = spec.experiment;
   const int n = e.dof();
-  sim::ClosedLoopWorkspace ws(e);
-  sim::ClosedLoopContext ctx{&e, &ws};
-  sim::OdeSystem system;
-  system.n_states = e.n_states();
-  system.context = &ctx;
-  system.rhs = sim::closed_loop_rhs;
-  sim::OdeIntegrator integrator(system, e.ode);
+  test::BareClosedLoop loop(e);
+  sim::OdeIntegrator& integrator = loop.integrator;
   std::vector<double> x(e.n_states());
   sim::initial_state(e, x.data());
   for (int j = 0; j < n; ++j) x[j] += 1e-2 * (j % 2 ? -1 : 1), x[n + j] += 0.1;
-  integrator.reset(0.0, x.data());
+  loop.start(x);
   const double t_end = 2.0;
   const sim::AdvanceResult end = integrator.advance(t_end);
   REQUIRE(end.status == sim::AdvanceStatus::Reached);
@@ -345,13 +337,15 @@ TEST_CASE("samples a step passes on its way to a stop are all recorded", "[sim]"
     REQUIRE(x_fine.size() == x_coarse.size());
     CHECK(x_coarse[0] == Approx(x_fine[0]).epsilon(1e-12));  // k·(1/10) vs 100k·(1/1000)
     for (double value : x_coarse) CHECK(std::isfinite(value));
-    // The same trajectory, up to the integration tolerance: a stop that meets a sample at one
-    // rate only is snapped to it, and the steps after it differ. A sample read at the wrong
-    // time would be off by q̇·(1 ms) ~ 1e-3.
+    // The same trajectory, up to the integration error: a stop that meets a sample at one
+    // rate only is snapped to it, and the steps after it differ. At rtol 1e-6 each run is
+    // within 0.4–1.5e-5·(1 + |x|) of an rtol-1e-10 one over these 1.2 s (measured with either
+    // Newton Jacobian and nonlinear convergence coefficients 0.02–0.1). A sample read at the
+    // wrong time would be off by q̇·(1 ms) ~ 1e-3.
     for (int j = 0; j < n; ++j)
       for (int c : {1 + 6 * j, 2 + 6 * j}) {  // q_j, q̇_j
         INFO("sample " << i << " column " << c);
-        CHECK(std::abs(x_coarse[c] - x_fine[c]) <= 1e-5 * (1 + std::abs(x_fine[c])));
+        CHECK(std::abs(x_coarse[c] - x_fine[c]) <= 1e-4 * (1 + std::abs(x_fine[c])));
       }
   }
 }

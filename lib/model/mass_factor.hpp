@@ -3,6 +3,7 @@
 // plain loops, no blocking, no allocation. Eigen's LLT costs about three times as much at
 // n = 4 (the right-hand side factors M once per new q and solves once per call).
 #include <cmath>
+#include <cstddef>
 
 #include "model/types.hpp"
 
@@ -56,6 +57,25 @@ class MassMatrixFactor {
       double s = x[i];
       for (int k = i + 1; k < n; ++k) s -= L_(k, i) * x[k];
       x[i] = s * inv_diag_[i];
+    }
+  }
+
+  // B = M⁻¹ B for `cols` columns stored column-major with leading dimension n, in place.
+  void solve_columns(double* B, int cols) const {
+    const int n = static_cast<int>(L_.rows());
+    const double* L = L_.data();  // column-major, leading dimension n
+    for (int c = 0; c < cols; ++c) {
+      double* x = B + static_cast<std::ptrdiff_t>(c) * n;
+      for (int i = 0; i < n; ++i) {
+        double s = x[i];
+        for (int k = 0; k < i; ++k) s -= L[i + k * n] * x[k];
+        x[i] = s * inv_diag_[i];
+      }
+      for (int i = n - 1; i >= 0; --i) {
+        double s = x[i];
+        for (int k = i + 1; k < n; ++k) s -= L[k + i * n] * x[k];
+        x[i] = s * inv_diag_[i];
+      }
     }
   }
 

@@ -30,6 +30,10 @@ struct ParameterLayout {
   std::vector<int> spring_index;   // per joint, index of k_s in π (k_s·q_rest follows) or -1
   int n_springs = 0;               // joints with a spring
   std::vector<std::string> names;  // "thigh.m", …, "knee.fv", "knee.fc", "knee.ks", "knee.ks_qrest"
+  // The bodies' inertial parameters come first; friction and spring ones after them.
+  bool is_body_parameter(int standard_index) const {
+    return standard_index < kParamsPerBody * n_bodies;
+  }
 };
 
 struct BaseParameters {

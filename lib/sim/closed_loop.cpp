@@ -31,6 +31,7 @@ void update_loop_kinematics(const Experiment& e, ClosedLoopWorkspace& ws, const 
 void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t, const double* x,
                           double* xdot) {
   const int n = e.dof(), m = e.n_impedance();
+  ws.rhs_state_valid = false;  // closed_loop_rhs sets it again after a successful call
   ws.q = Eigen::Map<const Eigen::VectorXd>(x, n);
   ws.qd = Eigen::Map<const Eigen::VectorXd>(x + n, n);
   ws.z = Eigen::Map<const Eigen::VectorXd>(x + 2 * n, m);
@@ -98,12 +99,15 @@ void initial_state(const Experiment& e, double* x0) {
 
 int closed_loop_rhs(double t, const double* x, double* xdot, void* context) {
   auto* ctx = static_cast<ClosedLoopContext*>(context);
-  evaluate_closed_loop(*ctx->experiment, *ctx->workspace, t, x, xdot);
-  if (!ctx->workspace->mass_matrix_ok) {  // the plant's M lost definiteness
-    if (std::isnan(ctx->workspace->mass_matrix_failure_t))
-      ctx->workspace->mass_matrix_failure_t = t;
+  ClosedLoopWorkspace& ws = *ctx->workspace;
+  evaluate_closed_loop(*ctx->experiment, ws, t, x, xdot);
+  if (!ws.mass_matrix_ok) {  // the plant's M lost definiteness
+    if (std::isnan(ws.mass_matrix_failure_t)) ws.mass_matrix_failure_t = t;
     return -1;
   }
+  ws.rhs_state = Eigen::Map<const Eigen::VectorXd>(x, ctx->experiment->n_states());
+  ws.rhs_state_t = t;
+  ws.rhs_state_valid = true;
   return 0;
 }
 
@@ -115,6 +119,7 @@ int closed_loop_roots(double, const double* x, double* g, void* context) {
   ws.q = Eigen::Map<const Eigen::VectorXd>(x, e.dof());
   update_loop_kinematics(e, ws, ws.q);
   ws.kinematics_valid = false;  // M's factor is no longer that of these kinematics
+  ws.rhs_state_valid = false;
   contact::contact_gaps(e.model, ws.model_ws, e.environment, g);
   return 0;
 }

@@ -2,6 +2,7 @@
 // The closed loop of paper Sections II–III as an ODE over x = (q, q̇, z):
 //   q̈ = M⁻¹(u − T_e − C q̇ − g − R)  with the plant's parameters Θ,
 //   ż  from the compensator (Eq. 3),  u from the control law (Eq. 4) with the estimate Θ₀.
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -40,6 +41,26 @@ struct ClosedLoopWorkspace {
   control::ScheduleState schedule_state;
   // The sampled controller's state (used when experiment.digital.enabled).
   DigitalControllerState digital;
+  // The state of the last successful closed_loop_rhs call, while the workspace still holds
+  // everything it computed (any other evaluation, root or control step clears it): the
+  // Newton-matrix Jacobian, which CVODE asks for right after f at the same state, reuses it.
+  bool rhs_state_valid = false;
+  double rhs_state_t = NAN;
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3 * kMaxDof, 1> rhs_state;
+  // Scratch of newton_jacobian (sim/newton_jacobian.hpp): derivatives along the states, one row
+  // per joint (or IC joint) and one column per state, column-major.
+  struct JacobianScratch {
+    using StateRows =
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, 3 * kMaxDof>;
+    StateRows dT_e, dzdot, da, dr, du;
+    MatrixN M_hat, robust_gain, robust_acceleration_gain;
+    RegressorMatrix Y, W_a;  // rows of the base regressor Y and of Y_M(q, r)
+    ParamVector Y_row;
+    VectorN Yw, Wa_w, column, solved;
+    Jacobian3 J_point, dF_dq, dF_dqd;  // a contact point's J, ∂F/∂q and ∂F/∂q̇
+    std::array<Vec3, kMaxDof> axes;
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3 * kMaxDof, 1> xdot;
+  } jacobian;
 };
 
 // Evaluates everything at (t, x) and writes ẋ (with a digital controller: the plant under the

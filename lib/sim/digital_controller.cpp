@@ -20,6 +20,7 @@ void digital_control_step(const Experiment& e, ClosedLoopWorkspace& ws, double t
       x[2 * n + c] += phi_minus_1 * x[2 * n + c] + phi_minus_1 / A[c] * d.compensator_input[c];
     }
   }
+  ws.rhs_state_valid = false;
   ws.q = Eigen::Map<const Eigen::VectorXd>(x, n);
   ws.qd = Eigen::Map<const Eigen::VectorXd>(x + n, n);
   ws.z = Eigen::Map<const Eigen::VectorXd>(x + 2 * n, m);

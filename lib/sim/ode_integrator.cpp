@@ -112,6 +112,18 @@ std::string fmt_time(double t) {
   return buf;
 }
 
+int jacobian_trampoline(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* user_data, N_Vector,
+                        N_Vector, N_Vector) {
+  auto* impl = static_cast<Impl*>(user_data);
+  // SUNDenseMatrix: column-major, leading dimension = rows = n_states.
+  const int rc = impl->system.jacobian(t, NV_DATA_S(y), SM_DATA_D(J), impl->system.context);
+  if (rc < 0) {
+    impl->rhs_failed_seen = true;
+    impl->rhs_failed_t = t;
+  }
+  return rc;
+}
+
 int rhs_trampoline(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
   auto* impl = static_cast<Impl*>(user_data);
   double* xdot = NV_DATA_S(ydot);
@@ -262,6 +274,8 @@ OdeIntegrator::OdeIntegrator(const OdeSystem& system, const OdeOptions& options)
     m.check(flag, "CVodeSVtolerances");
   }
   m.check(CVodeSetLinearSolver(m.mem, m.LS, m.A), "CVodeSetLinearSolver");
+  if (system.jacobian && options.jacobian == NewtonJacobian::System)
+    m.check(CVodeSetJacFn(m.mem, jacobian_trampoline), "CVodeSetJacFn");
   m.check(CVodeSetMaxNumSteps(m.mem, options.max_steps_per_output), "CVodeSetMaxNumSteps");
   if (options.initial_step > 0)
     m.check(CVodeSetInitStep(m.mem, options.initial_step), "CVodeSetInitStep");

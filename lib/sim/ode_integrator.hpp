@@ -1,8 +1,8 @@
 #pragma once
-// Thin RAII wrapper over SUNDIALS CVODE (dense direct linear solver, CVODE's own
-// difference-quotient Jacobian). It is built once and reused for many runs via reset(), so the
-// hot path is plain function pointers and no allocation; failures never abort the process, they
-// come back as AdvanceStatus::Failed with a readable reason.
+// Thin RAII wrapper over SUNDIALS CVODE (dense direct linear solver; the system's Jacobian when
+// it has one, else CVODE's own difference quotient). It is built once and reused for many runs via
+// reset(), so the hot path is plain function pointers and no allocation; failures never abort the
+// process, they come back as AdvanceStatus::Failed with a readable reason.
 #include <memory>
 #include <string>
 #include <vector>
@@ -10,6 +10,10 @@
 namespace rpbc::sim {
 
 enum class OdeMethod { Bdf, Adams };
+
+// The Jacobian in CVODE's Newton matrix I − γJ: the system's own (OdeSystem::jacobian), or
+// CVODE's difference quotient (one right-hand side per state).
+enum class NewtonJacobian { System, DifferenceQuotient };
 
 struct OdeOptions {
   OdeMethod method = OdeMethod::Bdf;
@@ -30,6 +34,8 @@ struct OdeOptions {
   // Error-test failures allowed on one step before CV_ERR_FAILURE (0: CVODE's 7). Not in the
   // spec: the tests lower it to provoke the restartable failure deterministically.
   int max_error_test_failures = 0;
+  // System: OdeSystem::jacobian when the system has one.
+  NewtonJacobian jacobian = NewtonJacobian::System;
 };
 
 // rhs/roots return 0 on success, >0 for a recoverable failure (CVODE retries with a smaller
@@ -40,6 +46,9 @@ struct OdeSystem {
   void* context = nullptr;
   int (*rhs)(double t, const double* x, double* xdot, void* context) = nullptr;
   int (*roots)(double t, const double* x, double* g, void* context) = nullptr;
+  // Optional ∂ẋ/∂x at (t, x), column-major n_states × n_states, returning as rhs. It only
+  // shapes the Newton iteration: an approximation changes the cost, not the accuracy.
+  int (*jacobian)(double t, const double* x, double* J, void* context) = nullptr;
 };
 
 // Counters accumulate across reinit() and are zeroed by reset(). rhs_evals excludes the RHS

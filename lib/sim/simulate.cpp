@@ -6,6 +6,7 @@
 
 #include "model/kinematics.hpp"
 #include "sim/metrics.hpp"
+#include "sim/newton_jacobian.hpp"
 
 namespace rpbc::sim {
 
@@ -112,6 +113,7 @@ void initial_contact_phase(const Experiment& e, ClosedLoopWorkspace& ws, const d
   ws.q = Eigen::Map<const Eigen::VectorXd>(x, e.dof());
   model::update_kinematics(e.model, ws.model_ws, ws.q);
   ws.kinematics_valid = false;
+  ws.rhs_state_valid = false;
   contact::contact_gaps(e.model, ws.model_ws, e.environment, gaps.data());
   for (int p = 0; p < P; ++p) in_contact[p] = gaps[p] < 0;
   const auto& ph = schedule->phases;
@@ -131,6 +133,7 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
   system.context = &ctx;
   system.rhs = closed_loop_rhs;
   system.roots = system.n_roots > 0 ? closed_loop_roots : nullptr;
+  system.jacobian = closed_loop_jacobian;
   OdeIntegrator integrator(system, e.ode);
   std::vector<double> x(e.n_states()), row, x_hold(e.n_states());
   initial_state(e, x.data());
@@ -185,6 +188,7 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
     evaluate_closed_loop(e, ws, t, state, nullptr);
     ws.held_delta_theta = ws.signals.delta_theta;
     ws.hold_robust_term = true;
+    ws.rhs_state_valid = false;
   };
   auto fail = [&](const std::string& reason, const std::string& failure) {
     result.ok = false;
@@ -305,6 +309,7 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
         const int phase =
             control::contact_event_phase(in_contact[ph.heel_slot], in_contact[ph.toe_slot]);
         control::switch_phase(*schedule, ws.schedule_state, phase, step.t);
+        ws.rhs_state_valid = false;
       }
     }
     x_hold.assign(state, state + e.n_states());

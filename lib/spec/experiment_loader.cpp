@@ -518,6 +518,9 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
   e.ode.rtol = integ["rtol"];
   e.ode.atol = integ["atol"];
   e.ode.max_step = integ["max_step_s"];
+  e.ode.jacobian = integ["newton_jacobian"] == "difference_quotient"
+                       ? sim::NewtonJacobian::DifferenceQuotient
+                       : sim::NewtonJacobian::System;
   e.ode.max_steps_per_output = integ["max_steps_per_output"];
   e.bounds.max_abs_position = integ["max_abs_position"];
   e.bounds.max_abs_velocity = integ["max_abs_velocity"];
