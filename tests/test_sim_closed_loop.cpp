@@ -340,12 +340,13 @@ TEST_CASE("samples a step passes on its way to a stop are all recorded", "[sim]"
     // The same trajectory, up to the integration error: a stop that meets a sample at one
     // rate only is snapped to it, and the steps after it differ. At rtol 1e-6 each run is
     // within 0.4–1.5e-5·(1 + |x|) of an rtol-1e-10 one over these 1.2 s (measured with either
-    // Newton Jacobian and nonlinear convergence coefficients 0.02–0.1). A sample read at the
-    // wrong time would be off by q̇·(1 ms) ~ 1e-3.
+    // Newton Jacobian and nonlinear convergence coefficients 0.02–0.1), so two runs differ by
+    // up to 3e-5; the analytic Jacobian's pair differs by 2.6e-5. A sample read at the wrong
+    // time would be off by q̇·(1 ms) ~ 1e-3.
     for (int j = 0; j < n; ++j)
       for (int c : {1 + 6 * j, 2 + 6 * j}) {  // q_j, q̇_j
         INFO("sample " << i << " column " << c);
-        CHECK(std::abs(x_coarse[c] - x_fine[c]) <= 1e-4 * (1 + std::abs(x_fine[c])));
+        CHECK(std::abs(x_coarse[c] - x_fine[c]) <= 5e-5 * (1 + std::abs(x_fine[c])));
       }
   }
 }

@@ -98,12 +98,13 @@ namespace {
 // The q̈ rows' relative error (Frobenius) at every state along the first 0.7 s.
 // The states come from the continuous law's run of the same spec (a digital controller's run
 // needs the driver's sampling).
-// With `absolute`, the largest ‖J − D‖ instead [1/s²].
+// With `absolute`, the largest ‖J − D‖ instead [1/s²]. `states_from` (default: e) runs them.
 double worst_acceleration_rows_error(const sim::Experiment& e, double step = 1e-6,
-                                     bool absolute = false) {
+                                     bool absolute = false,
+                                     const sim::Experiment* states_from = nullptr) {
   const int n = e.dof();
   double worst = 0;
-  sim::Experiment continuous = e;
+  sim::Experiment continuous = states_from ? *states_from : e;
   continuous.digital.enabled = false;
   for (const auto& [t, x] : states_along(continuous, 7)) {
     const Dense J = analytic_jacobian(e, t, x), D = central_difference_jacobian(e, t, x, step);
@@ -113,6 +114,24 @@ double worst_acceleration_rows_error(const sim::Experiment& e, double step = 1e-
   return worst;
 }
 }  // namespace
+
+TEST_CASE("the Newton Jacobian's compensator rows follow a blended schedule", "[sim]") {
+  // Eq. 3's gains of the target in force, mid-blend included: the paper's low case with the
+  // ankle's stiffness and inertia scheduled over the gait phases and blended over 0.05 s.
+  const auto spec = paper("low", {"/controller/schedule={\"blend_s\": 0.05, \"impedance\": "
+                                  "{\"ankle\": {\"stance\": {\"k\": 600}, \"pre_swing\": "
+                                  "{\"k\": 300, \"I\": 0.3}}}}",
+                                  "/controller/schedule/phases/source=\"gait_fraction\""});
+  const sim::Experiment& e = spec.experiment;
+  const int n = e.dof(), m = e.n_impedance();
+  for (const auto& [t, x] : states_along(e, 7)) {
+    const Dense J = analytic_jacobian(e, t, x), D = central_difference_jacobian(e, t, x);
+    INFO("t = " << t);
+    CHECK((J.bottomRows(m) - D.bottomRows(m)).norm() < 1e-5 * D.bottomRows(m).norm());
+    const Dense Ja = J.middleRows(n, n), Da = D.middleRows(n, n);
+    CHECK((Ja - Da).norm() < 2e-3 * Da.norm());
+  }
+}
 
 TEST_CASE("the Newton Jacobian's acceleration rows match the loop's to the dropped terms",
           "[sim]") {
@@ -135,6 +154,28 @@ TEST_CASE("the Newton Jacobian's acceleration rows match the loop's to the dropp
     const auto spec = paper("low", c.sets);
     INFO(c.sets.front());
     CHECK(worst_acceleration_rows_error(spec.experiment) < c.bound);
+  }
+  SECTION("the +T_I feed-through") {
+    // Only the IC rows feed T_e through. Its own run chatters (docs/controllers.md), so the
+    // states are the default run's. Feeding it through every row instead is 1e-2 off.
+    const auto full = paper("low");
+    const auto ic_only = paper("low", {"/controller/force_feedthrough=\"impedance_joints\""});
+    CHECK(worst_acceleration_rows_error(ic_only.experiment, 1e-6, false, &full.experiment) < 1e-3);
+  }
+  SECTION("Coulomb friction and stiff springs") {
+    // The shipped models have viscous friction only and soft springs: this fixture's friction
+    // and spring slopes (15 N·m over v_c = 0.2 rad/s; 2000 and 8000 N·m/rad) are large enough
+    // for the bound to see them (leaving out the Coulomb slope is 1.2e-4 off, a spring's sign
+    // 9e-2).
+    const std::string model =
+        "/model=\"" +
+        test::source_path("tests/data/models/prosthesis_coulomb_stiff_springs.json").string() +
+        "\"";
+    for (const char* law : {"pd_gravity", "robust_passivity"}) {
+      INFO(law);
+      const auto spec = paper("low", {model, std::string("/controller/type=\"") + law + "\""});
+      CHECK(worst_acceleration_rows_error(spec.experiment) < (law[0] == 'p' ? 3e-5 : 5e-3));
+    }
   }
   SECTION("a digital controller") {
     // u is held between samples, so only the plant and the belt move: the belt's terms are
@@ -178,7 +219,7 @@ TEST_CASE("runs with either Newton Jacobian reach the same solution", "[sim]") {
   REQUIRE(a.ok);
   REQUIRE(q.ok);
   CHECK(a.solver.rhs_evals_jacobian == 0);
-  CHECK(q.solver.rhs_evals_jacobian == 10 * q.solver.jacobian_evals);
+  CHECK(q.solver.rhs_evals_jacobian == quotient.experiment.n_states() * q.solver.jacobian_evals);
   for (std::size_t j = 0; j < a.joints.size(); ++j) {
     INFO(a.joints[j].name);
     CHECK(a.joints[j].max_abs_torque == Approx(q.joints[j].max_abs_torque).epsilon(1e-4));
@@ -264,9 +305,12 @@ TEST_CASE("the belt's Jacobian equals central differences of the contact model",
     INFO("analytic\n" << analytic << "\nnumeric\n" << numeric);
     CHECK((analytic - numeric).norm() < 1e-6 * numeric.norm());
   };
+  // Both signs of q̇: the point moving down (damped) and up (undamped) while it penetrates.
   const auto prosthesis = paper("low");
-  for (double slip : {0.2, 0.0, -0.03})
-    check(prosthesis.experiment, {0.92, 0.3, -0.6, 0.2}, {0.1, -0.8, 1.5, -2.0}, slip);
+  for (double sign : {1.0, -1.0})
+    for (double slip : {0.2, 0.0, -0.03})
+      check(prosthesis.experiment, {0.92, 0.3, -0.6, 0.2},
+            {0.1 * sign, -0.8 * sign, 1.5 * sign, -2.0 * sign}, slip);
   // The spatial arm touching with its tool point.
   const auto path = test::source_path("experiments/planar_2link_sinusoid.json");
   nlohmann::json doc = nlohmann::json::parse(test::read_all_text(path));
@@ -281,5 +325,14 @@ TEST_CASE("the belt's Jacobian equals central differences of the contact model",
   auto arm = spec::build_experiment(doc, "spatial", path.parent_path());
   REQUIRE_FALSE(arm.experiment.model.planar.enabled);
   arm.experiment.environment.points = {0};
-  for (double slip : {0.1, 0.0}) check(arm.experiment, {0.4, -0.5, 0.9}, {0.7, -0.4, 1.1}, slip);
+  for (double sign : {1.0, -1.0})
+    for (double slip : {0.1, 0.0})
+      check(arm.experiment, {0.4, -0.5, 0.9}, {0.7 * sign, -0.4 * sign, 1.1 * sign}, slip);
+  // A prismatic joint after a revolute one (the arm with its shoulder sliding).
+  doc["model"] = test::source_path("tests/data/models/spatial_rpr.json").string();
+  auto rpr = spec::build_experiment(doc, "spatial_rpr", path.parent_path());
+  REQUIRE(rpr.experiment.model.joints[1].type == model::JointType::Prismatic);
+  rpr.experiment.environment.points = {0};
+  for (double sign : {1.0, -1.0})
+    check(rpr.experiment, {0.4, 0.1, 0.9}, {0.7 * sign, -0.3 * sign, 1.1 * sign}, 0.1);
 }

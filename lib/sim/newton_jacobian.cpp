@@ -144,6 +144,7 @@ bool robust_term_jacobian(const Experiment& e, ClosedLoopWorkspace& ws) {
   const auto& independent = e.params.base.independent;
   model::Workspace& mws = ws.model_ws;
   const double gain = inside ? -cfg.rho / cfg.epsilon : -cfg.rho / norm;
+  if (!std::isfinite(gain)) return false;  // a tiny ε or ‖w‖: leave the term out of J
   // Rows of Y: Yᵀe_j from the law's own forward pass (redone: the plant's pass may reuse its
   // buffers); rows of Y_M(q, r) from the pass with (0, r).
   s.Y.resize(n, p);

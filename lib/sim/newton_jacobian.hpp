@@ -1,9 +1,10 @@
 #pragma once
 // An analytic approximation of the closed loop's Jacobian ∂ẋ/∂x for CVODE's Newton matrix
 // I − γJ, in place of its difference quotient (one right-hand side per state, 10 on the
-// prosthesis robot). The Newton iteration only needs a matrix close enough to converge: its
-// corrections are tested against the same tolerances, so the solution's accuracy does not
-// depend on it, only the cost. BDF already reuses a Jacobian for up to 5 steps.
+// prosthesis robot). The Newton iteration only needs a matrix close enough to converge: every
+// step passes the same local error test whatever J is, so J sets the cost and, through the
+// step sequence, which of the tolerance-sized global errors a run has. BDF already reuses a
+// Jacobian for up to 5 steps.
 //
 // Kept (docs/integrator.md): the law's feedback through q̃, q̃̇, z (Eqs. 3–10) and its force
 // feed-through; the robust term through w = Yᵀr and a (Eq. 13); the belt's forces (Eqs. 14–15),

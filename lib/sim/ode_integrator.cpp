@@ -32,9 +32,9 @@ struct OdeIntegrator::Impl {
   mutable OdeStatistics stats;  // base + the current segment, refreshed by statistics()
   // Diagnostics for the current advance(); only written on failure paths.
   std::string last_message;
-  bool nonfinite_seen = false, rhs_failed_seen = false;
+  bool nonfinite_seen = false, rhs_failed_seen = false, jacobian_nonfinite_seen = false;
   int nonfinite_retries = 0;  // non-finite evaluations not yet followed by progress past them
-  double nonfinite_t = 0, rhs_failed_t = 0;
+  double nonfinite_t = 0, rhs_failed_t = 0, jacobian_nonfinite_t = 0;
   int hnil_warnings = 0;
   // step(): the pending output and the steps taken towards it.
   double pending_output = NAN;
@@ -120,6 +120,9 @@ int jacobian_trampoline(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* 
   if (rc < 0) {
     impl->rhs_failed_seen = true;
     impl->rhs_failed_t = t;
+  } else if (rc > 0) {  // not finite: CVODE retries with a smaller step
+    impl->jacobian_nonfinite_seen = true;
+    impl->jacobian_nonfinite_t = t;
   }
   return rc;
 }
@@ -204,7 +207,7 @@ std::string describe(const Impl& impl, int flag, double t_reached, double t_out)
 // Clears the per-call diagnostics. The count of non-finite retries is kept: it is reset by
 // progress past the non-finite time (rhs_trampoline), a (re)init, or a new advance().
 void begin_call(Impl& m) {
-  m.nonfinite_seen = m.rhs_failed_seen = false;
+  m.nonfinite_seen = m.rhs_failed_seen = m.jacobian_nonfinite_seen = false;
   m.hnil_warnings = 0;
   if (!m.last_message.empty()) m.last_message.clear();
 }
@@ -215,6 +218,9 @@ AdvanceResult failure(const Impl& m, int flag, double t_reached, double t_out) {
     reason = "non-finite right-hand side at t = " + fmt_time(m.nonfinite_t) + " (" + reason + ")";
   else if (m.rhs_failed_seen && flag != CV_RHSFUNC_FAIL)
     reason += "; the right-hand side failed unrecoverably at t = " + fmt_time(m.rhs_failed_t);
+  if (m.jacobian_nonfinite_seen)
+    reason +=
+        "; the Newton-matrix Jacobian was not finite at t = " + fmt_time(m.jacobian_nonfinite_t);
   if (m.hnil_warnings > 0) reason += "; step size underflow (t + h == t)";
   if (!m.last_message.empty()) reason += " [CVODE: " + m.last_message + "]";
   const char* kind = m.nonfinite_seen           ? "non_finite"

@@ -46,8 +46,9 @@ struct OdeSystem {
   void* context = nullptr;
   int (*rhs)(double t, const double* x, double* xdot, void* context) = nullptr;
   int (*roots)(double t, const double* x, double* g, void* context) = nullptr;
-  // Optional ∂ẋ/∂x at (t, x), column-major n_states × n_states, returning as rhs. It only
-  // shapes the Newton iteration: an approximation changes the cost, not the accuracy.
+  // Optional ∂ẋ/∂x at (t, x), column-major n_states × n_states, returning as rhs (>0: not
+  // usable, retry with a smaller step). It only shapes the Newton iteration: an approximation
+  // changes the cost and the step sequence, and every step still passes the error test.
   int (*jacobian)(double t, const double* x, double* J, void* context) = nullptr;
 };
 
