@@ -229,18 +229,25 @@ int main(int argc, char** argv) {
         },
         N / 4);
   }
-  // CVODE's Newton matrix: factor and one solve with the dense LU (sundials_kernels.hpp).
+  // CVODE's Newton matrix I − γJ of the closed loop at x (γ = 1e-4 s, a step's size): factor
+  // and one solve with the dense LU (sundials_kernels.hpp), its q rows eliminated as in
+  // simulate.
   {
     const int ns = e.n_states();
+    std::vector<double> J(static_cast<std::size_t>(ns) * ns);
+    sim::newton_jacobian(e, cws, 0.3, x.data(), J.data());
+    constexpr double gamma = 1e-4;
     SUNContext sunctx = nullptr;
     SUNContext_Create(nullptr, &sunctx);
     SUNMatrix A = SUNDenseMatrix(ns, ns, sunctx), A0 = SUNDenseMatrix(ns, ns, sunctx);
     sim::kernels::install_dense_matrix_ops(A0);  // as CVODE's matrices
     N_Vector b = N_VNew_Serial(ns, sunctx);
-    SUNLinearSolver LS = sim::kernels::dense_lu_solver(ns, sunctx);
+    SUNLinearSolver LS = sim::kernels::dense_lu_solver(ns, sunctx, e.dof());
     for (int i = 0; i < ns; ++i) {
       NV_Ith_S(b, i) = 1.0 + i;
-      for (int j = 0; j < ns; ++j) SM_ELEMENT_D(A0, i, j) = (i == j ? ns : 0.0) + 1.0 / (1 + i + j);
+      for (int j = 0; j < ns; ++j)
+        SM_ELEMENT_D(A0, i, j) =
+            (i == j ? 1.0 : 0.0) - gamma * J[static_cast<std::size_t>(j) * ns + i];
     }
     per_call["newton_matrix_lu_setup_solve"] = bench::median_ns_per_call(
         [&] {

@@ -237,7 +237,8 @@ OdeIntegrator::OdeIntegrator(const OdeSystem& system, const OdeOptions& options)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   if (system.n_states <= 0 || system.rhs == nullptr || system.n_roots < 0 ||
-      (system.n_roots > 0 && system.roots == nullptr))
+      (system.n_roots > 0 && system.roots == nullptr) || system.kinematic_rows < 0 ||
+      2 * system.kinematic_rows > system.n_states)
     throw std::invalid_argument("OdeIntegrator: inconsistent OdeSystem");
   if (!options.atol_per_state.empty() &&
       options.atol_per_state.size() != static_cast<size_t>(system.n_states))
@@ -253,7 +254,7 @@ OdeIntegrator::OdeIntegrator(const OdeSystem& system, const OdeOptions& options)
   m.y = N_VNew_Serial(n, m.ctx);
   m.dky = N_VNew_Serial(n, m.ctx);
   m.A = m.y ? SUNDenseMatrix(n, n, m.ctx) : nullptr;
-  m.LS = m.A ? kernels::dense_lu_solver(n, m.ctx) : nullptr;
+  m.LS = m.A ? kernels::dense_lu_solver(n, m.ctx, system.kinematic_rows) : nullptr;
   m.mem = m.LS ? CVodeCreate(options.method == OdeMethod::Bdf ? CV_BDF : CV_ADAMS, m.ctx) : nullptr;
   if (!m.mem || !m.dky) throw std::runtime_error("OdeIntegrator: SUNDIALS allocation failed");
   N_VConst(0.0, m.y);

@@ -50,6 +50,9 @@ struct OdeSystem {
   // usable, retry with a smaller step). It only shapes the Newton iteration: an approximation
   // changes the cost and the step sequence, and every step still passes the error test.
   int (*jacobian)(double t, const double* x, double* J, void* context) = nullptr;
+  // k > 0: the first k states are positions whose rates are the next k states (ẋ_i =
+  // x_{k+i}); the Newton solve then eliminates them (sundials_kernels.hpp, dense_lu_solver).
+  int kinematic_rows = 0;
 };
 
 // Counters accumulate across reinit() and are zeroed by reset(). rhs_evals excludes the RHS

@@ -134,6 +134,7 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
   system.rhs = closed_loop_rhs;
   system.roots = system.n_roots > 0 ? closed_loop_roots : nullptr;
   system.jacobian = closed_loop_jacobian;
+  system.kinematic_rows = e.dof();  // ẋ = (q̇, q̈, ż): the q rows are q̇
   OdeIntegrator integrator(system, e.ode);
   std::vector<double> x(e.n_states()), row, x_hold(e.n_states());
   initial_state(e, x.data());

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace rpbc::sim::kernels {
@@ -15,13 +17,70 @@ sunindextype length(N_Vector v) {
   return NV_LENGTH_S(v);
 }
 
-// Element-wise loops read every operand of element i before writing it, so any aliasing of
-// the output with an input (as CVODE does) is safe.
-void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
-  const double *xd = data(x), *yd = data(y);
-  double* zd = data(z);
-  for (sunindextype i = 0, n = length(x); i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
-}
+// The operations for a vector of N elements, N known at compile time (the closed loop has
+// 2n + m states, a few to a few dozen; the loops unroll and the stores need no aliasing checks),
+// or N = 0 for any length. Element-wise loops read every operand of element i before writing
+// it, so any aliasing of the output with an input (as CVODE does) is safe.
+template <int N>
+struct VectorOps {
+  static sunindextype size(N_Vector v) { return N > 0 ? N : length(v); }
+  static void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
+    const double *xd = data(x), *yd = data(y);
+    double* zd = data(z);
+    for (sunindextype i = 0, n = size(x); i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
+  }
+  static void scale(double c, N_Vector x, N_Vector z) {
+    const double* xd = data(x);
+    double* zd = data(z);
+    for (sunindextype i = 0, n = size(x); i < n; ++i) zd[i] = c * xd[i];
+  }
+  static double wsqrsum(N_Vector x, N_Vector w) {
+    const double *xd = data(x), *wd = data(w);
+    double sum = 0;
+    for (sunindextype i = 0, n = size(x); i < n; ++i) sum += (xd[i] * wd[i]) * (xd[i] * wd[i]);
+    return sum;
+  }
+  static double wrms_norm(N_Vector x, N_Vector w) {
+    return std::sqrt(wsqrsum(x, w) / static_cast<double>(size(x)));
+  }
+  // z = Σ c_k X_k, summed in k order for each element (z may be any X_k).
+  static int linear_combination(int nvec, double* c, N_Vector* X, N_Vector z) {
+    if (nvec < 1) return -1;
+    double* zd = data(z);
+    const sunindextype n = size(z);
+    if constexpr (N > 0) {
+      double s[N];
+      const double* x0 = data(X[0]);
+      for (sunindextype i = 0; i < N; ++i) s[i] = c[0] * x0[i];
+      for (int k = 1; k < nvec; ++k) {
+        const double* xk = data(X[k]);
+        const double ck = c[k];
+        for (sunindextype i = 0; i < N; ++i) s[i] += ck * xk[i];
+      }
+      std::copy(s, s + N, zd);
+    } else {
+      for (sunindextype i = 0; i < n; ++i) {
+        double s = c[0] * data(X[0])[i];
+        for (int k = 1; k < nvec; ++k) s += c[k] * data(X[k])[i];
+        zd[i] = s;
+      }
+    }
+    return 0;
+  }
+  // Z_k = a_k x + Y_k.
+  static int scale_add_multi(int nvec, double* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
+    if (nvec < 1) return -1;
+    const double* xd = data(x);
+    const sunindextype n = size(x);
+    for (int k = 0; k < nvec; ++k) {
+      const double* yd = data(Y[k]);
+      double* zd = data(Z[k]);
+      for (sunindextype i = 0; i < n; ++i) zd[i] = a[k] * xd[i] + yd[i];
+    }
+    return 0;
+  }
+};
+
 void constant(double c, N_Vector z) {
   std::fill(data(z), data(z) + length(z), c);
 }
@@ -34,11 +93,6 @@ void div(N_Vector x, N_Vector y, N_Vector z) {
   const double *xd = data(x), *yd = data(y);
   double* zd = data(z);
   for (sunindextype i = 0, n = length(x); i < n; ++i) zd[i] = xd[i] / yd[i];
-}
-void scale(double c, N_Vector x, N_Vector z) {
-  const double* xd = data(x);
-  double* zd = data(z);
-  for (sunindextype i = 0, n = length(x); i < n; ++i) zd[i] = c * xd[i];
 }
 void abs(N_Vector x, N_Vector z) {
   const double* xd = data(x);
@@ -55,44 +109,11 @@ void add_const(N_Vector x, double b, N_Vector z) {
   double* zd = data(z);
   for (sunindextype i = 0, n = length(x); i < n; ++i) zd[i] = xd[i] + b;
 }
-double wsqrsum(N_Vector x, N_Vector w) {
-  const double *xd = data(x), *wd = data(w);
-  double sum = 0;
-  for (sunindextype i = 0, n = length(x); i < n; ++i) sum += (xd[i] * wd[i]) * (xd[i] * wd[i]);
-  return sum;
-}
-double wrms_norm(N_Vector x, N_Vector w) {
-  return std::sqrt(wsqrsum(x, w) / static_cast<double>(length(x)));
-}
 double max_norm(N_Vector x) {
   const double* xd = data(x);
   double m = 0;
   for (sunindextype i = 0, n = length(x); i < n; ++i) m = std::max(m, std::abs(xd[i]));
   return m;
-}
-// z = Σ c_k X_k.
-int linear_combination(int nvec, double* c, N_Vector* X, N_Vector z) {
-  if (nvec < 1) return -1;
-  double* zd = data(z);
-  const sunindextype n = length(z);
-  for (sunindextype i = 0; i < n; ++i) {
-    double s = c[0] * data(X[0])[i];
-    for (int k = 1; k < nvec; ++k) s += c[k] * data(X[k])[i];
-    zd[i] = s;
-  }
-  return 0;
-}
-// Z_k = a_k x + Y_k.
-int scale_add_multi(int nvec, double* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
-  if (nvec < 1) return -1;
-  const double* xd = data(x);
-  const sunindextype n = length(x);
-  for (int k = 0; k < nvec; ++k) {
-    const double* yd = data(Y[k]);
-    double* zd = data(Z[k]);
-    for (sunindextype i = 0; i < n; ++i) zd[i] = a[k] * xd[i] + yd[i];
-  }
-  return 0;
 }
 
 // Dense matrices: column-major, contiguous (SM_DATA_D), leading dimension = rows.
@@ -117,37 +138,19 @@ SUNMatrix mat_clone(SUNMatrix A) {
   return B;
 }
 
-struct LuContent {
-  std::vector<sunindextype> pivots;
-  sunindextype last_flag = 0;
-};
-LuContent& lu(SUNLinearSolver S) {
-  return *static_cast<LuContent*>(S->content);
-}
-
-SUNLinearSolver_Type lu_type(SUNLinearSolver) {
-  return SUNLINEARSOLVER_DIRECT;
-}
-SUNLinearSolver_ID lu_id(SUNLinearSolver) {
-  return SUNLINEARSOLVER_CUSTOM;
-}
-int lu_initialize(SUNLinearSolver S) {
-  lu(S).last_flag = 0;
-  return SUNLS_SUCCESS;
-}
-// PA = LU in place (unit lower L below the diagonal), row interchanges in `pivots`.
-int lu_setup(SUNLinearSolver S, SUNMatrix A) {
-  LuContent& c = lu(S);
-  const sunindextype n = SM_ROWS_D(A);
-  double* a = SM_DATA_D(A);
+// PA = LU in place (unit lower L below the diagonal), row interchanges in `pivots`; N as in
+// VectorOps (0: the size from the matrix). The operations and their order do not depend on N.
+template <int N>
+int lu_factor(double* a, sunindextype n_any, sunindextype* pivots, sunindextype& last_flag) {
+  const sunindextype n = N > 0 ? N : n_any;
   for (sunindextype k = 0; k < n; ++k) {
     double* ck = a + k * n;
     sunindextype p = k;
     for (sunindextype i = k + 1; i < n; ++i)
       if (std::abs(ck[i]) > std::abs(ck[p])) p = i;
-    c.pivots[k] = p;
+    pivots[k] = p;
     if (ck[p] == 0) {
-      c.last_flag = k + 1;
+      last_flag = k + 1;
       return SUNLS_LUFACT_FAIL;  // recoverable: CVODE retries with a smaller step
     }
     if (p != k)
@@ -161,18 +164,15 @@ int lu_setup(SUNLinearSolver S, SUNMatrix A) {
         for (sunindextype i = k + 1; i < n; ++i) cj[i] -= akj * ck[i];
     }
   }
-  c.last_flag = 0;
+  last_flag = 0;
   return SUNLS_SUCCESS;
 }
-int lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, double) {
-  const LuContent& c = lu(S);
-  const sunindextype n = SM_ROWS_D(A);
-  const double* a = SM_DATA_D(A);
-  double* xd = data(x);
-  if (xd != data(b)) std::copy(data(b), data(b) + n, xd);
+template <int N>
+void lu_substitute(const double* a, sunindextype n_any, const sunindextype* pivots, double* xd) {
+  const sunindextype n = N > 0 ? N : n_any;
   // The row interchanges swapped whole rows, L's columns included: apply them all first.
   for (sunindextype k = 0; k < n; ++k)
-    if (c.pivots[k] != k) std::swap(xd[k], xd[c.pivots[k]]);
+    if (pivots[k] != k) std::swap(xd[k], xd[pivots[k]]);
   for (sunindextype k = 0; k < n; ++k) {
     const double* ck = a + k * n;
     for (sunindextype i = k + 1; i < n; ++i) xd[i] -= ck[i] * xd[k];
@@ -182,6 +182,132 @@ int lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, double) {
     xd[k] /= ck[k];
     for (sunindextype i = 0; i < k; ++i) xd[i] -= ck[i] * xd[k];
   }
+}
+
+// The sizes with compiled-in kernels: every closed loop of a chain of up to 16 joints with
+// its compensator states fits; longer vectors take the N = 0 versions.
+constexpr int kFixedSizes = 48;
+
+struct LuContent {
+  std::vector<sunindextype> pivots;
+  sunindextype last_flag = 0;
+  int (*factor)(double*, sunindextype, sunindextype*, sunindextype&) = nullptr;
+  void (*substitute)(const double*, sunindextype, const sunindextype*, double*) = nullptr;
+  // Elimination of the kinematic rows (see dense_lu_solver): k rows hinted, `eliminated`
+  // (0 or k) at the last setup; the column factors c, the block A_21 and the reduced matrix
+  // S = A_22 − A_21 C in LU form, with the kernels of its size.
+  sunindextype kinematic_rows = 0, eliminated = 0;
+  std::vector<double> c, A21, reduced, y;
+  std::vector<sunindextype> reduced_pivots;
+  int (*reduced_factor)(double*, sunindextype, sunindextype*, sunindextype&) = nullptr;
+  void (*reduced_substitute)(const double*, sunindextype, const sunindextype*, double*) = nullptr;
+};
+LuContent& lu(SUNLinearSolver S) {
+  return *static_cast<LuContent*>(S->content);
+}
+
+// Picks the instance of F for size n: F<n> for 1 ≤ n ≤ kFixedSizes, else F<0>.
+template <template <int> class Pick, int... I>
+auto pick_size(sunindextype n, std::integer_sequence<int, I...>) {
+  using Value = decltype(Pick<0>::value());
+  Value chosen = Pick<0>::value();
+  ((n == I + 1 ? (chosen = Pick<I + 1>::value(), 0) : 0), ...);
+  return chosen;
+}
+template <template <int> class Pick>
+auto pick_size(sunindextype n) {
+  return pick_size<Pick>(n, std::make_integer_sequence<int, kFixedSizes>{});
+}
+template <int N>
+struct PickFactor {
+  static auto value() { return &lu_factor<N>; }
+};
+template <int N>
+struct PickSubstitute {
+  static auto value() { return &lu_substitute<N>; }
+};
+struct VectorOpTable {
+  void (*linear_sum)(double, N_Vector, double, N_Vector, N_Vector);
+  void (*scale)(double, N_Vector, N_Vector);
+  double (*wrms_norm)(N_Vector, N_Vector);
+  double (*wsqrsum)(N_Vector, N_Vector);
+  int (*linear_combination)(int, double*, N_Vector*, N_Vector);
+  int (*scale_add_multi)(int, double*, N_Vector, N_Vector*, N_Vector*);
+};
+template <int N>
+struct PickVectorOps {
+  static VectorOpTable value() {
+    using V = VectorOps<N>;
+    return {V::linear_sum,         V::scale,          V::wrms_norm, V::wsqrsum,
+            V::linear_combination, V::scale_add_multi};
+  }
+};
+
+SUNLinearSolver_Type lu_type(SUNLinearSolver) {
+  return SUNLINEARSOLVER_DIRECT;
+}
+SUNLinearSolver_ID lu_id(SUNLinearSolver) {
+  return SUNLINEARSOLVER_CUSTOM;
+}
+int lu_initialize(SUNLinearSolver S) {
+  lu(S).last_flag = 0;
+  return SUNLS_SUCCESS;
+}
+// True when rows 0..k−1 of the N × N matrix a are those of ẋ_i = x_{k+i}'s Newton matrix:
+// 1 on the diagonal, c_i at column k + i, exact zeros elsewhere.
+bool has_kinematic_rows(const double* a, sunindextype N, sunindextype k) {
+  for (sunindextype i = 0; i < k; ++i)
+    for (sunindextype j = 0; j < N; ++j) {
+      const double v = a[j * N + i];
+      if (j == k + i) continue;
+      if (v != (j == i ? 1.0 : 0.0)) return false;
+    }
+  return true;
+}
+
+int lu_setup(SUNLinearSolver S, SUNMatrix A) {
+  LuContent& c = lu(S);
+  const sunindextype N = SM_ROWS_D(A), k = c.kinematic_rows;
+  if (N != static_cast<sunindextype>(c.pivots.size())) return SUNLS_ILL_INPUT;
+  double* a = SM_DATA_D(A);
+  c.eliminated = 0;
+  if (k == 0 || !has_kinematic_rows(a, N, k)) return c.factor(a, N, c.pivots.data(), c.last_flag);
+  // [[1, C, 0], [A_21, A_22]] x = b: x_1 = b_1 − C x_2 and (A_22 − A_21 C) x_2 = b_2 − A_21 b_1,
+  // C = diag(c_i) on the first k columns of the second block.
+  const sunindextype m = N - k;
+  for (sunindextype i = 0; i < k; ++i) c.c[i] = a[(k + i) * N + i];
+  for (sunindextype j = 0; j < k; ++j)
+    for (sunindextype r = 0; r < m; ++r) c.A21[j * m + r] = a[j * N + k + r];
+  for (sunindextype j = 0; j < m; ++j)
+    for (sunindextype r = 0; r < m; ++r) {
+      double v = a[(k + j) * N + k + r];
+      if (j < k) v -= c.A21[j * m + r] * c.c[j];
+      c.reduced[j * m + r] = v;
+    }
+  c.eliminated = k;
+  return c.reduced_factor(c.reduced.data(), m, c.reduced_pivots.data(), c.last_flag);
+}
+int lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, double) {
+  LuContent& c = lu(S);
+  const sunindextype N = SM_ROWS_D(A);
+  double* xd = data(x);
+  if (xd != data(b)) std::copy(data(b), data(b) + N, xd);
+  const sunindextype k = c.eliminated;
+  if (k == 0) {
+    c.substitute(SM_DATA_D(A), N, c.pivots.data(), xd);
+    return SUNLS_SUCCESS;
+  }
+  const sunindextype m = N - k;
+  double* y = c.y.data();
+  for (sunindextype r = 0; r < m; ++r) y[r] = xd[k + r];
+  for (sunindextype j = 0; j < k; ++j) {
+    const double bj = xd[j];
+    const double* col = c.A21.data() + j * m;
+    for (sunindextype r = 0; r < m; ++r) y[r] -= col[r] * bj;
+  }
+  c.reduced_substitute(c.reduced.data(), m, c.reduced_pivots.data(), y);
+  for (sunindextype r = 0; r < m; ++r) xd[k + r] = y[r];
+  for (sunindextype i = 0; i < k; ++i) xd[i] -= c.c[i] * y[i];
   return SUNLS_SUCCESS;
 }
 sunindextype lu_last_flag(SUNLinearSolver S) {
@@ -204,20 +330,22 @@ int lu_free(SUNLinearSolver S) {
 
 void install_vector_ops(N_Vector v) {
   N_Vector_Ops ops = v->ops;
-  ops->nvlinearsum = linear_sum;
+  // Clones share the length, so the ops of this length serve them too.
+  const VectorOpTable sized = pick_size<PickVectorOps>(length(v));
+  ops->nvlinearsum = sized.linear_sum;
   ops->nvconst = constant;
   ops->nvprod = prod;
   ops->nvdiv = div;
-  ops->nvscale = scale;
+  ops->nvscale = sized.scale;
   ops->nvabs = abs;
   ops->nvinv = inv;
   ops->nvaddconst = add_const;
-  ops->nvwrmsnorm = wrms_norm;
-  ops->nvwsqrsumlocal = wsqrsum;
+  ops->nvwrmsnorm = sized.wrms_norm;
+  ops->nvwsqrsumlocal = sized.wsqrsum;
   ops->nvmaxnorm = max_norm;
   ops->nvmaxnormlocal = max_norm;
-  ops->nvlinearcombination = linear_combination;
-  ops->nvscaleaddmulti = scale_add_multi;
+  ops->nvlinearcombination = sized.linear_combination;
+  ops->nvscaleaddmulti = sized.scale_add_multi;
 }
 
 void install_dense_matrix_ops(SUNMatrix A) {
@@ -227,10 +355,26 @@ void install_dense_matrix_ops(SUNMatrix A) {
   A->ops->clone = mat_clone;
 }
 
-SUNLinearSolver dense_lu_solver(sunindextype n, SUNContext ctx) {
+SUNLinearSolver dense_lu_solver(sunindextype n, SUNContext ctx, sunindextype kinematic_rows) {
+  if (kinematic_rows < 0 || 2 * kinematic_rows > n)
+    throw std::invalid_argument("dense_lu_solver: kinematic_rows must lie in [0, n/2]");
   SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
   if (!S) return nullptr;
-  S->content = new LuContent{std::vector<sunindextype>(static_cast<std::size_t>(n), 0), 0};
+  auto* c = new LuContent;
+  const auto size = [](sunindextype v) { return static_cast<std::size_t>(v); };
+  const sunindextype m = n - kinematic_rows;
+  c->pivots.assign(size(n), 0);
+  c->factor = pick_size<PickFactor>(n);
+  c->substitute = pick_size<PickSubstitute>(n);
+  c->kinematic_rows = kinematic_rows;
+  c->c.assign(size(kinematic_rows), 0.0);
+  c->A21.assign(size(m * kinematic_rows), 0.0);
+  c->reduced.assign(size(m * m), 0.0);
+  c->y.assign(size(m), 0.0);
+  c->reduced_pivots.assign(size(m), 0);
+  c->reduced_factor = pick_size<PickFactor>(m);
+  c->reduced_substitute = pick_size<PickSubstitute>(m);
+  S->content = c;
   S->ops->gettype = lu_type;
   S->ops->getid = lu_id;
   S->ops->initialize = lu_initialize;
@@ -240,6 +384,10 @@ SUNLinearSolver dense_lu_solver(sunindextype n, SUNContext ctx) {
   S->ops->space = lu_space;
   S->ops->free = lu_free;
   return S;
+}
+
+sunindextype dense_lu_eliminated_rows(SUNLinearSolver S) {
+  return lu(S).eliminated;
 }
 
 }  // namespace rpbc::sim::kernels
