@@ -3,7 +3,9 @@
 #include <Eigen/Eigenvalues>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
 #include <stdexcept>
+#include <vector>
 
 #include "model/dynamics.hpp"
 #include "model/kinematics.hpp"
@@ -100,6 +102,40 @@ TEST_CASE("base regressor reproduces the standard one", "[model]") {
     CHECK((Yb * theta - full).norm() <= 1e-10 * (1.0 + full.norm()));
     CHECK((Y * pi_equiv - full).norm() <= 1e-10 * (1.0 + full.norm()));
   });
+}
+
+TEST_CASE("base regressor rows from the forward pass equal the base regressor", "[model]") {
+  // Every shipped model, a planar one with Coulomb friction and springs, and an R-P-R arm.
+  std::vector<std::filesystem::path> files;
+  for (const char* name : test::kShippedModels) files.push_back(test::model_path(name));
+  files.push_back(test::source_path("tests/data/models/prosthesis_coulomb_stiff_springs.json"));
+  files.push_back(test::source_path("tests/data/models/spatial_rpr.json"));
+  RegressorMatrix Y, Yb, rows, body_rows;
+  for (const auto& file : files) {
+    const Model m = load_model_file(file);
+    const Parameterization params = make_parameterization(m);
+    Workspace ws(m);
+    std::mt19937_64 rng(17);
+    for (int s = 0; s < kStates; ++s) {
+      INFO(file.filename().string() << " state " << s);
+      const auto x = test::random_state(m, rng);
+      update_kinematics(m, ws, x.q);
+      base_regressor(m, params, ws, x.qd, x.v, x.a, Y, Yb);
+      reference_pass(m, ws, x.qd, x.v, x.a);
+      base_regressor_rows(m, params, ws, x.qd, /*joint_terms=*/true, rows);
+      base_regressor_rows(m, params, ws, x.qd, /*joint_terms=*/false, body_rows);
+      REQUIRE(rows.rows() == Yb.rows());
+      REQUIRE(rows.cols() == Yb.cols());
+      CHECK((rows - Yb).norm() <= 1e-10 * (1.0 + Yb.norm()));
+      for (int k = 0; k < params.base.size(); ++k) {
+        INFO("base column " << k);
+        if (params.layout.is_body_parameter(params.base.independent[k]))
+          CHECK((Yb.col(k) - body_rows.col(k)).norm() <= 1e-10 * (1.0 + Yb.norm()));
+        else
+          CHECK(body_rows.col(k).norm() == 0.0);  // the joint terms left out
+      }
+    }
+  }
 }
 
 TEST_CASE("M is symmetric positive definite", "[model]") {

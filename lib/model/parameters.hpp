@@ -37,7 +37,7 @@ struct ParameterLayout {
 };
 
 struct BaseParameters {
-  std::vector<int> independent;          // standard index of each base parameter's column
+  std::vector<int> independent;          // standard index of each base column, ascending
   Eigen::MatrixXd K;                     // n_base × n_standard: Θ_b = K·π
   std::vector<std::string> names;        // name of the independent standard parameter
   std::vector<std::string> expressions;  // e.g. "thigh.mx + 0.448*knee.m + 0.448*ankle.m"

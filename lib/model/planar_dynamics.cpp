@@ -1,6 +1,9 @@
 #include "model/planar_dynamics.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <stdexcept>
 
 #include "model/kinematics.hpp"
 
@@ -184,6 +187,20 @@ void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, Matri
   }
 }
 
+namespace {
+
+// Body i's planar gradient of ν·f_i (f_i the Slotine–Li body force) after reference_pass:
+// ν·(a×*f) = −(a×ν)·f turns the force's cross products onto ν.
+[[gnu::always_inline]] inline planar::Params body_force_gradient(const Workspace& ws, int i,
+                                                                 const planar::Vec3p& nu) {
+  const planar::Vec3p &V = ws.pV[i], &Vr = ws.pVr[i];
+  return planar::inertia_bilinear_gradient(nu, ws.pAr[i] + 0.5 * planar::cross_motion(V, Vr)) -
+         0.5 * planar::inertia_bilinear_gradient(planar::cross_motion(V, nu), Vr) -
+         0.5 * planar::inertia_bilinear_gradient(planar::cross_motion(Vr, nu), V);
+}
+
+}  // namespace
+
 void regressor_transpose_bodies(const Model& model, const ParameterLayout& layout, Workspace& ws,
                                 const VectorN& r, ParamVector& w) {
   const planar::Structure& ps = model.planar;
@@ -191,13 +208,34 @@ void regressor_transpose_bodies(const Model& model, const ParameterLayout& layou
   planar::Vec3p nu = planar::Vec3p::Zero();
   for (int i = 0; i < model.dof(); ++i) {
     nu = ws.pX[i].apply_motion(nu) + ps.S[i] * r[i];
-    const planar::Vec3p &V = ws.pV[i], &Vr = ws.pVr[i];
-    // As regressor_transpose_times: ν·f_i with ν·(a×*f) = −(a×ν)·f.
-    const planar::Params g =
-        planar::inertia_bilinear_gradient(nu, ws.pAr[i] + 0.5 * planar::cross_motion(V, Vr)) -
-        0.5 * planar::inertia_bilinear_gradient(planar::cross_motion(V, nu), Vr) -
-        0.5 * planar::inertia_bilinear_gradient(planar::cross_motion(Vr, nu), V);
-    ps.expand_gradient(i, g, w.data() + kParamsPerBody * i);
+    ps.expand_gradient(i, body_force_gradient(ws, i, nu), w.data() + kParamsPerBody * i);
+  }
+}
+
+void base_regressor_body_rows(const Model& model, const std::vector<int>& independent,
+                              Workspace& ws, RegressorMatrix& Y_base) {
+  const planar::Structure& ps = model.planar;
+  const int n = model.dof(), p = static_cast<int>(independent.size());
+  Y_base.setZero(n, p);
+  // Body i's columns: k in [first[i], first[i + 1]) (independent is ascending).
+  std::array<int, kMaxDof + 1> first{};
+  if (!std::is_sorted(independent.begin(), independent.end()))
+    throw std::logic_error("base_regressor_body_rows: base columns not in standard order");
+  for (int i = 0, k = 0; i <= n; ++i) {
+    while (k < p && independent[static_cast<std::size_t>(k)] < kParamsPerBody * i) ++k;
+    first[static_cast<std::size_t>(i)] = k;
+  }
+  // Row j is regressor_transpose_bodies of r = e_j: ν = 0 on the bodies before j, S_j at j.
+  for (int j = 0; j < n; ++j) {
+    planar::Vec3p nu = ps.S[j];
+    for (int i = j; i < n; ++i) {
+      if (i > j) nu = ws.pX[i].apply_motion(nu);
+      double standard_row[kParamsPerBody];
+      ps.expand_gradient(i, body_force_gradient(ws, i, nu), standard_row);
+      for (int k = first[static_cast<std::size_t>(i)]; k < first[static_cast<std::size_t>(i) + 1];
+           ++k)
+        Y_base(j, k) = standard_row[independent[static_cast<std::size_t>(k)] % kParamsPerBody];
+    }
   }
 }
 

@@ -30,5 +30,9 @@ void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, Matri
 void regressor_transpose_bodies(const Model& model, const ParameterLayout& layout, Workspace& ws,
                                 const VectorN& r, ParamVector& w);
 
+// The body columns of the base regressor Y_b after reference_pass, row j = the body part of
+// Yᵀe_j (standard index independent[k] → column k); the other columns are zero.
+void base_regressor_body_rows(const Model& model, const std::vector<int>& independent,
+                              Workspace& ws, RegressorMatrix& Y_base);
 }  // namespace planar_pass
 }  // namespace rpbc::model

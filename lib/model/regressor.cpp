@@ -88,6 +88,38 @@ void regressor_transpose_times(const Model& model, const ParameterLayout& layout
   }
 }
 
+void base_regressor_rows(const Model& model, const Parameterization& params, Workspace& ws,
+                         const VectorN& qd, bool joint_terms, RegressorMatrix& Y_base) {
+  const int n = model.dof(), p = params.base.size();
+  const ParameterLayout& layout = params.layout;
+  const auto& independent = params.base.independent;
+  if (model.planar.enabled) {
+    planar_pass::base_regressor_body_rows(model, independent, ws, Y_base);
+  } else {
+    Y_base.setZero(n, p);
+    VectorN unit = VectorN::Zero(n);
+    ParamVector row;
+    for (int j = 0; j < n; ++j) {
+      unit[j] = 1;
+      spatial_regressor_transpose_bodies(model, layout, ws, unit, row);
+      unit[j] = 0;
+      for (int k = 0; k < p; ++k)
+        if (layout.is_body_parameter(independent[k])) Y_base(j, k) = row[independent[k]];
+    }
+  }
+  if (!joint_terms) return;
+  for (int k = 0; k < p; ++k) {  // as standard_regressor's joint columns
+    const int standard = independent[k];
+    for (int i = 0; i < n; ++i) {
+      if (standard == layout.viscous_index[i]) Y_base(i, k) = qd[i];
+      if (standard == layout.coulomb_index[i])
+        Y_base(i, k) = std::tanh(qd[i] / model.friction[i].coulomb_velocity);
+      if (const int s = layout.spring_index[i]; s >= 0 && standard == s) Y_base(i, k) = ws.q[i];
+      if (const int s = layout.spring_index[i]; s >= 0 && standard == s + 1) Y_base(i, k) = -1.0;
+    }
+  }
+}
+
 void base_regressor(const Model& model, const Parameterization& params, Workspace& ws,
                     const VectorN& qd, const VectorN& v, const VectorN& a, RegressorMatrix& Y_std,
                     RegressorMatrix& Y_base) {

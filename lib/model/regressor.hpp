@@ -18,6 +18,13 @@ void standard_regressor(const Model& model, const ParameterLayout& layout, Works
 void regressor_transpose_times(const Model& model, const ParameterLayout& layout, Workspace& ws,
                                const VectorN& qd, const VectorN& r, ParamVector& w);
 
+// The base regressor Y_b(q, q̇, v, a) (n × base.size) after reference_pass for the same q̇, v,
+// a, row by row as Yᵀe_j without forming the standard one: on a planar chain row j visits only
+// the bodies from j on. joint_terms false leaves the friction and spring columns zero (the
+// regressor of M(q)·a + C(q, q̇)·v + g(q)'s rigid-body part alone).
+void base_regressor_rows(const Model& model, const Parameterization& params, Workspace& ws,
+                         const VectorN& qd, bool joint_terms, RegressorMatrix& Y_base);
+
 // Base regressor (n × base.size): the independent columns of the standard one.
 void base_regressor(const Model& model, const Parameterization& params, Workspace& ws,
                     const VectorN& qd, const VectorN& v, const VectorN& a, RegressorMatrix& Y_std,

@@ -55,8 +55,7 @@ struct ClosedLoopWorkspace {
     StateRows dT_e, dzdot, da, dr, du;
     MatrixN M_hat, robust_gain, robust_acceleration_gain;
     RegressorMatrix Y, W_a;  // rows of the base regressor Y and of Y_M(q, r)
-    ParamVector Y_row;
-    VectorN Yw, Wa_w, column, solved;
+    VectorN Yw, Wa_w, solved;
     Jacobian3 J_point, dF_dq, dF_dqd;  // a contact point's J, ∂F/∂q and ∂F/∂q̇
     std::array<Vec3, kMaxDof> axes;
     Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3 * kMaxDof, 1> xdot;

@@ -147,27 +147,11 @@ bool robust_term_jacobian(const Experiment& e, ClosedLoopWorkspace& ws) {
   if (!std::isfinite(gain)) return false;  // a tiny ε or ‖w‖: leave the term out of J
   // Rows of Y: Yᵀe_j from the law's own forward pass (redone: the plant's pass may reuse its
   // buffers); rows of Y_M(q, r) from the pass with (0, r).
-  s.Y.resize(n, p);
-  s.W_a.resize(n, p);
-  s.column.setZero(n);
-  for (int which = 0; which < 2; ++which) {
-    if (which == 0) {
-      model::reference_pass(e.model, mws, ws.qd, sig.v, sig.a);
-    } else {
-      s.solved.setZero(n);
-      model::reference_pass(e.model, mws, ws.qd, s.solved, sig.r, /*gravity=*/false);
-    }
-    RegressorMatrix& rows = which == 0 ? s.Y : s.W_a;
-    for (int j = 0; j < n; ++j) {
-      s.column[j] = 1;
-      model::regressor_transpose_times(e.model, layout, mws, ws.qd, s.column, s.Y_row);
-      s.column[j] = 0;
-      for (int b = 0; b < p; ++b) {
-        const int standard = independent[b];
-        rows(j, b) = which == 0 || layout.is_body_parameter(standard) ? s.Y_row[standard] : 0.0;
-      }
-    }
-  }
+  model::reference_pass(e.model, mws, ws.qd, sig.v, sig.a);
+  model::base_regressor_rows(e.model, e.params, mws, ws.qd, /*joint_terms=*/true, s.Y);
+  s.solved.setZero(n);
+  model::reference_pass(e.model, mws, ws.qd, s.solved, sig.r, /*gravity=*/false);
+  model::base_regressor_rows(e.model, e.params, mws, ws.qd, /*joint_terms=*/false, s.W_a);
   // Y G X for X = Yᵀ and X = W_aᵀ: gain (Y X − (Yŵ)(ŵᵀX)); ŵ = 0 inside the deadzone.
   s.Yw.setZero(n);
   s.Wa_w.setZero(n);
