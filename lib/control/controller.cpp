@@ -226,7 +226,7 @@ void evaluate_control_law(const model::Model& model, const model::Parameterizati
 }
 
 double lyapunov_function(const Controller& controller, const MatrixN& M, const ControlSignals& s) {
-  double V = 0.5 * s.r.dot(M * s.r);
+  double V = 0.5 * quadratic_form(M, s.r);
   const ControllerConfig& cfg = controller.config;
   for (int j = 0; j < static_cast<int>(controller.ic_slot.size()); ++j)
     if (controller.ic_slot[j] < 0)

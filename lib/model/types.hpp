@@ -25,4 +25,17 @@ using ParamVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxStandardPara
 using RegressorMatrix =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, kMaxStandardParams>;
 
+// xᵀ A x for a square A (kinetic energies ½q̇ᵀMq̇, the Lyapunov function's ½rᵀMr): a plain
+// loop, which at a few joints costs a fifth of Eigen's general matrix-vector product.
+inline double quadratic_form(const MatrixN& A, const VectorN& x) {
+  const Eigen::Index n = x.size();
+  double sum = 0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double column = 0;
+    for (Eigen::Index i = 0; i < n; ++i) column += A(i, j) * x[i];
+    sum += column * x[j];
+  }
+  return sum;
+}
+
 }  // namespace rpbc

@@ -108,7 +108,7 @@ void MetricsAccumulator::add_sample(const Experiment& e, const ClosedLoopWorkspa
   // (Cholesky succeeds) proves λ_min(M) > m, so the eigensolver runs only when it might not be.
   const MatrixN& M = ws.model_ws.M;
   partial_.max_kinetic_energy_J =
-      std::max(partial_.max_kinetic_energy_J, 0.5 * ws.qd.dot(M * ws.qd));
+      std::max(partial_.max_kinetic_energy_J, 0.5 * quadratic_form(M, ws.qd));
   if (!(std::isfinite(partial_.min_mass_matrix_eigenvalue) &&
         positive_definite_above(M, partial_.min_mass_matrix_eigenvalue))) {
     const Eigen::SelfAdjointEigenSolver<MatrixN> eig(M, Eigen::EigenvaluesOnly);

@@ -166,7 +166,7 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
     if (finite)
       for (int j = 0; j < e.dof(); ++j) ws.qdd[j] = xdot[e.dof() + j];
     const double V = control::lyapunov_function(e.controller, ws.model_ws.M, ws.signals);
-    const double kinetic = 0.5 * ws.qd.dot(ws.model_ws.M * ws.qd);
+    const double kinetic = 0.5 * quadratic_form(ws.model_ws.M, ws.qd);
     if (!(kinetic <= e.bounds.max_kinetic_energy_J) && energy_failure.empty()) {
       std::ostringstream os;
       os << "diverged: the plant's kinetic energy " << kinetic << " J exceeds "
