@@ -287,6 +287,20 @@ TEST_CASE("the same spec and seed give byte-identical summaries", "[sim]") {
   CHECK(s1 == s2);
 }
 
+TEST_CASE("every Newton-matrix setup of the closed loop eliminates its q rows", "[sim]") {
+  // simulate declares ẋ_q = q̇ (OdeSystem::kinematic_rows); the setups find the pattern under
+  // either Jacobian, contact on and off the belt included.
+  for (const char* jacobian : {"analytic", "difference_quotient"}) {
+    INFO(jacobian);
+    const auto spec =
+        paper("low", {"/duration_s=1.3", std::string("/integrator/newton_jacobian=") + jacobian});
+    const sim::RunResult r = sim::simulate(spec.experiment);
+    REQUIRE(r.ok);
+    CHECK(r.solver.linear_setups > 100);
+    CHECK(r.solver.linear_setups_eliminated == r.solver.linear_setups);
+  }
+}
+
 TEST_CASE("the output rate chooses where the trajectory is read, never the trajectory", "[sim]") {
   // Outputs are read from the solver's interpolating polynomial between its steps, with no
   // solver call of their own: at 1 kHz and at 250 Hz the solver takes the same steps, and the

@@ -382,3 +382,38 @@ TEST_CASE("ode: a restart continues from the given state with a fresh history, c
   ode.reset(0.0, &x0);
   CHECK(ode.statistics().restarts == 0);
 }
+
+TEST_CASE("ode: declared kinematic rows are eliminated and give the same solution", "[ode]") {
+  // Van der Pol as (x, v) with x' = v: the Newton matrix's first row is [1, −γ] under CVODE's
+  // difference quotient too (x' depends on v alone), so every setup takes the elimination.
+  OdeOptions opt;
+  opt.rtol = 1e-8;
+  opt.atol = 1e-10;
+  OdeSystem declared = make_system(2, vdp_rhs);
+  declared.kinematic_rows = 1;
+  OdeIntegrator eliminating(declared, opt), whole(make_system(2, vdp_rhs), opt);
+  const double x0[2] = {2.0, 0.0};
+  eliminating.reset(0.0, x0);
+  whole.reset(0.0, x0);
+  REQUIRE(eliminating.advance(20.0).status == AdvanceStatus::Reached);
+  REQUIRE(whole.advance(20.0).status == AdvanceStatus::Reached);
+  const OdeStatistics& s = eliminating.statistics();
+  CHECK(s.linear_setups > 10);
+  CHECK(s.linear_setups_eliminated == s.linear_setups);
+  CHECK(whole.statistics().linear_setups_eliminated == 0);
+  // Both solve the same Newton systems to rounding: the trajectories agree to the tolerance.
+  for (int i = 0; i < 2; ++i)
+    CHECK(std::abs(eliminating.state()[i] - whole.state()[i]) <=
+          1e-5 * (1.0 + std::abs(whole.state()[i])));
+  // reset() starts the count afresh.
+  eliminating.reset(0.0, x0);
+  CHECK(eliminating.statistics().linear_setups_eliminated == 0);
+}
+
+TEST_CASE("ode: kinematic rows must lie in [0, n/2]", "[ode]") {
+  for (int k : {-1, 2}) {
+    OdeSystem sys = make_system(3, vdp_rhs);
+    sys.kinematic_rows = k;
+    CHECK_THROWS_AS(OdeIntegrator(sys, OdeOptions{}), std::invalid_argument);
+  }
+}

@@ -4,6 +4,7 @@
 // eliminates.
 #include <Eigen/Dense>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -47,7 +48,8 @@ Eigen::MatrixXd kinematic_newton_matrix(std::mt19937& rng, int n, int k, double 
   return Eigen::MatrixXd::Identity(n, n) - gamma * J;
 }
 
-// x from the kernels' solver for A x = b, and the rows its setup eliminated.
+// x from the kernels' solver for A x = b, and the rows its setup eliminated. CVODE solves into
+// another vector than b (cvLsSolve's x); both that and the in-place solve are checked to agree.
 Eigen::VectorXd kernel_solve(const Context& c, const Eigen::MatrixXd& A_in,
                              const Eigen::VectorXd& b_in, int kinematic_rows, long& eliminated) {
   const auto n = static_cast<sunindextype>(A_in.rows());
@@ -55,17 +57,22 @@ Eigen::VectorXd kernel_solve(const Context& c, const Eigen::MatrixXd& A_in,
   kernels::install_dense_matrix_ops(A);
   for (sunindextype i = 0; i < n; ++i)
     for (sunindextype j = 0; j < n; ++j) SM_ELEMENT_D(A, i, j) = A_in(i, j);
-  N_Vector b = N_VNew_Serial(n, c.ctx);
+  N_Vector b = N_VNew_Serial(n, c.ctx), x = N_VNew_Serial(n, c.ctx);
   std::copy(b_in.data(), b_in.data() + n, NV_DATA_S(b));
+  N_VConst(NAN, x);
   SUNLinearSolver LS = kernels::dense_lu_solver(n, c.ctx, kinematic_rows);
   REQUIRE(SUNLinSolSetup(LS, A) == SUNLS_SUCCESS);
   eliminated = kernels::dense_lu_eliminated_rows(LS);
-  REQUIRE(SUNLinSolSolve(LS, A, b, b, 0.0) == SUNLS_SUCCESS);  // in place, as CVODE calls it
-  Eigen::VectorXd x = Eigen::Map<Eigen::VectorXd>(NV_DATA_S(b), n);
+  REQUIRE(SUNLinSolSolve(LS, A, x, b, 0.0) == SUNLS_SUCCESS);
+  for (sunindextype i = 0; i < n; ++i) REQUIRE(NV_Ith_S(b, i) == b_in[i]);  // b untouched
+  REQUIRE(SUNLinSolSolve(LS, A, b, b, 0.0) == SUNLS_SUCCESS);               // in place
+  Eigen::VectorXd solution = Eigen::Map<Eigen::VectorXd>(NV_DATA_S(x), n);
+  for (sunindextype i = 0; i < n; ++i) CHECK(NV_Ith_S(b, i) == solution[i]);
   SUNLinSolFree(LS);
+  N_VDestroy(x);
   N_VDestroy(b);
   SUNMatDestroy(A);
-  return x;
+  return solution;
 }
 
 }  // namespace
@@ -83,6 +90,9 @@ TEST_CASE("the vector kernels equal plain loops for every size and aliasing", "[
     N_VLinearSum(2.0, x, 1.0, y, y);  // z = y
     for (int i = 0; i < n; ++i) CHECK(values_of(y)[i] == 2.0 * xv[i] + yv[i]);
     std::copy(yv.begin(), yv.end(), NV_DATA_S(y));
+    N_VLinearSum(2.0, x, 1.0, y, x);  // z = x
+    for (int i = 0; i < n; ++i) CHECK(values_of(x)[i] == 2.0 * xv[i] + yv[i]);
+    std::copy(xv.begin(), xv.end(), NV_DATA_S(x));
     N_VScale(-1.5, x, z);
     for (int i = 0; i < n; ++i) CHECK(values_of(z)[i] == -1.5 * xv[i]);
     double sum = 0;
@@ -99,12 +109,21 @@ TEST_CASE("the vector kernels equal plain loops for every size and aliasing", "[
     N_Vector Xa[3] = {xa, ya, wa};
     REQUIRE(N_VLinearCombination(3, coeff, Xa, ya) == 0);  // z = X_1
     CHECK(values_of(ya) == expected);
+    std::copy(yv.begin(), yv.end(), NV_DATA_S(ya));
+    REQUIRE(N_VLinearCombination(3, coeff, Xa, xa) == 0);  // z = X_0
+    CHECK(values_of(xa) == expected);
+    std::copy(xv.begin(), xv.end(), NV_DATA_S(xa));
     N_Vector Y[2] = {y, w}, Z[2] = {z, xa};
     double a[2] = {2.0, -1.0};
     REQUIRE(N_VScaleAddMulti(2, a, x, Y, Z) == 0);
     for (int i = 0; i < n; ++i) {
       CHECK(values_of(z)[i] == 2.0 * xv[i] + yv[i]);
       CHECK(values_of(xa)[i] == -1.0 * xv[i] + wv[i]);
+    }
+    REQUIRE(N_VScaleAddMulti(2, a, x, Y, Y) == 0);  // Z_k = Y_k, as CVODE updates its history
+    for (int i = 0; i < n; ++i) {
+      CHECK(values_of(y)[i] == 2.0 * xv[i] + yv[i]);
+      CHECK(values_of(w)[i] == -1.0 * xv[i] + wv[i]);
     }
     for (N_Vector v : {x, y, w, z, xa, ya, wa}) N_VDestroy(v);
   }
@@ -128,6 +147,31 @@ TEST_CASE("the dense LU solves whole matrices as Eigen's does", "[sim][kernels]"
     INFO("condition ~ " << cond);
     CHECK((x - x_ref).norm() <= 1e-13 * cond * x_ref.norm());
     CHECK((A * x - b).norm() <= 1e-12 * A.norm() * x.norm());
+  }
+}
+
+TEST_CASE("the dense LU pivots on a tiny leading entry", "[sim][kernels]") {
+  // Without row interchanges a pivot of 1e-14 would cost about 14 digits.
+  Context c;
+  for (int k : {0, 1}) {  // the whole 4 × 4 matrix; the 3 × 3 Schur complement after one row
+    INFO("kinematic rows " << k);
+    Eigen::MatrixXd A(4, 4);
+    if (k == 0) {
+      A << 1e-14, 0.7, 0, 0,  //
+          1, 1e-3, 1, 2,      //
+          0, 1, 1, 3,         //
+          0, 2, 5, 1;
+    } else {
+      A << 1, 0.5, 0, 0,   //
+          0, 1e-14, 1, 2,  //
+          0, 1, 1, 3,      //
+          0, 2, 5, 1;
+    }
+    const Eigen::VectorXd b = Eigen::Vector4d(1, 2, 3, 4);
+    long eliminated = -1;
+    const Eigen::VectorXd x = kernel_solve(c, A, b, k, eliminated);
+    CHECK(eliminated == k);
+    CHECK((A * x - b).norm() <= 1e-14 * A.norm() * x.norm());
   }
 }
 
@@ -165,6 +209,9 @@ TEST_CASE("a matrix without the kinematic rows is factored whole", "[sim][kernel
   SECTION("a diagonal entry other than 1") {
     A(3, 3) = 1 + 1e-15;
   }
+  SECTION("an entry left of the diagonal") {
+    A(2, 0) = 1e-9;
+  }
   const Eigen::VectorXd b = Eigen::VectorXd::Random(n);
   long eliminated = -1;
   const Eigen::VectorXd x = kernel_solve(c, A, b, k, eliminated);
@@ -183,7 +230,8 @@ TEST_CASE("the dense LU reports a singular matrix and bad hints", "[sim][kernels
       for (int j = 0; j < n; ++j) SM_ELEMENT_D(A, n - 1, j) = 0;  // a zero row
       SUNLinearSolver LS = kernels::dense_lu_solver(n, c.ctx, k);
       CHECK(SUNLinSolSetup(LS, A) == SUNLS_LUFACT_FAIL);
-      CHECK(SUNLinSolLastFlag(LS) > 0);
+      CHECK(kernels::dense_lu_eliminated_rows(LS) == k);
+      CHECK(SUNLinSolLastFlag(LS) == n);  // the zero pivot's column (1-based) in the whole matrix
       SUNLinSolFree(LS);
       SUNMatDestroy(A);
     }

@@ -46,42 +46,35 @@ class MassMatrixFactor {
 
   // x = M⁻¹ b by forward and back substitution (x may alias b).
   void solve(const VectorN& b, VectorN& x) const {
-    const int n = static_cast<int>(L_.rows());
     x = b;
-    for (int i = 0; i < n; ++i) {
-      double s = x[i];
-      for (int k = 0; k < i; ++k) s -= L_(i, k) * x[k];
-      x[i] = s * inv_diag_[i];
-    }
-    for (int i = n - 1; i >= 0; --i) {
-      double s = x[i];
-      for (int k = i + 1; k < n; ++k) s -= L_(k, i) * x[k];
-      x[i] = s * inv_diag_[i];
-    }
+    substitute(x.data());
   }
 
   // B = M⁻¹ B for `cols` columns stored column-major with leading dimension n, in place.
   void solve_columns(double* B, int cols) const {
-    const int n = static_cast<int>(L_.rows());
-    const double* L = L_.data();  // column-major, leading dimension n
-    for (int c = 0; c < cols; ++c) {
-      double* x = B + static_cast<std::ptrdiff_t>(c) * n;
-      for (int i = 0; i < n; ++i) {
-        double s = x[i];
-        for (int k = 0; k < i; ++k) s -= L[i + k * n] * x[k];
-        x[i] = s * inv_diag_[i];
-      }
-      for (int i = n - 1; i >= 0; --i) {
-        double s = x[i];
-        for (int k = i + 1; k < n; ++k) s -= L[k + i * n] * x[k];
-        x[i] = s * inv_diag_[i];
-      }
-    }
+    const auto n = static_cast<std::ptrdiff_t>(L_.rows());
+    for (int c = 0; c < cols; ++c) substitute(B + c * n);
   }
 
   const MatrixN& lower() const { return L_; }
 
  private:
+  // x = M⁻¹ x: L y = x, then Lᵀ x = y.
+  void substitute(double* x) const {
+    const int n = static_cast<int>(L_.rows());
+    const double* L = L_.data();  // column-major, leading dimension n
+    for (int i = 0; i < n; ++i) {
+      double s = x[i];
+      for (int k = 0; k < i; ++k) s -= L[i + k * n] * x[k];
+      x[i] = s * inv_diag_[i];
+    }
+    for (int i = n - 1; i >= 0; --i) {
+      double s = x[i];
+      for (int k = i + 1; k < n; ++k) s -= L[k + i * n] * x[k];
+      x[i] = s * inv_diag_[i];
+    }
+  }
+
   MatrixN L_;
   VectorN inv_diag_;
   bool ok_ = false;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <stdexcept>
 
 #include "model/kinematics.hpp"
 
@@ -217,13 +216,19 @@ void base_regressor_body_rows(const Model& model, const std::vector<int>& indepe
   const planar::Structure& ps = model.planar;
   const int n = model.dof(), p = static_cast<int>(independent.size());
   Y_base.setZero(n, p);
-  // Body i's columns: k in [first[i], first[i + 1]) (independent is ascending).
-  std::array<int, kMaxDof + 1> first{};
-  if (!std::is_sorted(independent.begin(), independent.end()))
-    throw std::logic_error("base_regressor_body_rows: base columns not in standard order");
-  for (int i = 0, k = 0; i <= n; ++i) {
+  // Body i's columns lie in k ∈ [first[i], last[i]): its own range when independent is
+  // ascending (identify_base_parameters keeps columns in order), else every k, each checked.
+  std::array<int, kMaxDof> first{}, last{};
+  const bool ascending = std::is_sorted(independent.begin(), independent.end());
+  for (int i = 0, k = 0; i < n; ++i) {
+    if (!ascending) {
+      first[static_cast<std::size_t>(i)] = 0, last[static_cast<std::size_t>(i)] = p;
+      continue;
+    }
     while (k < p && independent[static_cast<std::size_t>(k)] < kParamsPerBody * i) ++k;
     first[static_cast<std::size_t>(i)] = k;
+    while (k < p && independent[static_cast<std::size_t>(k)] < kParamsPerBody * (i + 1)) ++k;
+    last[static_cast<std::size_t>(i)] = k;
   }
   // Row j is regressor_transpose_bodies of r = e_j: ν = 0 on the bodies before j, S_j at j.
   for (int j = 0; j < n; ++j) {
@@ -232,9 +237,10 @@ void base_regressor_body_rows(const Model& model, const std::vector<int>& indepe
       if (i > j) nu = ws.pX[i].apply_motion(nu);
       double standard_row[kParamsPerBody];
       ps.expand_gradient(i, body_force_gradient(ws, i, nu), standard_row);
-      for (int k = first[static_cast<std::size_t>(i)]; k < first[static_cast<std::size_t>(i) + 1];
-           ++k)
-        Y_base(j, k) = standard_row[independent[static_cast<std::size_t>(k)] % kParamsPerBody];
+      for (int k = first[static_cast<std::size_t>(i)]; k < last[static_cast<std::size_t>(i)]; ++k) {
+        const int standard = independent[static_cast<std::size_t>(k)];
+        if (standard / kParamsPerBody == i) Y_base(j, k) = standard_row[standard % kParamsPerBody];
+      }
     }
   }
 }

@@ -13,15 +13,19 @@ namespace {
 
 using Scratch = ClosedLoopWorkspace::JacobianScratch;
 
+// d/dq̇ tanh(q̇ / v_c) = 1 / (v_c cosh²(q̇ / v_c)): the denominator, for joint i.
+double coulomb_slope_denominator(const model::Model& model, int i, double qd_i) {
+  const double v_c = model.friction[i].coulomb_velocity, c = std::cosh(qd_i / v_c);
+  return v_c * c * c;
+}
+
 // d/dq̇ of R(q̇) = f_v q̇ + f_c tanh(q̇ / v_c), and the spring's d/dq of k_s q, for joint i.
 double friction_slope(const model::Model& model, const model::ParameterLayout& layout,
                       const ParamVector& pi, int i, double qd_i) {
   double slope = 0;
   if (layout.viscous_index[i] >= 0) slope += pi[layout.viscous_index[i]];
-  if (layout.coulomb_index[i] >= 0) {
-    const double v_c = model.friction[i].coulomb_velocity, c = std::cosh(qd_i / v_c);
-    slope += pi[layout.coulomb_index[i]] / (v_c * c * c);
-  }
+  if (layout.coulomb_index[i] >= 0)
+    slope += pi[layout.coulomb_index[i]] / coulomb_slope_denominator(model, i, qd_i);
   return slope;
 }
 double spring_slope(const model::ParameterLayout& layout, const ParamVector& pi, int i) {
@@ -183,8 +187,7 @@ bool robust_term_jacobian(const Experiment& e, ClosedLoopWorkspace& ws) {
       if (standard == layout.viscous_index[i]) {
         column = n + i, dw = sig.r[i];
       } else if (standard == layout.coulomb_index[i]) {
-        const double v_c = e.model.friction[i].coulomb_velocity, c = std::cosh(ws.qd[i] / v_c);
-        column = n + i, dw = sig.r[i] / (v_c * c * c);
+        column = n + i, dw = sig.r[i] / coulomb_slope_denominator(e.model, i, ws.qd[i]);
       } else if (standard == layout.spring_index[i]) {
         column = i, dw = sig.r[i];
       }

@@ -28,8 +28,9 @@ struct OdeIntegrator::Impl {
   void* mem = nullptr;
   double t = 0;
   std::vector<int> root_dirs;
-  OdeStatistics base;           // totals of the CVODE segments before the last (re)init
-  mutable OdeStatistics stats;  // base + the current segment, refreshed by statistics()
+  OdeStatistics base;            // totals of the CVODE segments before the last (re)init
+  long eliminated_at_reset = 0;  // the LU's count of eliminating setups at the last reset()
+  mutable OdeStatistics stats;   // base + the current segment, refreshed by statistics()
   // Diagnostics for the current advance(); only written on failure paths.
   std::string last_message;
   bool nonfinite_seen = false, rhs_failed_seen = false, jacobian_nonfinite_seen = false;
@@ -313,6 +314,7 @@ void OdeIntegrator::reset(double t0, const double* x0) {
   m.check(CVodeReInit(m.mem, t0, m.y), "CVodeReInit");
   m.t = t0;
   m.base = OdeStatistics{};
+  m.eliminated_at_reset = kernels::dense_lu_eliminated_setups(m.LS);
   m.nonfinite_retries = 0;
   m.pending_output = NAN;
   std::fill(m.root_dirs.begin(), m.root_dirs.end(), 0);
@@ -431,6 +433,8 @@ const OdeStatistics& OdeIntegrator::statistics() const {
   const OdeStatistics seg = m.segment();
   m.stats = m.base;
   Impl::add(m.stats, seg);
+  m.stats.linear_setups_eliminated =
+      kernels::dense_lu_eliminated_setups(m.LS) - m.eliminated_at_reset;
   m.stats.last_step = seg.last_step;
   m.stats.current_time = seg.current_time;
   return m.stats;

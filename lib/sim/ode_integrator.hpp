@@ -68,7 +68,10 @@ struct OdeStatistics {
   long nonlinear_convergence_failures = 0;
   long root_evals = 0;
   long reinits = 0;
-  long restarts = 0;        // restart() calls: fresh starts after a failed step
+  long restarts = 0;  // restart() calls: fresh starts after a failed step
+  // Linear setups that eliminated the kinematic rows (OdeSystem::kinematic_rows; not in the
+  // reports: a check that the declared structure is found).
+  long linear_setups_eliminated = 0;
   double last_step = 0;     // last step size actually taken
   double current_time = 0;  // CVODE's internal time (may lie past the last output time)
 };

@@ -197,6 +197,7 @@ struct LuContent {
   // (0 or k) at the last setup; the column factors c, the block A_21 and the reduced matrix
   // S = A_22 − A_21 C in LU form, with the kernels of its size.
   sunindextype kinematic_rows = 0, eliminated = 0;
+  long eliminated_setups = 0;  // setups that took the elimination
   std::vector<double> c, A21, reduced, y;
   std::vector<sunindextype> reduced_pivots;
   int (*reduced_factor)(double*, sunindextype, sunindextype*, sunindextype&) = nullptr;
@@ -268,12 +269,16 @@ bool has_kinematic_rows(const double* a, sunindextype N, sunindextype k) {
 int lu_setup(SUNLinearSolver S, SUNMatrix A) {
   LuContent& c = lu(S);
   const sunindextype N = SM_ROWS_D(A), k = c.kinematic_rows;
-  if (N != static_cast<sunindextype>(c.pivots.size())) return SUNLS_ILL_INPUT;
-  double* a = SM_DATA_D(A);
   c.eliminated = 0;
+  if (N != static_cast<sunindextype>(c.pivots.size())) {
+    c.last_flag = 0;
+    return SUNLS_ILL_INPUT;
+  }
+  double* a = SM_DATA_D(A);
   if (k == 0 || !has_kinematic_rows(a, N, k)) return c.factor(a, N, c.pivots.data(), c.last_flag);
   // [[1, C, 0], [A_21, A_22]] x = b: x_1 = b_1 − C x_2 and (A_22 − A_21 C) x_2 = b_2 − A_21 b_1,
-  // C = diag(c_i) on the first k columns of the second block.
+  // C = diag(c_i) on the first k columns of the second block. The unit diagonal is the pivot
+  // of the first block; partial pivoting applies within the Schur complement.
   const sunindextype m = N - k;
   for (sunindextype i = 0; i < k; ++i) c.c[i] = a[(k + i) * N + i];
   for (sunindextype j = 0; j < k; ++j)
@@ -285,7 +290,10 @@ int lu_setup(SUNLinearSolver S, SUNMatrix A) {
       c.reduced[j * m + r] = v;
     }
   c.eliminated = k;
-  return c.reduced_factor(c.reduced.data(), m, c.reduced_pivots.data(), c.last_flag);
+  ++c.eliminated_setups;
+  const int flag = c.reduced_factor(c.reduced.data(), m, c.reduced_pivots.data(), c.last_flag);
+  if (c.last_flag > 0) c.last_flag += k;  // the zero pivot's column in the whole matrix
+  return flag;
 }
 int lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, double) {
   LuContent& c = lu(S);
@@ -314,8 +322,9 @@ sunindextype lu_last_flag(SUNLinearSolver S) {
   return lu(S).last_flag;
 }
 int lu_space(SUNLinearSolver S, long* real_words, long* int_words) {
-  *real_words = 0;
-  *int_words = static_cast<long>(lu(S).pivots.size());
+  const LuContent& c = lu(S);
+  *real_words = static_cast<long>(c.c.size() + c.A21.size() + c.reduced.size() + c.y.size());
+  *int_words = static_cast<long>(c.pivots.size() + c.reduced_pivots.size());
   return SUNLS_SUCCESS;
 }
 int lu_free(SUNLinearSolver S) {
@@ -388,6 +397,9 @@ SUNLinearSolver dense_lu_solver(sunindextype n, SUNContext ctx, sunindextype kin
 
 sunindextype dense_lu_eliminated_rows(SUNLinearSolver S) {
   return lu(S).eliminated;
+}
+long dense_lu_eliminated_setups(SUNLinearSolver S) {
+  return lu(S).eliminated_setups;
 }
 
 }  // namespace rpbc::sim::kernels

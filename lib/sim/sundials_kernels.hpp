@@ -16,12 +16,15 @@ void install_dense_matrix_ops(SUNMatrix A);
 // A dense LU linear solver with partial pivoting, in place on a SUNDenseMatrix; nullptr when
 // SUNDIALS cannot allocate. kinematic_rows = k > 0 states that the first k states are
 // positions whose derivatives are the next k states (ẋ_i = x_{k+i}, a mechanical system's
-// q̇ = q̇): then the Newton matrix I − γJ has rows [1, −γ, 0] there, and each setup that finds
-// them exactly eliminates them, factoring the (n − k) × (n − k) Schur complement instead of
-// the whole matrix (any other matrix is factored whole). std::invalid_argument unless
-// 0 ≤ 2k ≤ n.
+// q̇ = q̇): the Newton matrix I − γJ then has rows [1, c_i, 0] there, with an exact 1 and exact
+// zeros (c_i = −γ under an exact Jacobian, −γ times a difference quotient's ≈ 1 otherwise).
+// Each setup that finds that pattern exactly eliminates the rows on their unit diagonal and
+// factors the (n − k) × (n − k) Schur complement with partial pivoting, reading c_i from the
+// matrix; any other matrix is factored whole. std::invalid_argument unless 0 ≤ 2k ≤ n.
 SUNLinearSolver dense_lu_solver(sunindextype n, SUNContext ctx, sunindextype kinematic_rows = 0);
 // The rows the last setup eliminated: k, or 0 when it factored the whole matrix.
 sunindextype dense_lu_eliminated_rows(SUNLinearSolver S);
+// How many setups so far took the elimination.
+long dense_lu_eliminated_setups(SUNLinearSolver S);
 
 }  // namespace rpbc::sim::kernels
