@@ -216,19 +216,15 @@ void base_regressor_body_rows(const Model& model, const std::vector<int>& indepe
   const planar::Structure& ps = model.planar;
   const int n = model.dof(), p = static_cast<int>(independent.size());
   Y_base.setZero(n, p);
-  // Body i's columns lie in k ∈ [first[i], last[i]): its own range when independent is
-  // ascending (identify_base_parameters keeps columns in order), else every k, each checked.
-  std::array<int, kMaxDof> first{}, last{};
-  const bool ascending = std::is_sorted(independent.begin(), independent.end());
-  for (int i = 0, k = 0; i < n; ++i) {
-    if (!ascending) {
-      first[static_cast<std::size_t>(i)] = 0, last[static_cast<std::size_t>(i)] = p;
-      continue;
-    }
-    while (k < p && independent[static_cast<std::size_t>(k)] < kParamsPerBody * i) ++k;
-    first[static_cast<std::size_t>(i)] = k;
-    while (k < p && independent[static_cast<std::size_t>(k)] < kParamsPerBody * (i + 1)) ++k;
-    last[static_cast<std::size_t>(i)] = k;
+  // Body i's columns lie in k ∈ [first[i], last[i]) (one contiguous range, since
+  // identify_base_parameters keeps columns in order; each k is checked all the same).
+  std::array<int, kMaxDof> first, last;
+  first.fill(p), last.fill(0);
+  for (int k = 0; k < p; ++k) {
+    const int body = independent[static_cast<std::size_t>(k)] / kParamsPerBody;
+    if (body >= n) continue;  // friction and spring columns
+    first[static_cast<std::size_t>(body)] = std::min(first[static_cast<std::size_t>(body)], k);
+    last[static_cast<std::size_t>(body)] = k + 1;
   }
   // Row j is regressor_transpose_bodies of r = e_j: ν = 0 on the bodies before j, S_j at j.
   for (int j = 0; j < n; ++j) {

@@ -188,20 +188,23 @@ void lu_substitute(const double* a, sunindextype n_any, const sunindextype* pivo
 // its compensator states fits; longer vectors take the N = 0 versions.
 constexpr int kFixedSizes = 48;
 
-struct LuContent {
+// One LU factorization of size n: its row interchanges and the kernels of that size.
+struct Factorization {
   std::vector<sunindextype> pivots;
-  sunindextype last_flag = 0;
   int (*factor)(double*, sunindextype, sunindextype*, sunindextype&) = nullptr;
   void (*substitute)(const double*, sunindextype, const sunindextype*, double*) = nullptr;
+};
+
+struct LuContent {
+  Factorization whole;
+  sunindextype last_flag = 0;
   // Elimination of the kinematic rows (see dense_lu_solver): k rows hinted, `eliminated`
   // (0 or k) at the last setup; the column factors c, the block A_21 and the reduced matrix
-  // S = A_22 − A_21 C in LU form, with the kernels of its size.
+  // S = A_22 − A_21 C in LU form.
   sunindextype kinematic_rows = 0, eliminated = 0;
   long eliminated_setups = 0;  // setups that took the elimination
   std::vector<double> c, A21, reduced, y;
-  std::vector<sunindextype> reduced_pivots;
-  int (*reduced_factor)(double*, sunindextype, sunindextype*, sunindextype&) = nullptr;
-  void (*reduced_substitute)(const double*, sunindextype, const sunindextype*, double*) = nullptr;
+  Factorization schur;
 };
 LuContent& lu(SUNLinearSolver S) {
   return *static_cast<LuContent*>(S->content);
@@ -227,6 +230,10 @@ template <int N>
 struct PickSubstitute {
   static auto value() { return &lu_substitute<N>; }
 };
+Factorization make_factorization(sunindextype n) {
+  return {std::vector<sunindextype>(static_cast<std::size_t>(n), 0), pick_size<PickFactor>(n),
+          pick_size<PickSubstitute>(n)};
+}
 struct VectorOpTable {
   void (*linear_sum)(double, N_Vector, double, N_Vector, N_Vector);
   void (*scale)(double, N_Vector, N_Vector);
@@ -270,12 +277,13 @@ int lu_setup(SUNLinearSolver S, SUNMatrix A) {
   LuContent& c = lu(S);
   const sunindextype N = SM_ROWS_D(A), k = c.kinematic_rows;
   c.eliminated = 0;
-  if (N != static_cast<sunindextype>(c.pivots.size())) {
+  if (N != static_cast<sunindextype>(c.whole.pivots.size())) {
     c.last_flag = 0;
     return SUNLS_ILL_INPUT;
   }
   double* a = SM_DATA_D(A);
-  if (k == 0 || !has_kinematic_rows(a, N, k)) return c.factor(a, N, c.pivots.data(), c.last_flag);
+  if (k == 0 || !has_kinematic_rows(a, N, k))
+    return c.whole.factor(a, N, c.whole.pivots.data(), c.last_flag);
   // [[1, C, 0], [A_21, A_22]] x = b: x_1 = b_1 − C x_2 and (A_22 − A_21 C) x_2 = b_2 − A_21 b_1,
   // C = diag(c_i) on the first k columns of the second block. The unit diagonal is the pivot
   // of the first block; partial pivoting applies within the Schur complement.
@@ -291,7 +299,7 @@ int lu_setup(SUNLinearSolver S, SUNMatrix A) {
     }
   c.eliminated = k;
   ++c.eliminated_setups;
-  const int flag = c.reduced_factor(c.reduced.data(), m, c.reduced_pivots.data(), c.last_flag);
+  const int flag = c.schur.factor(c.reduced.data(), m, c.schur.pivots.data(), c.last_flag);
   if (c.last_flag > 0) c.last_flag += k;  // the zero pivot's column in the whole matrix
   return flag;
 }
@@ -302,7 +310,7 @@ int lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, double) {
   if (xd != data(b)) std::copy(data(b), data(b) + N, xd);
   const sunindextype k = c.eliminated;
   if (k == 0) {
-    c.substitute(SM_DATA_D(A), N, c.pivots.data(), xd);
+    c.whole.substitute(SM_DATA_D(A), N, c.whole.pivots.data(), xd);
     return SUNLS_SUCCESS;
   }
   const sunindextype m = N - k;
@@ -313,7 +321,7 @@ int lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, double) {
     const double* col = c.A21.data() + j * m;
     for (sunindextype r = 0; r < m; ++r) y[r] -= col[r] * bj;
   }
-  c.reduced_substitute(c.reduced.data(), m, c.reduced_pivots.data(), y);
+  c.schur.substitute(c.reduced.data(), m, c.schur.pivots.data(), y);
   for (sunindextype r = 0; r < m; ++r) xd[k + r] = y[r];
   for (sunindextype i = 0; i < k; ++i) xd[i] -= c.c[i] * y[i];
   return SUNLS_SUCCESS;
@@ -324,7 +332,7 @@ sunindextype lu_last_flag(SUNLinearSolver S) {
 int lu_space(SUNLinearSolver S, long* real_words, long* int_words) {
   const LuContent& c = lu(S);
   *real_words = static_cast<long>(c.c.size() + c.A21.size() + c.reduced.size() + c.y.size());
-  *int_words = static_cast<long>(c.pivots.size() + c.reduced_pivots.size());
+  *int_words = static_cast<long>(c.whole.pivots.size() + c.schur.pivots.size());
   return SUNLS_SUCCESS;
 }
 int lu_free(SUNLinearSolver S) {
@@ -372,17 +380,13 @@ SUNLinearSolver dense_lu_solver(sunindextype n, SUNContext ctx, sunindextype kin
   auto* c = new LuContent;
   const auto size = [](sunindextype v) { return static_cast<std::size_t>(v); };
   const sunindextype m = n - kinematic_rows;
-  c->pivots.assign(size(n), 0);
-  c->factor = pick_size<PickFactor>(n);
-  c->substitute = pick_size<PickSubstitute>(n);
+  c->whole = make_factorization(n);
   c->kinematic_rows = kinematic_rows;
   c->c.assign(size(kinematic_rows), 0.0);
   c->A21.assign(size(m * kinematic_rows), 0.0);
   c->reduced.assign(size(m * m), 0.0);
   c->y.assign(size(m), 0.0);
-  c->reduced_pivots.assign(size(m), 0);
-  c->reduced_factor = pick_size<PickFactor>(m);
-  c->reduced_substitute = pick_size<PickSubstitute>(m);
+  c->schur = make_factorization(m);
   S->content = c;
   S->ops->gettype = lu_type;
   S->ops->getid = lu_id;
