@@ -26,7 +26,7 @@ using RegressorMatrix =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, kMaxStandardParams>;
 
 // xᵀ A x for a square A (kinetic energies ½q̇ᵀMq̇, the Lyapunov function's ½rᵀMr): a plain
-// loop, which at a few joints costs a fifth of Eigen's general matrix-vector product.
+// loop, which at a few joints costs under half of Eigen's general matrix-vector product.
 inline double quadratic_form(const MatrixN& A, const VectorN& x) {
   const Eigen::Index n = x.size();
   double sum = 0;
