@@ -92,6 +92,21 @@ int main(int argc, char** argv) {
         bench::keep(Yb);
       },
       N);
+  // The passivity-based law's two products after one forward pass (base coordinates).
+  model::reference_pass(m, ws, qd, v, a);
+  ParamVector w_base, theta_base = model::base_from_standard(e.params.base, pi);
+  per_call["base_regressor_transpose"] = bench::median_ns_per_call(
+      [&] {
+        model::base_regressor_transpose_times(m, e.params, ws, qd, v, w_base);
+        bench::keep(w_base);
+      },
+      N);
+  per_call["base_torque_from_pass"] = bench::median_ns_per_call(
+      [&] {
+        model::base_torque_from_pass(m, e.params, theta_base, ws, qd, tau);
+        bench::keep(tau);
+      },
+      N);
   per_call["forward_dynamics"] = bench::median_ns_per_call(
       [&] {
         model::forward_dynamics(m, layout, pi, ws, qd, a, qdd);

@@ -122,22 +122,18 @@ void passivity_based_law(const model::Model& model, const model::Parameterizatio
   const ControllerConfig& cfg = controller.config;
   // One forward pass serves Yᵀr and Y·Θ̂; the regressor itself is never formed.
   model::reference_pass(model, ws, qd, s.v, s.a);
-  model::regressor_transpose_times(model, params.layout, ws, qd, s.r, s.Ytr_std);
-  const auto& base = params.base;
-  s.Ytr.resize(base.size());
-  for (int k = 0; k < base.size(); ++k) s.Ytr[k] = s.Ytr_std[base.independent[k]];
+  model::base_regressor_transpose_times(model, params, ws, qd, s.r, s.Ytr);
   const RobustLaw law = cfg.kind == ControllerKind::Passivity ? RobustLaw::None : cfg.law;
   s.Ytr_norm = robust_adjustment(law, cfg.rho, cfg.epsilon, s.Ytr, s.delta_theta);
   if (held_delta_theta && law != RobustLaw::None) s.delta_theta = *held_delta_theta;
   s.in_deadzone = law == RobustLaw::Deadzone && s.Ytr_norm <= cfg.epsilon;
-  // Y·Θ̂ as a backward pass on the standard vector equivalent to Θ̂.
-  standard_estimate(params, controller.theta0, &s.delta_theta, s.pi_hat);
-  model::torque_from_pass(model, params.layout, s.pi_hat, ws, qd, s.u);
-  if (diagnostics) {
-    s.pi_hat.setZero(params.layout.size);
-    for (int k = 0; k < base.size(); ++k) s.pi_hat[base.independent[k]] = s.delta_theta[k];
-    model::torque_from_pass(model, params.layout, s.pi_hat, ws, qd, s.robust_torque);
-  }
+  // Y·Θ̂ with Θ̂ = Θ₀ + δΘ, and for the diagnostics the robust term's Y·δΘ.
+  const int p = params.base.size();
+  s.theta_hat.resize(p);
+  for (int k = 0; k < p; ++k) s.theta_hat[k] = controller.theta0[k] + s.delta_theta[k];
+  model::base_torque_from_pass(model, params, s.theta_hat, ws, qd, s.u);
+  if (diagnostics)
+    model::base_torque_from_pass(model, params, s.delta_theta, ws, qd, s.robust_torque);
   s.u -= cfg.K.cwiseProduct(s.r);
   add_feedthrough(controller, T_e, s.u);
 }

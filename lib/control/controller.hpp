@@ -90,8 +90,9 @@ struct ControlSignals {
   bool want_regressor = false;  // set to also form Y (inspection, tests)
   RegressorMatrix Y_std, Y;
   VectorN robust_torque;
-  // Scratch for the O(n) path.
-  ParamVector Ytr_std, pi_hat;
+  // Θ̂ = Θ₀ + δΘ of the passivity-based laws (base parameters), and the standard estimate of the
+  // comparison laws.
+  ParamVector theta_hat, pi_hat;
   // A scheduled controller's target at the current instant, its rate, and the gains they give
   // (update_scheduled_gains); F_r_rate = d/dt I⁻¹ enters a = v̇.
   std::array<TargetImpedance, kMaxDof> target_now, target_rate;

@@ -90,6 +90,47 @@ void torque_from_pass(const Model& model, const ParameterLayout& layout, const P
   }
 }
 
+void base_torque_from_pass(const Model& model, const Parameterization& params,
+                           const ParamVector& theta, Workspace& ws, const VectorN& qd, VectorN& tau,
+                           TorqueTerms terms) {
+  const ParameterLayout& layout = params.layout;
+  if (!(model.planar.enabled && params.planar_ready())) {
+    ParamVector& pi = ws.standard_scratch;
+    pi.setZero(layout.size);
+    for (int k = 0; k < params.base.size(); ++k) pi[params.base.independent[k]] = theta[k];
+    torque_from_pass(model, layout, pi, ws, qd, tau, terms);
+    return;
+  }
+  const int n = model.dof();
+  planar_pass::base_body_params(model, params, theta.data(), ws.pParams.data());
+  planar_pass::body_torque(model, ws.pParams.data(), ws, tau);
+  // torque_from_pass's joint terms, in its order; a parameter outside the base set is 0 there
+  // and adds nothing here.
+  using Slot = PlanarBaseColumn::Slot;
+  const int first_joint_column = params.planar_body_begin[n];
+  if (terms.gravity && layout.n_springs > 0) {
+    for (int i = 0; i < n; ++i) {
+      if (layout.spring_index[i] < 0) continue;
+      double k_s = 0, preload = 0;
+      for (int k = first_joint_column; k < params.base.size(); ++k) {
+        const PlanarBaseColumn& c = params.planar_columns[static_cast<std::size_t>(k)];
+        if (c.index != i) continue;
+        if (c.slot == Slot::Stiffness) k_s = theta[k];
+        if (c.slot == Slot::Preload) preload = theta[k];
+      }
+      tau[i] += k_s * ws.q[i] - preload;
+    }
+  }
+  if (!terms.friction) return;
+  for (int k = first_joint_column; k < params.base.size(); ++k) {
+    const PlanarBaseColumn& c = params.planar_columns[static_cast<std::size_t>(k)];
+    const int i = c.index;
+    if (c.slot == Slot::Viscous) tau[i] += theta[k] * qd[i];
+    if (c.slot == Slot::Coulomb)
+      tau[i] += theta[k] * std::tanh(qd[i] / model.friction[i].coulomb_velocity);
+  }
+}
+
 void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, MatrixN& M) {
   if (model.planar.enabled) return planar_pass::mass_matrix(model, pi, ws, M);
   const int n = model.dof();

@@ -32,6 +32,13 @@ void reference_pass(const Model& model, Workspace& ws, const VectorN& qd, const 
 void torque_from_pass(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                       Workspace& ws, const VectorN& qd, VectorN& tau, TorqueTerms terms = {});
 
+// τ = Y_b(q, q̇, v, a)·θ for base parameters θ after reference_pass: torque_from_pass of
+// standard_from_base(θ), to the bit. A planar chain (params.planar_ready()) sums θ straight
+// into the bodies' planar parameters, without the standard vector.
+void base_torque_from_pass(const Model& model, const Parameterization& params,
+                           const ParamVector& theta, Workspace& ws, const VectorN& qd, VectorN& tau,
+                           TorqueTerms terms = {});
+
 // M(q) by the composite-rigid-body algorithm.
 void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, MatrixN& M);
 

@@ -30,6 +30,7 @@ Workspace::Workspace(const Model& model)
       pAr(dof),
       pf(dof),
       pIc(dof),
+      pParams(dof),
       M(dof, dof),
       tau(dof),
       zero(VectorN::Zero(dof)),

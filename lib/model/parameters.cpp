@@ -1,9 +1,11 @@
 #include "model/parameters.hpp"
 
 #include <Eigen/QR>
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 
 #include "model/kinematics.hpp"
 #include "model/regressor.hpp"
@@ -158,7 +160,75 @@ Parameterization make_parameterization(const Model& model) {
   Parameterization params;
   params.layout = make_parameter_layout(model);
   params.base = identify_base_parameters(model, params.layout);
+  make_planar_base_columns(model, params);
   return params;
+}
+
+void make_planar_base_columns(const Model& model, Parameterization& params) {
+  params.planar_columns.clear();
+  params.planar_body_begin.clear();
+  const planar::Structure& ps = model.planar;
+  if (!ps.enabled) return;
+  const ParameterLayout& layout = params.layout;
+  const auto& independent = params.base.independent;
+  using Slot = PlanarBaseColumn::Slot;
+  const int n = model.dof(), p = params.base.size();
+  for (int k = 0; k < p; ++k) {
+    if (k > 0 && independent[k] <= independent[k - 1])
+      throw std::logic_error("make_planar_base_columns: base columns are not ascending");
+    const int standard = independent[k];
+    PlanarBaseColumn c;
+    if (layout.is_body_parameter(standard)) {
+      const int body = standard / kParamsPerBody, slot = standard % kParamsPerBody;
+      const Vec3& nb = ps.normal[static_cast<std::size_t>(body)];
+      const auto& B = ps.basis[static_cast<std::size_t>(body)];
+      c.index = body;
+      if (slot == 0) {
+        c.slot = Slot::Mass;
+        c.unit.m = 1;
+      } else if (slot <= 3) {
+        c.slot = Slot::FirstMoment;
+        c.unit.hx = B(slot - 1, 0), c.unit.hy = B(slot - 1, 1);
+      } else {
+        // As reduce and expand_gradient: n_x n_x, 2 n_x n_y, 2 n_x n_z, n_y n_y, 2 n_y n_z, n_z
+        // n_z.
+        const double nx = nb.x(), ny = nb.y(), nz = nb.z();
+        const double coefficient[6] = {nx * nx, 2 * nx * ny, 2 * nx * nz,
+                                       ny * ny, 2 * ny * nz, nz * nz};
+        c.slot = Slot::Inertia;
+        c.unit.I = coefficient[slot - 4];
+      }
+    } else {
+      bool found = false;
+      for (int i = 0; i < n && !found; ++i) {
+        found = true;
+        c.index = i;
+        if (standard == layout.viscous_index[i]) {
+          c.slot = Slot::Viscous;
+        } else if (standard == layout.coulomb_index[i]) {
+          c.slot = Slot::Coulomb;
+        } else if (layout.spring_index[i] >= 0 && standard == layout.spring_index[i]) {
+          c.slot = Slot::Stiffness;
+        } else if (layout.spring_index[i] >= 0 && standard == layout.spring_index[i] + 1) {
+          c.slot = Slot::Preload;
+        } else {
+          found = false;
+        }
+      }
+      if (!found) throw std::logic_error("make_planar_base_columns: unknown standard parameter");
+    }
+    params.planar_columns.push_back(c);
+  }
+  // The body columns come first (ascending standard indices); body i's start at its first one,
+  // a body without columns where the next one starts.
+  int body_columns = 0;
+  for (const PlanarBaseColumn& c : params.planar_columns)
+    if (c.slot == Slot::Mass || c.slot == Slot::FirstMoment || c.slot == Slot::Inertia)
+      ++body_columns;
+  auto& begin = params.planar_body_begin;
+  begin.assign(n + 1, body_columns);
+  for (int k = body_columns - 1; k >= 0; --k) begin[params.planar_columns[k].index] = k;
+  for (int i = n - 1; i >= 0; --i) begin[i] = std::min(begin[i], begin[i + 1]);
 }
 
 ParamVector base_from_standard(const BaseParameters& base, const ParamVector& pi) {

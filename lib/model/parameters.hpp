@@ -44,9 +44,39 @@ struct BaseParameters {
   int size() const { return static_cast<int>(independent.size()); }
 };
 
+// What one base column is on a planar chain (planar.hpp): a body parameter feeds one of its
+// body's four planar parameters (m, h_a, h_b, I_n) with the coefficients of
+// planar::Structure::reduce, term by term; a joint parameter is a friction or spring term.
+// Y_bᵀr and Y_b·Θ then run on the bodies' planar gradients and parameters, without the
+// 10-per-body standard vectors (model::base_regressor_transpose_times, base_torque_from_pass).
+struct PlanarBaseColumn {
+  enum class Slot : unsigned char {
+    Mass,
+    FirstMoment,
+    Inertia,
+    Viscous,
+    Coulomb,
+    Stiffness,
+    Preload
+  };
+  Slot slot = Slot::Mass;
+  int index = 0;  // the body (m, h, I) or the joint (friction, spring terms)
+  // A body column's unit value in its body's planar parameters: reduce's coefficients, zero in
+  // the other three (a FirstMoment column feeds h_a and h_b, the others one entry).
+  planar::Params unit;
+};
+
 struct Parameterization {
   ParameterLayout layout;
   BaseParameters base;
+  // On a planar chain (make_parameterization fills them; empty otherwise): each base column's
+  // PlanarBaseColumn, and body i's columns [planar_body_begin[i], planar_body_begin[i + 1]),
+  // the joint columns after planar_body_begin[n_bodies] (independent is ascending).
+  std::vector<PlanarBaseColumn> planar_columns;
+  std::vector<int> planar_body_begin;
+  bool planar_ready() const {
+    return !planar_columns.empty() && planar_columns.size() == base.independent.size();
+  }
 };
 
 ParameterLayout make_parameter_layout(const Model& model);
@@ -60,6 +90,8 @@ BaseParameters identify_base_parameters(const Model& model, const ParameterLayou
                                         int samples = 0, unsigned seed = 20240607u);
 
 Parameterization make_parameterization(const Model& model);
+// Fills params.planar_columns and planar_body_begin for a planar chain (clears them otherwise).
+void make_planar_base_columns(const Model& model, Parameterization& params);
 
 // Θ_b = K·π.
 ParamVector base_from_standard(const BaseParameters& base, const ParamVector& pi);

@@ -54,6 +54,9 @@ struct Params {
 inline Params operator*(double s, const Params& p) {
   return {s * p.m, s * p.hx, s * p.hy, s * p.I};
 }
+inline double dot(const Params& a, const Params& b) {
+  return a.m * b.m + a.hx * b.hx + a.hy * b.hy + a.I * b.I;
+}
 
 // Parent → child: v_child = R (v + ω n×r) with r the child origin in the parent's plane frame.
 struct Transform {

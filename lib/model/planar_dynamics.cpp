@@ -125,19 +125,38 @@ void reference_pass(const Model& model, Workspace& ws, const VectorN& qd, const 
 
 void body_torque(const Model& model, const ParamVector& pi, Workspace& ws, VectorN& tau) {
   const planar::Structure& ps = model.planar;
+  std::array<planar::Params, kMaxDof> p;
+  for (int i = 0; i < model.dof(); ++i) p[i] = ps.reduce(i, pi.data() + kParamsPerBody * i);
+  body_torque(model, p.data(), ws, tau);
+}
+
+void body_torque(const Model& model, const planar::Params* p, Workspace& ws, VectorN& tau) {
+  const planar::Structure& ps = model.planar;
   const int n = model.dof();
   for (int i = 0; i < n; ++i) {
     // The Slotine–Li body force of recursion.hpp: I(Ar + ½V×Vr) + ½(V×*(I Vr) + Vr×*(I V)).
-    const planar::Params p = ps.reduce(i, pi.data() + kParamsPerBody * i);
     const planar::Vec3p &V = ws.pV[i], &Vr = ws.pVr[i];
-    ws.pf[i] = planar::inertia_times(p, ws.pAr[i] + 0.5 * planar::cross_motion(V, Vr)) +
-               0.5 * (planar::cross_force(V, planar::inertia_times(p, Vr)) +
-                      planar::cross_force(Vr, planar::inertia_times(p, V)));
+    ws.pf[i] = planar::inertia_times(p[i], ws.pAr[i] + 0.5 * planar::cross_motion(V, Vr)) +
+               0.5 * (planar::cross_force(V, planar::inertia_times(p[i], Vr)) +
+                      planar::cross_force(Vr, planar::inertia_times(p[i], V)));
   }
   tau.resize(n);
   for (int i = n - 1; i >= 0; --i) {
     tau[i] = ps.S[i].dot(ws.pf[i]);
     if (i > 0) ws.pf[i - 1] += ws.pX[i].apply_transpose_force(ws.pf[i]);
+  }
+}
+
+void base_body_params(const Model& model, const Parameterization& params, const double* theta,
+                      planar::Params* p) {
+  const auto& begin = params.planar_body_begin;
+  const PlanarBaseColumn* columns = params.planar_columns.data();
+  for (int i = 0; i < model.dof(); ++i) {
+    // reduce's sums in its order; the zero entries of the units (and of the standard vector,
+    // left out here) add nothing.
+    planar::Params b;
+    for (int k = begin[i]; k < begin[i + 1]; ++k) b += theta[k] * columns[k].unit;
+    p[i] = b;
   }
 }
 
@@ -198,6 +217,13 @@ namespace {
          0.5 * planar::inertia_bilinear_gradient(planar::cross_motion(Vr, nu), V);
 }
 
+// Base column c's entry of a body gradient g: expand_gradient's entry for its standard index
+// (the unit's zeros add nothing).
+[[gnu::always_inline]] inline double column_gradient(const PlanarBaseColumn& c,
+                                                     const planar::Params& g) {
+  return planar::dot(c.unit, g);
+}
+
 }  // namespace
 
 void regressor_transpose_bodies(const Model& model, const ParameterLayout& layout, Workspace& ws,
@@ -211,32 +237,35 @@ void regressor_transpose_bodies(const Model& model, const ParameterLayout& layou
   }
 }
 
-void base_regressor_body_rows(const Model& model, const std::vector<int>& independent,
-                              Workspace& ws, RegressorMatrix& Y_base) {
+void base_regressor_transpose_bodies(const Model& model, const Parameterization& params,
+                                     Workspace& ws, const VectorN& r, ParamVector& w_base) {
   const planar::Structure& ps = model.planar;
-  const int n = model.dof(), p = static_cast<int>(independent.size());
-  Y_base.setZero(n, p);
-  // Body i's columns lie in k ∈ [first[i], last[i]) (one contiguous range, since
-  // identify_base_parameters keeps columns in order; each k is checked all the same).
-  std::array<int, kMaxDof> first, last;
-  first.fill(p), last.fill(0);
-  for (int k = 0; k < p; ++k) {
-    const int body = independent[static_cast<std::size_t>(k)] / kParamsPerBody;
-    if (body >= n) continue;  // friction and spring columns
-    first[static_cast<std::size_t>(body)] = std::min(first[static_cast<std::size_t>(body)], k);
-    last[static_cast<std::size_t>(body)] = k + 1;
+  const auto& begin = params.planar_body_begin;
+  planar::Vec3p nu = planar::Vec3p::Zero();
+  for (int i = 0; i < model.dof(); ++i) {
+    nu = ws.pX[i].apply_motion(nu) + ps.S[i] * r[i];
+    if (begin[i] == begin[i + 1]) continue;
+    const planar::Params g = body_force_gradient(ws, i, nu);
+    for (int k = begin[i]; k < begin[i + 1]; ++k)
+      w_base[k] = column_gradient(params.planar_columns[static_cast<std::size_t>(k)], g);
   }
-  // Row j is regressor_transpose_bodies of r = e_j: ν = 0 on the bodies before j, S_j at j.
+}
+
+void base_regressor_body_rows(const Model& model, const Parameterization& params, Workspace& ws,
+                              RegressorMatrix& Y_base) {
+  const planar::Structure& ps = model.planar;
+  const int n = model.dof();
+  const auto& begin = params.planar_body_begin;
+  Y_base.setZero(n, params.base.size());
+  // Row j is base_regressor_transpose_bodies of r = e_j: ν = 0 on the bodies before j, S_j at j.
   for (int j = 0; j < n; ++j) {
     planar::Vec3p nu = ps.S[j];
     for (int i = j; i < n; ++i) {
       if (i > j) nu = ws.pX[i].apply_motion(nu);
-      double standard_row[kParamsPerBody];
-      ps.expand_gradient(i, body_force_gradient(ws, i, nu), standard_row);
-      for (int k = first[static_cast<std::size_t>(i)]; k < last[static_cast<std::size_t>(i)]; ++k) {
-        const int standard = independent[static_cast<std::size_t>(k)];
-        if (standard / kParamsPerBody == i) Y_base(j, k) = standard_row[standard % kParamsPerBody];
-      }
+      if (begin[i] == begin[i + 1]) continue;
+      const planar::Params g = body_force_gradient(ws, i, nu);
+      for (int k = begin[i]; k < begin[i + 1]; ++k)
+        Y_base(j, k) = column_gradient(params.planar_columns[static_cast<std::size_t>(k)], g);
     }
   }
 }

@@ -21,6 +21,16 @@ void reference_pass(const Model& model, Workspace& ws, const VectorN& qd, const 
                     const VectorN& a, bool gravity);
 // τ_body = the rigid-body part of Y(q, q̇, v, a)·π after reference_pass.
 void body_torque(const Model& model, const ParamVector& pi, Workspace& ws, VectorN& tau);
+// The same from each body's planar parameters p[0..n) (planar::Structure::reduce of π).
+void body_torque(const Model& model, const planar::Params* p, Workspace& ws, VectorN& tau);
+// Each body's planar parameters p[0..n) of the standard vector standard_from_base(θ), from the
+// base parameters directly (params.planar_ready()): the same sums as reduce, less its zeros.
+void base_body_params(const Model& model, const Parameterization& params, const double* theta,
+                      planar::Params* p);
+// The body columns of Y_bᵀr (base coordinates, params.planar_ready()) after reference_pass:
+// w_base[k] for k < params.planar_body_begin[n]; the joint columns are left to the caller.
+void base_regressor_transpose_bodies(const Model& model, const Parameterization& params,
+                                     Workspace& ws, const VectorN& r, ParamVector& w_base);
 // The rigid-body part of C q̇ + g; with velocities_ready the body velocities of a
 // reference_pass for the same q̇ are reused.
 void body_bias(const Model& model, const ParamVector& pi, Workspace& ws, const VectorN& qd,
@@ -30,9 +40,9 @@ void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, Matri
 void regressor_transpose_bodies(const Model& model, const ParameterLayout& layout, Workspace& ws,
                                 const VectorN& r, ParamVector& w);
 
-// The body columns of the base regressor Y_b after reference_pass, row j = the body part of
-// Yᵀe_j (standard index independent[k] → column k); the other columns are zero.
-void base_regressor_body_rows(const Model& model, const std::vector<int>& independent,
-                              Workspace& ws, RegressorMatrix& Y_base);
+// The body columns of the base regressor Y_b after reference_pass (params.planar_ready()), row
+// j = the body part of Yᵀe_j (standard index independent[k] → column k); the others are zero.
+void base_regressor_body_rows(const Model& model, const Parameterization& params, Workspace& ws,
+                              RegressorMatrix& Y_base);
 }  // namespace planar_pass
 }  // namespace rpbc::model

@@ -1,6 +1,7 @@
 #include "model/regressor.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 #include "model/planar_dynamics.hpp"
 #include "model/recursion.hpp"
@@ -93,8 +94,8 @@ void base_regressor_rows(const Model& model, const Parameterization& params, Wor
   const int n = model.dof(), p = params.base.size();
   const ParameterLayout& layout = params.layout;
   const auto& independent = params.base.independent;
-  if (model.planar.enabled) {
-    planar_pass::base_regressor_body_rows(model, independent, ws, Y_base);
+  if (model.planar.enabled && params.planar_ready()) {
+    planar_pass::base_regressor_body_rows(model, params, ws, Y_base);
   } else {
     Y_base.setZero(n, p);
     VectorN unit = VectorN::Zero(n);
@@ -116,6 +117,41 @@ void base_regressor_rows(const Model& model, const Parameterization& params, Wor
         Y_base(i, k) = std::tanh(qd[i] / model.friction[i].coulomb_velocity);
       if (const int s = layout.spring_index[i]; s >= 0 && standard == s) Y_base(i, k) = ws.q[i];
       if (const int s = layout.spring_index[i]; s >= 0 && standard == s + 1) Y_base(i, k) = -1.0;
+    }
+  }
+}
+
+void base_regressor_transpose_times(const Model& model, const Parameterization& params,
+                                    Workspace& ws, const VectorN& qd, const VectorN& r,
+                                    ParamVector& w_base) {
+  const int p = params.base.size();
+  w_base.resize(p);
+  if (!(model.planar.enabled && params.planar_ready())) {
+    regressor_transpose_times(model, params.layout, ws, qd, r, ws.standard_scratch);
+    for (int k = 0; k < p; ++k) w_base[k] = ws.standard_scratch[params.base.independent[k]];
+    return;
+  }
+  planar_pass::base_regressor_transpose_bodies(model, params, ws, r, w_base);
+  using Slot = PlanarBaseColumn::Slot;
+  for (int k = params.planar_body_begin[model.dof()]; k < p; ++k) {
+    // regressor_transpose_times's joint entries.
+    const PlanarBaseColumn& c = params.planar_columns[static_cast<std::size_t>(k)];
+    const int i = c.index;
+    switch (c.slot) {
+      case Slot::Viscous:
+        w_base[k] = qd[i] * r[i];
+        break;
+      case Slot::Coulomb:
+        w_base[k] = std::tanh(qd[i] / model.friction[i].coulomb_velocity) * r[i];
+        break;
+      case Slot::Stiffness:
+        w_base[k] = ws.q[i] * r[i];
+        break;
+      case Slot::Preload:
+        w_base[k] = -r[i];
+        break;
+      default:
+        throw std::logic_error("base_regressor_transpose_times: a body column among the joints'");
     }
   }
 }

@@ -18,6 +18,13 @@ void standard_regressor(const Model& model, const ParameterLayout& layout, Works
 void regressor_transpose_times(const Model& model, const ParameterLayout& layout, Workspace& ws,
                                const VectorN& qd, const VectorN& r, ParamVector& w);
 
+// w_base = Y_b(q, q̇, v, a)ᵀ r in base coordinates after reference_pass for the same q̇, v, a:
+// regressor_transpose_times's independent entries. A planar chain (params.planar_ready())
+// computes them from the bodies' planar gradients, without the standard vector.
+void base_regressor_transpose_times(const Model& model, const Parameterization& params,
+                                    Workspace& ws, const VectorN& qd, const VectorN& r,
+                                    ParamVector& w_base);
+
 // The base regressor Y_b(q, q̇, v, a) (n × base.size) after reference_pass for the same q̇, v,
 // a, row by row as Yᵀe_j without forming the standard one: on a planar chain row j visits only
 // the bodies from j on. joint_terms false leaves the friction and spring columns zero (the

@@ -54,6 +54,8 @@ struct Workspace {
     return velocities_valid && velocities_qd.size() == qd.size() &&
            std::equal(qd.begin(), qd.end(), velocities_qd.begin());
   }
+  std::vector<planar::Params> pParams;  // bodies' planar parameters (base_torque_from_pass)
+  ParamVector standard_scratch;         // a standard vector (the base products' general route)
   // Joint-space buffers.
   MatrixN M;
   VectorN tau, zero, unit;

@@ -54,6 +54,7 @@ struct ClosedLoopWorkspace {
         Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, 3 * kMaxDof>;
     StateRows dT_e, dzdot, da, dr, du;
     MatrixN M_hat, robust_gain, robust_acceleration_gain;
+    ParamVector pi_hat;      // the standard vector of a passivity-based law's Θ̂
     RegressorMatrix Y, W_a;  // rows of the base regressor Y and of Y_M(q, r)
     VectorN Yw, Wa_w, solved;
     Jacobian3 J_point, dF_dq, dF_dqd;  // a contact point's J, ∂F/∂q and ∂F/∂q̇

@@ -218,14 +218,24 @@ void law_jacobian(const Experiment& e, ClosedLoopWorkspace& ws, int N) {
       if (cfg.feedthrough == control::ForceFeedthrough::Full || controller.ic_slot[j] >= 0)
         for (int k = 0; k < 2 * n; ++k) s.du(j, k) += s.dT_e(j, k);
   };
+  // The estimate's standard parameters: the comparison laws leave theirs in the signals; for the
+  // passivity-based ones, Θ̂ = Θ₀ + δΘ's (the law itself works in base coordinates).
+  const bool passivity_based =
+      kind == ControllerKind::RobustPassivity || kind == ControllerKind::Passivity;
+  if (passivity_based) {
+    s.pi_hat.setZero(layout.size);
+    for (int k = 0; k < e.params.base.size(); ++k)
+      s.pi_hat[e.params.base.independent[k]] = sig.theta_hat[k];
+  }
+  const ParamVector& pi_hat = passivity_based ? s.pi_hat : sig.pi_hat;
   // Ŷ's R̂(q̇) and τ̂_s(q) with the estimate's parameters.
   auto add_estimate_friction_and_springs = [&] {
     for (int i = 0; i < n; ++i) {
-      s.du(i, n + i) += friction_slope(e.model, layout, sig.pi_hat, i, ws.qd[i]);
-      s.du(i, i) += spring_slope(layout, sig.pi_hat, i);
+      s.du(i, n + i) += friction_slope(e.model, layout, pi_hat, i, ws.qd[i]);
+      s.du(i, i) += spring_slope(layout, pi_hat, i);
     }
   };
-  if (kind == ControllerKind::RobustPassivity || kind == ControllerKind::Passivity) {
+  if (passivity_based) {
     const bool scheduled = controller.schedule.has_value();
     const control::CompensatorGains& g = scheduled ? sig.scheduled_gains : controller.gains;
     s.da.setZero(n, N);
@@ -248,7 +258,7 @@ void law_jacobian(const Experiment& e, ClosedLoopWorkspace& ws, int N) {
     }
     // u = M̂ a + Ĉ v + ĝ + R̂ + Y δΘ − K r + T_fb (Eq. 4), with M̂ of Θ̂ = Θ₀ + δΘ:
     // ∂u = (M̂ + Y G ∂w/∂a) ∂a + (Y G Yᵀ − K) ∂r + ….
-    model::mass_matrix(e.model, sig.pi_hat, ws.model_ws, s.M_hat);
+    model::mass_matrix(e.model, pi_hat, ws.model_ws, s.M_hat);
     s.du.setZero(n, N);
     const bool robust = robust_term_jacobian(e, ws);  // adds its friction part to s.du
     if (robust) {
@@ -274,7 +284,7 @@ void law_jacobian(const Experiment& e, ClosedLoopWorkspace& ws, int N) {
     add_estimate_friction_and_springs();
   } else if (kind == ControllerKind::ComputedTorque) {
     // u = M̂(q)(q̈_d − K_d q̃̇ − K_p q̃) + Ĉ q̇ + ĝ + R̂ + T_fb with Θ₀.
-    model::mass_matrix(e.model, sig.pi_hat, ws.model_ws, s.M_hat);
+    model::mass_matrix(e.model, pi_hat, ws.model_ws, s.M_hat);
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
         s.du(i, j) = -cfg.ct_K_p[j] * s.M_hat(i, j);
@@ -285,7 +295,7 @@ void law_jacobian(const Experiment& e, ClosedLoopWorkspace& ws, int N) {
   } else {
     // PD with gravity compensation (also the finite-state law's MC joints): ĝ includes τ̂_s.
     for (int j = 0; j < n; ++j) {
-      s.du(j, j) = -cfg.pd_K_p[j] + spring_slope(layout, sig.pi_hat, j);
+      s.du(j, j) = -cfg.pd_K_p[j] + spring_slope(layout, pi_hat, j);
       s.du(j, n + j) = -cfg.pd_K_d[j];
     }
     if (kind == ControllerKind::FiniteStateImpedance) {
