@@ -65,6 +65,10 @@ def markdown(r):
         ("standard regressor Y", f"{ns['standard_regressor']:,.0f} ns"),
         ("forward dynamics", f"{ns['forward_dynamics']:,.0f} ns"),
         ("belt contact forces", f"{ns['contact_forces']:,.0f} ns"),
+        ("Y_bᵀr after the forward pass (base coordinates)",
+         f"{ns['base_regressor_transpose']:,.0f} ns"),
+        ("Y_b·Θ after the forward pass (base coordinates)",
+         f"{ns['base_torque_from_pass']:,.0f} ns"),
         ("control law (Eqs. 3–10, Yᵀr, δΘ, Eq. 4)", f"{ns['control_law']:,.0f} ns"),
     ]
     # One digital control step per controller type (kinematics of the measured q, scheduled

@@ -189,6 +189,31 @@ TEST_CASE("base products Y_b^T r and Y_b theta equal the standard route to the b
   CHECK(planar_models >= 2);
 }
 
+TEST_CASE("M and the bias from reduced parameters equal the plain ones to the bit", "[model]") {
+  MatrixN M, M_reduced;
+  VectorN bias, bias_reduced;
+  at_random_states(3, [&](const Fixture& f, Workspace& ws, const test::RandomState& x) {
+    const ReducedParameters reduced = reduce_parameters(f.m, f.pi);
+    CHECK(reduced.planar == f.m.planar.enabled);
+    mass_matrix(f.m, f.pi, ws, M);
+    mass_matrix(f.m, f.pi, reduced, ws, M_reduced);
+    CHECK(M_reduced == M);
+    // Both with the body velocities computed on the way and reused from a reference pass.
+    for (const bool after_pass : {false, true}) {
+      INFO("after a reference pass " << after_pass);
+      auto prepare = [&] {
+        update_kinematics(f.m, ws, x.q);  // forgets the body velocities
+        if (after_pass) reference_pass(f.m, ws, x.qd, x.v, x.a);
+      };
+      prepare();
+      bias_torque(f.m, f.params.layout, f.pi, ws, x.qd, bias);
+      prepare();
+      bias_torque(f.m, f.params.layout, f.pi, reduced, ws, x.qd, bias_reduced);
+      CHECK(bias_reduced == bias);
+    }
+  });
+}
+
 TEST_CASE("a planar chain's base columns refuse a base set out of order", "[model]") {
   const Model m = load_model_file(test::model_path(test::kShippedModels[0]));
   Parameterization params = make_parameterization(m);

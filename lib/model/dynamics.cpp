@@ -175,12 +175,17 @@ namespace {
 // body velocities ws.V are taken as given, else computed on the way.
 template <bool velocities_ready>
 void newton_euler_bias(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
-                       Workspace& ws, const VectorN& qd, VectorN& tau) {
+                       Workspace& ws, const VectorN& qd, VectorN& tau,
+                       const ReducedParameters* reduced = nullptr) {
   // With v = q̇ the Slotine–Li force reduces to the plain Newton–Euler I A + V ×* (I V).
   const int n = model.dof();
   if constexpr (!velocities_ready) ws.mark_velocities(qd);  // (computed below)
   if (model.planar.enabled) {
-    planar_pass::body_bias(model, pi, ws, qd, velocities_ready, tau);
+    if (reduced && reduced->planar) {
+      planar_pass::body_bias(model, reduced->bodies.data(), ws, qd, velocities_ready, tau);
+    } else {
+      planar_pass::body_bias(model, pi, ws, qd, velocities_ready, tau);
+    }
     add_joint_terms(model, layout, pi, ws, qd, tau);
     return;
   }
@@ -218,6 +223,31 @@ void bias_torque(const Model& model, const ParameterLayout& layout, const ParamV
     newton_euler_bias<true>(model, layout, pi, ws, qd, tau);
   } else {
     newton_euler_bias<false>(model, layout, pi, ws, qd, tau);
+  }
+}
+
+ReducedParameters reduce_parameters(const Model& model, const ParamVector& pi) {
+  ReducedParameters reduced;
+  reduced.planar = model.planar.enabled;
+  if (reduced.planar)
+    for (int i = 0; i < model.dof(); ++i)
+      reduced.bodies[i] = model.planar.reduce(i, pi.data() + kParamsPerBody * i);
+  return reduced;
+}
+
+void mass_matrix(const Model& model, const ParamVector& pi, const ReducedParameters& reduced,
+                 Workspace& ws, MatrixN& M) {
+  if (model.planar.enabled && reduced.planar)
+    return planar_pass::mass_matrix(model, reduced.bodies.data(), ws, M);
+  mass_matrix(model, pi, ws, M);
+}
+
+void bias_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                 const ReducedParameters& reduced, Workspace& ws, const VectorN& qd, VectorN& tau) {
+  if (ws.velocities_are(qd)) {
+    newton_euler_bias<true>(model, layout, pi, ws, qd, tau, &reduced);
+  } else {
+    newton_euler_bias<false>(model, layout, pi, ws, qd, tau, &reduced);
   }
 }
 

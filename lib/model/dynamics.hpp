@@ -6,6 +6,8 @@
 // Parallel joint springs τ_s(q) = k_s (q − q_rest) (chain.hpp) are a potential force like
 // gravity: wherever g(q) is included below, "g" means the whole potential term g(q) + τ_s(q),
 // so Eq. 1 reads M q̈ + C q̇ + g + τ_s + R + T_e = u. spring_torque gives τ_s alone.
+#include <array>
+
 #include "model/parameters.hpp"
 #include "model/workspace.hpp"
 
@@ -41,6 +43,20 @@ void base_torque_from_pass(const Model& model, const Parameterization& params,
 
 // M(q) by the composite-rigid-body algorithm.
 void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, MatrixN& M);
+
+// A parameter vector's per-body form for repeated use: on a planar chain each body's planar
+// parameters (planar::Structure::reduce), computed once; elsewhere nothing. The closed loop's
+// plant evaluates M and the bias of one π at every right-hand side.
+struct ReducedParameters {
+  bool planar = false;
+  std::array<planar::Params, kMaxDof> bodies{};
+};
+ReducedParameters reduce_parameters(const Model& model, const ParamVector& pi);
+// mass_matrix and bias_torque with `reduced` = reduce_parameters(model, pi): the same bits.
+void mass_matrix(const Model& model, const ParamVector& pi, const ReducedParameters& reduced,
+                 Workspace& ws, MatrixN& M);
+void bias_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                 const ReducedParameters& reduced, Workspace& ws, const VectorN& qd, VectorN& tau);
 
 // C(q,q̇), column by column from the Slotine–Li pass (n passes; for inspection and tests).
 void coriolis_matrix(const Model& model, const ParameterLayout& layout, const ParamVector& pi,

@@ -162,6 +162,14 @@ void base_body_params(const Model& model, const Parameterization& params, const 
 
 void body_bias(const Model& model, const ParamVector& pi, Workspace& ws, const VectorN& qd,
                bool velocities_ready, VectorN& tau) {
+  std::array<planar::Params, kMaxDof> p;
+  for (int i = 0; i < model.dof(); ++i)
+    p[i] = model.planar.reduce(i, pi.data() + kParamsPerBody * i);
+  body_bias(model, p.data(), ws, qd, velocities_ready, tau);
+}
+
+void body_bias(const Model& model, const planar::Params* p, Workspace& ws, const VectorN& qd,
+               bool velocities_ready, VectorN& tau) {
   const planar::Structure& ps = model.planar;
   const int n = model.dof();
   planar::Vec3p V_parent = planar::Vec3p::Zero(), A_parent = {0, -ps.gravity.x, -ps.gravity.y};
@@ -177,9 +185,8 @@ void body_bias(const Model& model, const ParamVector& pi, Workspace& ws, const V
       V_parent = ws.pV[i];
     }
     const planar::Vec3p A = X.apply_motion(A_parent) + planar::cross_motion(V_carried, vJ);
-    const planar::Params p = ps.reduce(i, pi.data() + kParamsPerBody * i);
-    ws.pf[i] = planar::inertia_times(p, A) +
-               planar::cross_force(ws.pV[i], planar::inertia_times(p, ws.pV[i]));
+    ws.pf[i] = planar::inertia_times(p[i], A) +
+               planar::cross_force(ws.pV[i], planar::inertia_times(p[i], ws.pV[i]));
     A_parent = A;
   }
   tau.resize(n);
@@ -190,9 +197,16 @@ void body_bias(const Model& model, const ParamVector& pi, Workspace& ws, const V
 }
 
 void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, MatrixN& M) {
+  std::array<planar::Params, kMaxDof> p;
+  for (int i = 0; i < model.dof(); ++i)
+    p[i] = model.planar.reduce(i, pi.data() + kParamsPerBody * i);
+  mass_matrix(model, p.data(), ws, M);
+}
+
+void mass_matrix(const Model& model, const planar::Params* p, Workspace& ws, MatrixN& M) {
   const planar::Structure& ps = model.planar;
   const int n = model.dof();
-  for (int i = 0; i < n; ++i) ws.pIc[i] = ps.reduce(i, pi.data() + kParamsPerBody * i);
+  for (int i = 0; i < n; ++i) ws.pIc[i] = p[i];
   for (int i = n - 1; i > 0; --i) ws.pIc[i - 1] += planar::to_parent(ws.pX[i], ws.pIc[i]);
   M.resize(n, n);
   for (int i = 0; i < n; ++i) {

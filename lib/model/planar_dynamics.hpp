@@ -36,6 +36,10 @@ void base_regressor_transpose_bodies(const Model& model, const Parameterization&
 void body_bias(const Model& model, const ParamVector& pi, Workspace& ws, const VectorN& qd,
                bool velocities_ready, VectorN& tau);
 void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, MatrixN& M);
+// The same two from each body's planar parameters p[0..n) (reduce of π).
+void body_bias(const Model& model, const planar::Params* p, Workspace& ws, const VectorN& qd,
+               bool velocities_ready, VectorN& tau);
+void mass_matrix(const Model& model, const planar::Params* p, Workspace& ws, MatrixN& M);
 // The body blocks of Yᵀr (standard parameters) after reference_pass; w is zeroed first.
 void regressor_transpose_bodies(const Model& model, const ParameterLayout& layout, Workspace& ws,
                                 const VectorN& r, ParamVector& w);

@@ -19,6 +19,7 @@ ClosedLoopWorkspace::ClosedLoopWorkspace(const Experiment& e)
       qdd_d(e.dof()),
       T_e(e.dof()),
       qdd(e.dof()),
+      plant_reduced(model::reduce_parameters(e.model, e.plant.pi)),
       digital(e.digital.noise_seed) {
   if (e.controller.schedule)
     schedule_state = control::initial_schedule_state(*e.controller.schedule, 0);
@@ -41,7 +42,7 @@ void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t
   if (!(ws.kinematics_valid && std::equal(ws.q.begin(), ws.q.end(), ws.kinematics_q.begin()) &&
         (mws.spatial_valid || !ws.signals.want_regressor))) {
     update_loop_kinematics(e, ws, ws.q);
-    model::mass_matrix(e.model, e.plant.pi, mws, mws.M);
+    model::mass_matrix(e.model, e.plant.pi, ws.plant_reduced, mws, mws.M);
     if (factor_needed) mws.mass_factor.compute(mws.M);
     ws.kinematics_q = ws.q;
     ws.kinematics_valid = factor_needed;  // the cache holds M's factor for kinematics_q
@@ -73,7 +74,7 @@ void evaluate_closed_loop(const Experiment& e, ClosedLoopWorkspace& ws, double t
   if (!factor_needed) return;
   // The passivity-based and computed-torque laws leave the body velocities of this q and q̇ in
   // the model workspace (one reference_pass); the plant's Newton–Euler pass reuses them.
-  model::bias_torque(e.model, e.params.layout, e.plant.pi, mws, ws.qd, mws.tau);
+  model::bias_torque(e.model, e.params.layout, e.plant.pi, ws.plant_reduced, mws, ws.qd, mws.tau);
   mws.tau = ws.signals.u - ws.T_e - mws.tau;
   mws.mass_factor.solve(mws.tau, ws.qdd);
   // Cholesky fails exactly when the plant's M is not positive definite.

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "model/dynamics.hpp"
 #include "sim/digital_controller.hpp"
 #include "sim/experiment.hpp"
 
@@ -19,6 +20,9 @@ struct ClosedLoopWorkspace {
   control::ControlSignals signals;
   std::vector<contact::PointContact> contacts;
   VectorN q, qd, z, q_d, qd_d, qdd_d, T_e, qdd;
+  // The plant's π per body (model::reduce_parameters), from the experiment at construction:
+  // its M(q) and Newton–Euler bias read it at every evaluation.
+  model::ReducedParameters plant_reduced;
   bool mass_matrix_ok = true;
   // The first time the plant's M(q) failed its Cholesky factorisation (a solver failure then
   // says why), and the smallest diagonal pivot's joint.
