@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "base_products_check.hpp"
 #include "model/dynamics.hpp"
 #include "model/kinematics.hpp"
 #include "model/mass_factor.hpp"
@@ -141,15 +142,16 @@ TEST_CASE("base regressor rows from the forward pass equal the base regressor", 
 
 TEST_CASE("base products Y_b^T r and Y_b theta equal the standard route to the bit", "[model]") {
   // Every shipped model, a planar one with Coulomb friction and springs, and an R-P-R arm (the
-  // general route); random base vectors, so every column and joint term counts.
+  // general route); random base vectors, so every column and joint term counts. Tilted planes
+  // and base sets with gaps: test_model_planar.cpp.
   std::vector<std::filesystem::path> files;
   for (const char* name : test::kShippedModels) files.push_back(test::model_path(name));
   files.push_back(test::source_path("tests/data/models/prosthesis_coulomb_stiff_springs.json"));
   files.push_back(test::source_path("tests/data/models/spatial_rpr.json"));
-  ParamVector w_standard, w_base;
-  VectorN tau_standard, tau_base;
   int planar_models = 0;
+  std::mt19937_64 rng(23);
   for (const auto& file : files) {
+    INFO(file.filename().string());
     const Model m = load_model_file(file);
     const Parameterization params = make_parameterization(m);
     REQUIRE(params.planar_ready() == m.planar.enabled);
@@ -157,34 +159,7 @@ TEST_CASE("base products Y_b^T r and Y_b theta equal the standard route to the b
       ++planar_models;
       REQUIRE(static_cast<int>(params.planar_body_begin.size()) == m.dof() + 1);
     }
-    Workspace ws(m);
-    std::mt19937_64 rng(23);
-    std::uniform_real_distribution<double> uniform(-2.0, 2.0);
-    const int p = params.base.size();
-    for (int s = 0; s < kStates; ++s) {
-      INFO(file.filename().string() << " state " << s);
-      const auto x = test::random_state(m, rng);
-      ParamVector theta(p);
-      for (int k = 0; k < p; ++k) theta[k] = uniform(rng);
-      const ParamVector pi = standard_from_base(params.base, params.layout, theta);
-      update_kinematics(m, ws, x.q);
-      reference_pass(m, ws, x.qd, x.v, x.a);
-      regressor_transpose_times(m, params.layout, ws, x.qd, x.a, w_standard);  // r = a: any vector
-      base_regressor_transpose_times(m, params, ws, x.qd, x.a, w_base);
-      REQUIRE(w_base.size() == p);
-      for (int k = 0; k < p; ++k) {
-        INFO("base column " << k);
-        CHECK(w_base[k] == w_standard[params.base.independent[k]]);
-      }
-      for (const TorqueTerms terms : {TorqueTerms{}, TorqueTerms{false, true},
-                                      TorqueTerms{true, false}, TorqueTerms{false, false}}) {
-        INFO("gravity " << terms.gravity << " friction " << terms.friction);
-        torque_from_pass(m, params.layout, pi, ws, x.qd, tau_standard, terms);
-        base_torque_from_pass(m, params, theta, ws, x.qd, tau_base, terms);
-        REQUIRE(tau_base.size() == m.dof());
-        for (int j = 0; j < m.dof(); ++j) CHECK(tau_base[j] == tau_standard[j]);
-      }
-    }
+    test::check_base_products(m, params, rng, kStates);
   }
   CHECK(planar_models >= 2);
 }
@@ -220,8 +195,12 @@ TEST_CASE("a planar chain's base columns refuse a base set out of order", "[mode
   REQUIRE(params.planar_ready());
   std::swap(params.base.independent[0], params.base.independent[1]);
   CHECK_THROWS_AS(make_planar_base_columns(m, params), std::logic_error);
-  // A base set edited after make_parameterization no longer matches its columns' count: the
-  // products then take the general route.
+  // A base set edited after make_parameterization no longer matches its columns (in count or
+  // in order): the products then take the general route.
+  params = make_parameterization(m);
+  CHECK(params.planar_ready());
+  std::swap(params.base.independent[0], params.base.independent[1]);
+  CHECK_FALSE(params.planar_ready());
   params = make_parameterization(m);
   params.base.independent.pop_back();
   CHECK_FALSE(params.planar_ready());

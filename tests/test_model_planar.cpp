@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <catch2/catch.hpp>
 
+#include "base_products_check.hpp"
 #include "model/dynamics.hpp"
 #include "model/kinematics.hpp"
 #include "model/model_loader.hpp"
@@ -186,6 +187,53 @@ TEST_CASE("a tilted plane with scrambled frames: the planar passes equal the spa
       regressor_transpose_times(spatial_model, params.layout, wsp, x.qd, x.a, wsl);
       CHECK((wpl - wsl).norm() <= kTol * (1.0 + wsl.norm()));
     }
+  }
+}
+
+TEST_CASE("a tilted plane: the base products equal the standard route to the bit",
+          "[model][planar]") {
+  // Scrambled body frames give every planar unit its general coefficients (2 n_x n_y, …), and
+  // friction on every joint gives joint columns; then a base set with gaps: a body without
+  // columns, a first moment and a friction term left out.
+  std::mt19937_64 rng(31);
+  for (int chain = 0; chain < 5; ++chain) {
+    INFO("chain " << chain);
+    Model m = tilted_planar_chain(rng);
+    for (int i = 0; i < m.dof(); ++i) {
+      m.friction[i].has_viscous = true, m.friction[i].viscous = 0.5;
+      m.friction[i].has_coulomb = i % 2 == 0, m.friction[i].coulomb = 0.2;
+    }
+    detect_planar_structure(m);
+    REQUIRE(m.planar.enabled);
+    Parameterization params = make_parameterization(m);
+    REQUIRE(params.planar_ready());
+    bool general_inertia = false;  // some unit not 0 or 1
+    for (const auto& c : params.planar_columns)
+      general_inertia |= c.slot == PlanarBaseColumn::Slot::Inertia && c.unit.I != 1.0;
+    CHECK(general_inertia);
+    test::check_base_products(m, params, rng, 10);
+    // The gaps: drop body 3's columns, the first FirstMoment column and the last joint column.
+    std::vector<int> kept;
+    bool first_moment_dropped = false;
+    for (std::size_t k = 0; k < params.base.independent.size(); ++k) {
+      const int standard = params.base.independent[k];
+      const auto& c = params.planar_columns[k];
+      if (c.slot != PlanarBaseColumn::Slot::Viscous && c.slot != PlanarBaseColumn::Slot::Coulomb &&
+          c.index == 3)
+        continue;
+      if (c.slot == PlanarBaseColumn::Slot::FirstMoment && !first_moment_dropped) {
+        first_moment_dropped = true;
+        continue;
+      }
+      if (k + 1 == params.base.independent.size()) continue;
+      kept.push_back(standard);
+    }
+    params.base.independent = kept;
+    CHECK_FALSE(params.planar_ready());  // stale columns are never used
+    make_planar_base_columns(m, params);
+    REQUIRE(params.planar_ready());
+    CHECK(params.planar_body_begin[3] == params.planar_body_begin[4]);
+    test::check_base_products(m, params, rng, 10);
   }
 }
 

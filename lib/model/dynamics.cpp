@@ -1,5 +1,6 @@
 #include "model/dynamics.hpp"
 
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -24,6 +25,18 @@ void add_spring_torque(const ParameterLayout& layout, const ParamVector& pi, con
 void add_joint_terms(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
                      const Workspace& ws, const VectorN& qd, VectorN& tau) {
   add_spring_torque(layout, pi, ws, tau);
+  for (int i = 0; i < model.dof(); ++i) {
+    if (layout.viscous_index[i] >= 0) tau[i] += pi[layout.viscous_index[i]] * qd[i];
+    if (layout.coulomb_index[i] >= 0)
+      tau[i] += pi[layout.coulomb_index[i]] * std::tanh(qd[i] / model.friction[i].coulomb_velocity);
+  }
+}
+// tau += the joint terms torque_from_pass includes: τ_s with the potential forces, R(q̇) with
+// friction.
+void add_pass_joint_terms(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
+                          const Workspace& ws, const VectorN& qd, VectorN& tau, TorqueTerms terms) {
+  if (terms.gravity) add_spring_torque(layout, pi, ws, tau);
+  if (!terms.friction) return;
   for (int i = 0; i < model.dof(); ++i) {
     if (layout.viscous_index[i] >= 0) tau[i] += pi[layout.viscous_index[i]] * qd[i];
     if (layout.coulomb_index[i] >= 0)
@@ -79,15 +92,7 @@ void torque_from_pass(const Model& model, const ParameterLayout& layout, const P
       if (i > 0) ws.f[i - 1] += ws.X[i].apply_transpose_force(ws.f[i]);
     }
   }
-  if (terms.gravity) add_spring_torque(layout, pi, ws, tau);
-  if (terms.friction) {
-    for (int i = 0; i < n; ++i) {
-      if (layout.viscous_index[i] >= 0) tau[i] += pi[layout.viscous_index[i]] * qd[i];
-      if (layout.coulomb_index[i] >= 0)
-        tau[i] +=
-            pi[layout.coulomb_index[i]] * std::tanh(qd[i] / model.friction[i].coulomb_velocity);
-    }
-  }
+  add_pass_joint_terms(model, layout, pi, ws, qd, tau, terms);
 }
 
 void base_torque_from_pass(const Model& model, const Parameterization& params,
@@ -101,28 +106,26 @@ void base_torque_from_pass(const Model& model, const Parameterization& params,
     torque_from_pass(model, layout, pi, ws, qd, tau, terms);
     return;
   }
-  const int n = model.dof();
+  const int n = model.dof(), p = params.base.size();
   planar_pass::base_body_params(model, params, theta.data(), ws.pParams.data());
   planar_pass::body_torque(model, ws.pParams.data(), ws, tau);
-  // torque_from_pass's joint terms, in its order; a parameter outside the base set is 0 there
-  // and adds nothing here.
+  // add_pass_joint_terms on standard_from_base(θ), in its order: τ_s, then per joint viscous
+  // before Coulomb (the layout's order); a joint parameter outside the base set is 0 there and
+  // adds nothing here.
   using Slot = PlanarBaseColumn::Slot;
   const int first_joint_column = params.planar_body_begin[n];
   if (terms.gravity && layout.n_springs > 0) {
-    for (int i = 0; i < n; ++i) {
-      if (layout.spring_index[i] < 0) continue;
-      double k_s = 0, preload = 0;
-      for (int k = first_joint_column; k < params.base.size(); ++k) {
-        const PlanarBaseColumn& c = params.planar_columns[static_cast<std::size_t>(k)];
-        if (c.index != i) continue;
-        if (c.slot == Slot::Stiffness) k_s = theta[k];
-        if (c.slot == Slot::Preload) preload = theta[k];
-      }
-      tau[i] += k_s * ws.q[i] - preload;
+    std::array<double, kMaxDof> k_s{}, preload{};
+    for (int k = first_joint_column; k < p; ++k) {
+      const PlanarBaseColumn& c = params.planar_columns[static_cast<std::size_t>(k)];
+      if (c.slot == Slot::Stiffness) k_s[c.index] = theta[k];
+      if (c.slot == Slot::Preload) preload[c.index] = theta[k];
     }
+    for (int i = 0; i < n; ++i)
+      if (layout.spring_index[i] >= 0) tau[i] += k_s[i] * ws.q[i] - preload[i];
   }
   if (!terms.friction) return;
-  for (int k = first_joint_column; k < params.base.size(); ++k) {
+  for (int k = first_joint_column; k < p; ++k) {
     const PlanarBaseColumn& c = params.planar_columns[static_cast<std::size_t>(k)];
     const int i = c.index;
     if (c.slot == Slot::Viscous) tau[i] += theta[k] * qd[i];

@@ -178,6 +178,7 @@ void make_planar_base_columns(const Model& model, Parameterization& params) {
       throw std::logic_error("make_planar_base_columns: base columns are not ascending");
     const int standard = independent[k];
     PlanarBaseColumn c;
+    c.standard = standard;
     if (layout.is_body_parameter(standard)) {
       const int body = standard / kParamsPerBody, slot = standard % kParamsPerBody;
       const Vec3& nb = ps.normal[static_cast<std::size_t>(body)];
@@ -190,8 +191,7 @@ void make_planar_base_columns(const Model& model, Parameterization& params) {
         c.slot = Slot::FirstMoment;
         c.unit.hx = B(slot - 1, 0), c.unit.hy = B(slot - 1, 1);
       } else {
-        // As reduce and expand_gradient: n_x n_x, 2 n_x n_y, 2 n_x n_z, n_y n_y, 2 n_y n_z, n_z
-        // n_z.
+        // As reduce and expand_gradient: n_x², 2 n_x n_y, 2 n_x n_z, n_y², 2 n_y n_z, n_z².
         const double nx = nb.x(), ny = nb.y(), nz = nb.z();
         const double coefficient[6] = {nx * nx, 2 * nx * ny, 2 * nx * nz,
                                        ny * ny, 2 * ny * nz, nz * nz};

@@ -60,7 +60,8 @@ struct PlanarBaseColumn {
     Preload
   };
   Slot slot = Slot::Mass;
-  int index = 0;  // the body (m, h, I) or the joint (friction, spring terms)
+  int standard = -1;  // the standard index it was made for (BaseParameters::independent[k])
+  int index = 0;      // the body (m, h, I) or the joint (friction, spring terms)
   // A body column's unit value in its body's planar parameters: reduce's coefficients, zero in
   // the other three (a FirstMoment column feeds h_a and h_b, the others one entry).
   planar::Params unit;
@@ -74,8 +75,15 @@ struct Parameterization {
   // the joint columns after planar_body_begin[n_bodies] (independent is ascending).
   std::vector<PlanarBaseColumn> planar_columns;
   std::vector<int> planar_body_begin;
+  // The columns are derived from the base set: after editing it, call make_planar_base_columns
+  // again. Until then a base set of another size or other end columns takes the general
+  // route. (O(1) on purpose: the products ask at every evaluation, and comparing every column
+  // there cost about 2 % of a run.)
   bool planar_ready() const {
-    return !planar_columns.empty() && planar_columns.size() == base.independent.size();
+    const std::size_t p = planar_columns.size();
+    return p != 0 && p == base.independent.size() &&
+           planar_columns.front().standard == base.independent.front() &&
+           planar_columns.back().standard == base.independent.back();
   }
 };
 
