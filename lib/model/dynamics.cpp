@@ -21,20 +21,10 @@ void add_spring_torque(const ParameterLayout& layout, const ParamVector& pi, con
   for (int i = 0; i < ws.dof; ++i)
     if (const int k = layout.spring_index[i]; k >= 0) tau[i] += pi[k] * ws.q[i] - pi[k + 1];
 }
-// tau += τ_s + R(q̇): the joint terms of the bias.
+// tau += the joint terms: τ_s with the potential forces, R(q̇) with friction (the bias takes
+// both, torque_from_pass as its TorqueTerms say).
 void add_joint_terms(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
-                     const Workspace& ws, const VectorN& qd, VectorN& tau) {
-  add_spring_torque(layout, pi, ws, tau);
-  for (int i = 0; i < model.dof(); ++i) {
-    if (layout.viscous_index[i] >= 0) tau[i] += pi[layout.viscous_index[i]] * qd[i];
-    if (layout.coulomb_index[i] >= 0)
-      tau[i] += pi[layout.coulomb_index[i]] * std::tanh(qd[i] / model.friction[i].coulomb_velocity);
-  }
-}
-// tau += the joint terms torque_from_pass includes: τ_s with the potential forces, R(q̇) with
-// friction.
-void add_pass_joint_terms(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
-                          const Workspace& ws, const VectorN& qd, VectorN& tau, TorqueTerms terms) {
+                     const Workspace& ws, const VectorN& qd, VectorN& tau, TorqueTerms terms = {}) {
   if (terms.gravity) add_spring_torque(layout, pi, ws, tau);
   if (!terms.friction) return;
   for (int i = 0; i < model.dof(); ++i) {
@@ -92,7 +82,7 @@ void torque_from_pass(const Model& model, const ParameterLayout& layout, const P
       if (i > 0) ws.f[i - 1] += ws.X[i].apply_transpose_force(ws.f[i]);
     }
   }
-  add_pass_joint_terms(model, layout, pi, ws, qd, tau, terms);
+  add_joint_terms(model, layout, pi, ws, qd, tau, terms);
 }
 
 void base_torque_from_pass(const Model& model, const Parameterization& params,
@@ -109,7 +99,7 @@ void base_torque_from_pass(const Model& model, const Parameterization& params,
   const int n = model.dof(), p = params.base.size();
   planar_pass::base_body_params(model, params, theta.data(), ws.pParams.data());
   planar_pass::body_torque(model, ws.pParams.data(), ws, tau);
-  // add_pass_joint_terms on standard_from_base(θ), in its order: τ_s, then per joint viscous
+  // add_joint_terms on standard_from_base(θ), in its order: τ_s, then per joint viscous
   // before Coulomb (the layout's order); a joint parameter outside the base set is 0 there and
   // adds nothing here.
   using Slot = PlanarBaseColumn::Slot;
@@ -232,9 +222,7 @@ void bias_torque(const Model& model, const ParameterLayout& layout, const ParamV
 ReducedParameters reduce_parameters(const Model& model, const ParamVector& pi) {
   ReducedParameters reduced;
   reduced.planar = model.planar.enabled;
-  if (reduced.planar)
-    for (int i = 0; i < model.dof(); ++i)
-      reduced.bodies[i] = model.planar.reduce(i, pi.data() + kParamsPerBody * i);
+  if (reduced.planar) planar_pass::reduce_bodies(model, pi, reduced.bodies.data());
   return reduced;
 }
 

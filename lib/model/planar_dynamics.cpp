@@ -123,10 +123,14 @@ void reference_pass(const Model& model, Workspace& ws, const VectorN& qd, const 
   }
 }
 
+void reduce_bodies(const Model& model, const ParamVector& pi, planar::Params* p) {
+  for (int i = 0; i < model.dof(); ++i)
+    p[i] = model.planar.reduce(i, pi.data() + kParamsPerBody * i);
+}
+
 void body_torque(const Model& model, const ParamVector& pi, Workspace& ws, VectorN& tau) {
-  const planar::Structure& ps = model.planar;
   std::array<planar::Params, kMaxDof> p;
-  for (int i = 0; i < model.dof(); ++i) p[i] = ps.reduce(i, pi.data() + kParamsPerBody * i);
+  reduce_bodies(model, pi, p.data());
   body_torque(model, p.data(), ws, tau);
 }
 
@@ -163,8 +167,7 @@ void base_body_params(const Model& model, const Parameterization& params, const 
 void body_bias(const Model& model, const ParamVector& pi, Workspace& ws, const VectorN& qd,
                bool velocities_ready, VectorN& tau) {
   std::array<planar::Params, kMaxDof> p;
-  for (int i = 0; i < model.dof(); ++i)
-    p[i] = model.planar.reduce(i, pi.data() + kParamsPerBody * i);
+  reduce_bodies(model, pi, p.data());
   body_bias(model, p.data(), ws, qd, velocities_ready, tau);
 }
 
@@ -198,8 +201,7 @@ void body_bias(const Model& model, const planar::Params* p, Workspace& ws, const
 
 void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, MatrixN& M) {
   std::array<planar::Params, kMaxDof> p;
-  for (int i = 0; i < model.dof(); ++i)
-    p[i] = model.planar.reduce(i, pi.data() + kParamsPerBody * i);
+  reduce_bodies(model, pi, p.data());
   mass_matrix(model, p.data(), ws, M);
 }
 

@@ -19,6 +19,8 @@ namespace planar_pass {
 
 void reference_pass(const Model& model, Workspace& ws, const VectorN& qd, const VectorN& v,
                     const VectorN& a, bool gravity);
+// Each body's planar parameters p[0..n) of π (planar::Structure::reduce).
+void reduce_bodies(const Model& model, const ParamVector& pi, planar::Params* p);
 // τ_body = the rigid-body part of Y(q, q̇, v, a)·π after reference_pass.
 void body_torque(const Model& model, const ParamVector& pi, Workspace& ws, VectorN& tau);
 // The same from each body's planar parameters p[0..n) (planar::Structure::reduce of π).

@@ -222,11 +222,7 @@ void law_jacobian(const Experiment& e, ClosedLoopWorkspace& ws, int N) {
   // passivity-based ones, Θ̂ = Θ₀ + δΘ's (the law itself works in base coordinates).
   const bool passivity_based =
       kind == ControllerKind::RobustPassivity || kind == ControllerKind::Passivity;
-  if (passivity_based) {
-    s.pi_hat.setZero(layout.size);
-    for (int k = 0; k < e.params.base.size(); ++k)
-      s.pi_hat[e.params.base.independent[k]] = sig.theta_hat[k];
-  }
+  if (passivity_based) s.pi_hat = model::standard_from_base(e.params.base, layout, sig.theta_hat);
   const ParamVector& pi_hat = passivity_based ? s.pi_hat : sig.pi_hat;
   // Ŷ's R̂(q̇) and τ̂_s(q) with the estimate's parameters.
   auto add_estimate_friction_and_springs = [&] {
