@@ -80,9 +80,8 @@ TEST_CASE("reference: Fourier channel scale and offset", "[reference]") {
 TEST_CASE("reference: Reference::evaluate writes every joint", "[reference]") {
   const auto table = load_gait_csv(winter_csv());
   FourierSeries knee = fit_fourier_series(table.phase(), table.column("knee_deg"), 8, 1.1);
-  Reference r;
-  r.channels = {Channel::constant(0.2), Channel::sinusoid(0.0, 1.0, 1.0, 0.0),
-                Channel::fourier_absolute(knee, kDegToRad)};
+  Reference r({Channel::constant(0.2), Channel::sinusoid(0.0, 1.0, 1.0, 0.0),
+               Channel::fourier_absolute(knee, kDegToRad)});
   REQUIRE(r.dof() == 3);
   rpbc::VectorN q, qd, qdd;  // size 0: resized inside, without allocating (bounded type)
   r.evaluate(0.25, q, qd, qdd);
@@ -151,7 +150,7 @@ TEST_CASE("reference: the shared harmonic table gives each series' own sum, bit 
   for (const auto& [column, harmonics] : std::vector<std::pair<std::string, int>>{
            {"knee_deg", 8}, {"ankle_deg", 3}, {"thigh_deg", 12}, {"hip_height_m", 0}}) {
     series.push_back(fit_fourier_series(table.phase(), table.column(column), harmonics, 1.1));
-    r.channels.push_back(Channel::fourier_absolute(series.back(), 1.0));
+    r.add_channel(Channel::fourier_absolute(series.back(), 1.0));
   }
   rpbc::VectorN q, qd, qdd;
   for (int i = 0; i < 200; ++i) {
@@ -167,4 +166,57 @@ TEST_CASE("reference: the shared harmonic table gives each series' own sum, bit 
       CHECK(qdd(static_cast<int>(j)) == xdd);
     }
   }
+}
+
+TEST_CASE("reference: the Fourier bank gives every channel its own bits, through every change",
+          "[reference]") {
+  // Channels of two periods and two harmonic counts, with constants and sinusoids between them:
+  // groups of 1, 2 and 3 lane blocks (the register-held sums and the general loop), then an
+  // offset moved and a Fourier channel replaced by a constant and back.
+  const auto table = load_gait_csv(winter_csv());
+  const std::vector<std::string> columns = {"knee_deg", "ankle_deg", "thigh_deg", "hip_height_m"};
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uniform(-2.0, 2.0);
+  std::vector<Channel> channels;
+  for (int j = 0; j < 30; ++j) {  // lanes: 10 and 8 of period 1.1, 1 and 3 of 0.9
+    if (j % 7 == 3) {
+      channels.push_back(Channel::constant(uniform(rng)));
+    } else if (j % 7 == 5) {
+      channels.push_back(Channel::sinusoid(uniform(rng), 0.5, 1.3, 0.2));
+    } else {
+      const double period = j < 24 ? 1.1 : 0.9;
+      const int harmonics = j % 2 == 0 ? 8 : 5;
+      channels.push_back(Channel::fourier(
+          fit_fourier_series(table.phase(), table.column(columns[j % 4]), harmonics, period),
+          uniform(rng), uniform(rng)));
+    }
+  }
+  Reference r(channels);
+  auto check_bits = [&](const char* stage) {
+    rpbc::VectorN q, qd, qdd;
+    for (int i = 0; i < 50; ++i) {
+      const double t = 0.0371 * i - 0.2;
+      r.evaluate(t, q, qd, qdd);
+      for (int j = 0; j < r.dof(); ++j) {
+        double x, xd, xdd;
+        r.channel(j).evaluate(t, x, xd, xdd);
+        INFO(stage << ": t = " << t << ", channel " << j);
+        REQUIRE(q(j) == x);
+        REQUIRE(qd(j) == xd);
+        REQUIRE(qdd(j) == xdd);
+      }
+    }
+  };
+  check_bits("built");
+  r.set_offset(4, 0.75);
+  REQUIRE(r.offset(4) == 0.75);
+  check_bits("offset moved");
+  const Channel fourier = r.channel(6);
+  r.set_channel(6, Channel::constant(0.1));
+  check_bits("a Fourier channel replaced by a constant");
+  r.set_channel(6, fourier);
+  r.add_channel(Channel::fourier_absolute(
+      fit_fourier_series(table.phase(), table.column("knee_deg"), 8, 1.1), kDegToRad));
+  check_bits("restored, and one channel added");
+  CHECK_THROWS_AS(r.set_channel(r.dof(), Channel::constant(0.0)), std::out_of_range);
 }

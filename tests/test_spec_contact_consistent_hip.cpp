@@ -99,7 +99,7 @@ TEST_CASE("contact-consistent hip: the lowest contact point stays at the preload
   const auto& e = s.experiment;
   const auto hip = build(2000);
   // The loader's hip channel is this fit, with the spec's 8 harmonics.
-  const auto& ch = e.reference.channels[0];
+  const auto& ch = e.reference.channel(0);
   REQUIRE(ch.kind == reference::ChannelKind::kFourier);
   CHECK(ch.series.harmonics() == 8);
   CHECK(ch.series.cos_coeff == hip.series.cos_coeff);
@@ -111,7 +111,7 @@ TEST_CASE("contact-consistent hip: the lowest contact point stays at the preload
   auto ref = e.reference;
   for (std::size_t i = 0; i < hip.phase.size(); ++i) {
     if (hip.weight[i] != 1.0) continue;
-    ref.channels[0] = reference::Channel::constant(hip.samples[i]);
+    ref.set_channel(0, reference::Channel::constant(hip.samples[i]));
     const double depth = -lowest_gap(e, ref, hip.phase[i] * 1.1);
     CHECK(depth <= kPreload + 1e-12);
     CHECK(depth >= kPreload - rounding - 1e-12);
@@ -196,7 +196,7 @@ TEST_CASE("contact-consistent hip: the swing follows the hip-height shape and cl
     double h, hd, hdd;
     e.reference.mean_removed(0, hip.phase[i] * 1.1, h, hd, hdd);
     CHECK(hip.swing[i] - h == Approx(hip.swing_offset).margin(1e-12));
-    ref.channels[0] = reference::Channel::constant(hip.samples[i]);
+    ref.set_channel(0, reference::Channel::constant(hip.samples[i]));
     lowest = std::min(lowest, lowest_gap(e, ref, hip.phase[i] * 1.1));
   }
   CHECK(lowest == Approx(0.005).margin(1e-9));  // the clearance binds for this card's leg
@@ -208,9 +208,9 @@ TEST_CASE("contact-consistent hip: stance_end defaults to /reference/stance_frac
   const auto implicit = load(kConsistentSpec, {block + "={}", "/reference/stance_fraction=0.6"});
   const auto explicit_ = load(kConsistentSpec, {block + "={\"stance_end\": 0.6}"});
   const auto other = load(kConsistentSpec, {block + "={\"stance_end\": 0.62}"});
-  const auto& a = implicit.experiment.reference.channels[0].series;
-  CHECK(a.cos_coeff == explicit_.experiment.reference.channels[0].series.cos_coeff);
-  CHECK(a.cos_coeff != other.experiment.reference.channels[0].series.cos_coeff);
+  const auto& a = implicit.experiment.reference.channel(0).series;
+  CHECK(a.cos_coeff == explicit_.experiment.reference.channel(0).series.cos_coeff);
+  CHECK(a.cos_coeff != other.experiment.reference.channel(0).series.cos_coeff);
   CHECK(implicit.resolved["reference"]["joints"]["hip"]["offset"]["contact_consistent"]["blend"] ==
         0.1);
 }
@@ -219,7 +219,7 @@ TEST_CASE("contact-consistent hip: off by default, the preload offset is solved 
           "[reference][contact_consistent]") {
   const auto s = load(kDefaultSpec);
   const auto& e = s.experiment;
-  const auto& ch = e.reference.channels[0];
+  const auto& ch = e.reference.channel(0);
   REQUIRE(ch.kind == reference::ChannelKind::kFourier);
   const auto table = reference::load_gait_csv(source_path("experiments/data/winter_stride.csv"));
   const auto fitted = reference::fit_gait_channel(table, "hip_height_m", 8, 1.1);

@@ -11,20 +11,7 @@ namespace rpbc::reference {
 
 void FourierSeries::evaluate(double t, double& x, double& xdot, double& xddot) const {
   double c1, s1;
-  fundamental(t, c1, s1);
-  evaluate(c1, s1, x, xdot, xddot);
-}
-
-void FourierSeries::fundamental(double t, double& c1, double& s1) const {
-  constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  double u = t / period_s;
-  u -= std::floor(u);  // fraction of the period: keeps the angle small for large t
-  const double theta = kTwoPi * u;
-  c1 = std::cos(theta);
-  s1 = std::sin(theta);
-}
-
-void FourierSeries::evaluate(double c1, double s1, double& x, double& xdot, double& xddot) const {
+  fundamental(period_s, t, c1, s1);
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   const double w = kTwoPi / period_s;
   double ck = c1;
@@ -48,42 +35,13 @@ void FourierSeries::evaluate(double c1, double s1, double& x, double& xdot, doub
   x = sum, xdot = sum_dot, xddot = sum_ddot;
 }
 
-void FourierSeries::extend_table(double c1, double s1, int from, int to, double* cos_k,
-                                 double* sin_k) {
-  for (int k = from; k < to; ++k) {  // entries k-1 → k, as in evaluate(c1, s1, ...)
-    cos_k[k] = cos_k[k - 1] * c1 - sin_k[k - 1] * s1;
-    sin_k[k] = sin_k[k - 1] * c1 + cos_k[k - 1] * s1;
-  }
-}
-
-void FourierSeries::fill_rates(double period_s, int from, int to, double* rate_k,
-                               double* rate_sq_k) {
+void FourierSeries::fundamental(double period_s, double t, double& c1, double& s1) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  const double w = kTwoPi / period_s;
-  double k = from + 1.0;  // as evaluate(c1, s1, ...): k·w with k an exact double
-  for (int i = from; i < to; ++i, k += 1.0) {
-    rate_k[i] = k * w;
-    rate_sq_k[i] = rate_k[i] * rate_k[i];
-  }
-}
-
-void FourierSeries::evaluate_table(const double* cos_k, const double* sin_k, const double* rate_k,
-                                   const double* rate_sq_k, double& x, double& xdot,
-                                   double& xddot) const {
-  // The same arithmetic as evaluate(c1, s1, ...), term by term, so both give the same bits:
-  // there kw·kw·harmonic is (kw·kw)·harmonic, the table's rate_sq_k times harmonic.
-  double sum = mean, sum_dot = 0.0, sum_ddot = 0.0;
-  const double* a = cos_coeff.data();
-  const double* b = sin_coeff.data();
-  const int h = harmonics();
-  for (int i = 0; i < h; ++i) {
-    const double ck = cos_k[i], sk = sin_k[i];
-    const double harmonic = a[i] * ck + b[i] * sk;
-    sum += harmonic;
-    sum_dot += rate_k[i] * (b[i] * ck - a[i] * sk);
-    sum_ddot -= rate_sq_k[i] * harmonic;
-  }
-  x = sum, xdot = sum_dot, xddot = sum_ddot;
+  double u = t / period_s;
+  u -= std::floor(u);  // fraction of the period: keeps the angle small for large t
+  const double theta = kTwoPi * u;
+  c1 = std::cos(theta);
+  s1 = std::sin(theta);
 }
 
 double FourierSeries::value(double t) const {

@@ -18,20 +18,8 @@ struct FourierSeries {
   // from the angle-addition recurrence), and t is reduced modulo the period first so that
   // t and t + period give the same result to rounding.
   void evaluate(double t, double& x, double& xdot, double& xddot) const;
-  // The same split in two: the fundamental's (cos, sin) at t, which every series of the same
-  // period shares, and the sum given them.
-  void fundamental(double t, double& c1, double& s1) const;
-  void evaluate(double c1, double s1, double& x, double& xdot, double& xddot) const;
-  // The sum given cos(kθ), sin(kθ) for k = 1..harmonics() (cos_k[k-1], sin_k[k-1]) and the
-  // harmonics' rates k·w and (k·w)² (fill_rates), from the same recurrence and products: one
-  // table serves every series of the period, with the same result as evaluate().
-  void evaluate_table(const double* cos_k, const double* sin_k, const double* rate_k,
-                      const double* rate_sq_k, double& x, double& xdot, double& xddot) const;
-  // Fills cos_k, sin_k for k = from+1..to by the angle-addition recurrence (entries before from
-  // already filled; from ≥ 1).
-  static void extend_table(double c1, double s1, int from, int to, double* cos_k, double* sin_k);
-  // Fills rate_k[k-1] = k·w and rate_sq_k[k-1] = (k·w)², w = 2π / period_s, for k = from+1..to.
-  static void fill_rates(double period_s, int from, int to, double* rate_k, double* rate_sq_k);
+  // The fundamental's (cos, sin) at t for a period: every series of that period shares it.
+  static void fundamental(double period_s, double t, double& c1, double& s1);
   double value(double t) const;
 };
 

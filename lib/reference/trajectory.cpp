@@ -89,68 +89,62 @@ Channel fit_gait_channel(const GaitTable& table, const std::string& column, int 
   }
 }
 
+Reference::Reference(std::vector<Channel> channels) : channels_(std::move(channels)) {
+  rebuild_bank();
+}
+
+void Reference::add_channel(Channel channel) {
+  channels_.push_back(std::move(channel));
+  rebuild_bank();
+}
+
+void Reference::set_channel(int joint, Channel channel) {
+  channels_.at(static_cast<std::size_t>(joint)) = std::move(channel);
+  rebuild_bank();
+}
+
+void Reference::rebuild_bank() {
+  bank_ = FourierBank{};
+  other_channels_.clear();
+  for (int j = 0; j < dof(); ++j) {
+    const Channel& ch = channels_[static_cast<std::size_t>(j)];
+    if (ch.kind == ChannelKind::kFourier)
+      bank_.add(j, ch.series, ch.scale, ch.offset);
+    else
+      other_channels_.push_back(j);
+  }
+}
+
 void Reference::evaluate(double t, VectorN& q_d, VectorN& qd_d, VectorN& qdd_d) const {
   const int n = dof();
   if (n > kMaxDof) throw std::logic_error("Reference: more channels than kMaxDof");
   if (q_d.size() != n) q_d.resize(n);
   if (qd_d.size() != n) qd_d.resize(n);
   if (qdd_d.size() != n) qdd_d.resize(n);
-  // Fourier channels of one gait share their period: one sin/cos pair and one table of the
-  // harmonics' cos(kθ), sin(kθ) serve them all.
-  constexpr int kTable = 100;  // the schema's largest harmonics
-  double cos_k[kTable], sin_k[kTable], rate_k[kTable], rate_sq_k[kTable];
-  int filled = 0;
-  double period = NAN, c1 = 0, s1 = 0;
-  for (int j = 0; j < n; ++j) {
-    const Channel& ch = channels[static_cast<std::size_t>(j)];
-    if (ch.kind != ChannelKind::kFourier) {
-      ch.evaluate(t, q_d(j), qd_d(j), qdd_d(j));
-      continue;
-    }
-    if (ch.series.period_s != period) {
-      period = ch.series.period_s;
-      ch.series.fundamental(t, c1, s1);
-      cos_k[0] = c1, sin_k[0] = s1;
-      FourierSeries::fill_rates(period, 0, 1, rate_k, rate_sq_k);
-      filled = 1;
-    }
-    double x, xd, xdd;
-    const int h = ch.series.harmonics();
-    if (h <= kTable) {
-      if (h > filled) {
-        FourierSeries::extend_table(c1, s1, filled, h, cos_k, sin_k);
-        FourierSeries::fill_rates(period, filled, h, rate_k, rate_sq_k);
-        filled = h;
-      }
-      ch.series.evaluate_table(cos_k, sin_k, rate_k, rate_sq_k, x, xd, xdd);
-    } else {
-      ch.series.evaluate(c1, s1, x, xd, xdd);
-    }
-    q_d(j) = ch.scale * (x - ch.series.mean) + ch.offset;  // as Channel::evaluate
-    qd_d(j) = ch.scale * xd;
-    qdd_d(j) = ch.scale * xdd;
-  }
+  bank_.evaluate(t, q_d.data(), qd_d.data(), qdd_d.data());
+  for (const int j : other_channels_)
+    channels_[static_cast<std::size_t>(j)].evaluate(t, q_d(j), qd_d(j), qdd_d(j));
 }
 
 void Reference::set_offset(int joint, double offset) {
-  channels.at(static_cast<std::size_t>(joint)).offset = offset;
+  channels_.at(static_cast<std::size_t>(joint)).offset = offset;
+  bank_.set_offset(joint, offset);
 }
 
 double Reference::offset(int joint) const {
-  return channels.at(static_cast<std::size_t>(joint)).offset;
+  return channels_.at(static_cast<std::size_t>(joint)).offset;
 }
 
 void Reference::mean_removed(int joint, double t, double& q, double& qd, double& qdd) const {
-  channels.at(static_cast<std::size_t>(joint)).mean_removed(t, q, qd, qdd);
+  channels_.at(static_cast<std::size_t>(joint)).mean_removed(t, q, qd, qdd);
 }
 
 Reference gait_reference(const GaitTable& table, const std::vector<std::string>& columns,
                          int harmonics, double period_s) {
-  Reference r;
-  r.channels.reserve(columns.size());
-  for (const auto& c : columns)
-    r.channels.push_back(fit_gait_channel(table, c, harmonics, period_s));
-  return r;
+  std::vector<Channel> channels;
+  channels.reserve(columns.size());
+  for (const auto& c : columns) channels.push_back(fit_gait_channel(table, c, harmonics, period_s));
+  return Reference(std::move(channels));
 }
 
 }  // namespace rpbc::reference

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "model/types.hpp"
+#include "reference/fourier_bank.hpp"
 #include "reference/fourier_series.hpp"
 #include "reference/gait_table.hpp"
 
@@ -51,10 +52,20 @@ double column_unit_scale(const std::string& column);
 Channel fit_gait_channel(const GaitTable& table, const std::string& column, int harmonics,
                          double period_s);
 
-struct Reference {
-  std::vector<Channel> channels;  // one per joint, in joint order
+// One channel per joint, in joint order. The channels are read through channels() and changed
+// only through the members below, which keep the evaluation's Fourier bank in step with them.
+class Reference {
+ public:
+  Reference() = default;
+  explicit Reference(std::vector<Channel> channels);
 
-  int dof() const { return static_cast<int>(channels.size()); }
+  int dof() const { return static_cast<int>(channels_.size()); }
+  const std::vector<Channel>& channels() const { return channels_; }
+  const Channel& channel(int joint) const { return channels_.at(static_cast<std::size_t>(joint)); }
+  void add_channel(Channel channel);
+  // Replaces a joint's channel (std::out_of_range for a bad index).
+  void set_channel(int joint, Channel channel);
+
   // Writes all joints; vectors of another size are resized to dof(), which for the bounded
   // VectorN never allocates. Throws std::logic_error if dof() > kMaxDof.
   void evaluate(double t, VectorN& q_d, VectorN& qd_d, VectorN& qdd_d) const;
@@ -63,6 +74,15 @@ struct Reference {
   void set_offset(int joint, double offset);
   double offset(int joint) const;
   void mean_removed(int joint, double t, double& q, double& qd, double& qdd) const;
+
+ private:
+  void rebuild_bank();
+
+  std::vector<Channel> channels_;
+  // The Fourier channels, grouped by period and harmonics (one sin/cos pair and one pass over
+  // the harmonics per group); every other channel is evaluated on its own.
+  FourierBank bank_;
+  std::vector<int> other_channels_;
 };
 
 // One Fourier channel per named column, in the order given.

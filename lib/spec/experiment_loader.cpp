@@ -130,9 +130,9 @@ reference::Reference build_reference(const nlohmann::json& ref, const model::Mod
     const auto& jr = joints[name];
     const std::string kind = jr["kind"].get<std::string>();
     if (kind == "constant") {
-      out.channels.push_back(reference::Channel::constant(jr["value"].get<double>()));
+      out.add_channel(reference::Channel::constant(jr["value"].get<double>()));
     } else if (kind == "sinusoid") {
-      out.channels.push_back(reference::Channel::sinusoid(
+      out.add_channel(reference::Channel::sinusoid(
           jr["mean"].get<double>(), jr["amplitude"].get<double>(), jr["frequency_hz"].get<double>(),
           jr["phase_deg"].get<double>() * M_PI / 180.0));
     } else {
@@ -185,7 +185,7 @@ reference::Reference build_reference(const nlohmann::json& ref, const model::Mod
           preload = off["preload_m"].get<double>();
         }
       }
-      out.channels.push_back(ch);
+      out.add_channel(ch);
     }
   }
   double stance_fraction = ref["stance_fraction"].get<double>();
@@ -203,8 +203,7 @@ reference::Reference build_reference(const nlohmann::json& ref, const model::Mod
     options.period_s = period;
     const ContactConsistentHip hip =
         contact_consistent_hip(m, env, out, offset_joint, options, file, cc_ptr);
-    out.channels[static_cast<std::size_t>(offset_joint)] =
-        reference::Channel::fourier_absolute(hip.series, 1.0);
+    out.set_channel(offset_joint, reference::Channel::fourier_absolute(hip.series, 1.0));
     stance_fraction = options.stance_end;
     if (std::max(std::abs(hip.fitted_depth_min - preload),
                  std::abs(hip.fitted_depth_max - preload)) > 0.25 * std::abs(preload)) {
