@@ -1,6 +1,7 @@
 #pragma once
-// The base products (model::base_regressor_transpose_times, base_torque_from_pass) against the
-// standard route they replace, to the bit, at random states and random base vectors.
+// The base products (model::base_regressor_transpose_times, base_torque_from_pass,
+// base_mass_matrix) against the standard route they replace, to the bit, at random states and
+// random base vectors.
 #include <catch2/catch.hpp>
 #include <random>
 
@@ -42,6 +43,12 @@ inline void check_base_products(const model::Model& m, const model::Parameteriza
       REQUIRE(tau_base.size() == m.dof());
       for (int j = 0; j < m.dof(); ++j) CHECK(tau_base[j] == tau_standard[j]);
     }
+    MatrixN M_standard, M_base;
+    mass_matrix(m, pi, ws, M_standard);
+    base_mass_matrix(m, params, theta, ws, M_base);
+    REQUIRE(M_base.rows() == m.dof());
+    REQUIRE(M_base.cols() == m.dof());
+    CHECK((M_base.array() == M_standard.array()).all());
   }
 }
 

@@ -124,6 +124,19 @@ void base_torque_from_pass(const Model& model, const Parameterization& params,
   }
 }
 
+void base_mass_matrix(const Model& model, const Parameterization& params, const ParamVector& theta,
+                      Workspace& ws, MatrixN& M) {
+  if (!(model.planar.enabled && params.planar_ready())) {
+    ParamVector& pi = ws.standard_scratch;
+    pi.setZero(params.layout.size);
+    for (int k = 0; k < params.base.size(); ++k) pi[params.base.independent[k]] = theta[k];
+    mass_matrix(model, pi, ws, M);
+    return;
+  }
+  planar_pass::base_body_params(model, params, theta.data(), ws.pParams.data());
+  planar_pass::mass_matrix(model, ws.pParams.data(), ws, M);
+}
+
 void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, MatrixN& M) {
   if (model.planar.enabled) return planar_pass::mass_matrix(model, pi, ws, M);
   const int n = model.dof();

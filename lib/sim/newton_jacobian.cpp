@@ -167,16 +167,25 @@ bool robust_term_jacobian(const Experiment& e, ClosedLoopWorkspace& ws) {
       }
   s.robust_gain.resize(n, n);
   s.robust_acceleration_gain.resize(n, n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      double yy = 0, ya = 0;
-      for (int b = 0; b < p; ++b) {
-        yy += s.Y(i, b) * s.Y(j, b);
-        ya += s.Y(i, b) * s.W_a(j, b);
+  // (Y Yᵀ)_ij and (Y W_aᵀ)_ij summed over b in order, column j at a time (contiguous in i).
+  const double* __restrict Y = s.Y.data();
+  const double* __restrict W_a = s.W_a.data();
+  for (int j = 0; j < n; ++j) {
+    double yy[kMaxDof], ya[kMaxDof];
+    for (int i = 0; i < n; ++i) yy[i] = 0, ya[i] = 0;
+    for (int b = 0; b < p; ++b) {
+      const double* Y_b = Y + static_cast<std::ptrdiff_t>(b) * n;
+      const double y_jb = Y_b[j], wa_jb = W_a[static_cast<std::ptrdiff_t>(b) * n + j];
+      for (int i = 0; i < n; ++i) {
+        yy[i] += Y_b[i] * y_jb;
+        ya[i] += Y_b[i] * wa_jb;
       }
-      s.robust_gain(i, j) = gain * (yy - s.Yw[i] * s.Yw[j]);
-      s.robust_acceleration_gain(i, j) = gain * (ya - s.Yw[i] * s.Wa_w[j]);
     }
+    for (int i = 0; i < n; ++i) {
+      s.robust_gain(i, j) = gain * (yy[i] - s.Yw[i] * s.Yw[j]);
+      s.robust_acceleration_gain(i, j) = gain * (ya[i] - s.Yw[i] * s.Wa_w[j]);
+    }
+  }
   // The friction and spring entries of w, through Y G e_b.
   for (int b = 0; b < p; ++b) {
     const int standard = independent[b];
@@ -254,7 +263,7 @@ void law_jacobian(const Experiment& e, ClosedLoopWorkspace& ws, int N) {
     }
     // u = M̂ a + Ĉ v + ĝ + R̂ + Y δΘ − K r + T_fb (Eq. 4), with M̂ of Θ̂ = Θ₀ + δΘ:
     // ∂u = (M̂ + Y G ∂w/∂a) ∂a + (Y G Yᵀ − K) ∂r + ….
-    model::mass_matrix(e.model, pi_hat, ws.model_ws, s.M_hat);
+    model::base_mass_matrix(e.model, e.params, sig.theta_hat, ws.model_ws, s.M_hat);
     s.du.setZero(n, N);
     const bool robust = robust_term_jacobian(e, ws);  // adds its friction part to s.du
     if (robust) {
