@@ -23,6 +23,10 @@ find_package(Threads REQUIRED)
 find_package(OpenSSL REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# No a·b + c contracted into a fused multiply-add on targets that have one: the evaluation
+# paths that claim the same bits as their reference routes (reference/fourier_bank.hpp, the
+# base products in model/dynamics.hpp) rely on every product being rounded on its own.
+add_compile_options(-ffp-contract=off)
 if(RPBC_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "RPBC_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")

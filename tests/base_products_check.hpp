@@ -27,6 +27,13 @@ inline void check_base_products(const model::Model& m, const model::Parameteriza
     for (int k = 0; k < p; ++k) theta[k] = uniform(rng);
     const ParamVector pi = standard_from_base(params.base, params.layout, theta);
     update_kinematics(m, ws, x.q);
+    // M first: the products below would leave θ's body parameters in the workspace.
+    MatrixN M_standard, M_base;
+    mass_matrix(m, pi, ws, M_standard);
+    base_mass_matrix(m, params, theta, ws, M_base);
+    REQUIRE(M_base.rows() == m.dof());
+    REQUIRE(M_base.cols() == m.dof());
+    CHECK((M_base.array() == M_standard.array()).all());
     reference_pass(m, ws, x.qd, x.v, x.a);
     regressor_transpose_times(m, params.layout, ws, x.qd, x.a, w_standard);  // r = a: any vector
     base_regressor_transpose_times(m, params, ws, x.qd, x.a, w_base);
@@ -43,12 +50,6 @@ inline void check_base_products(const model::Model& m, const model::Parameteriza
       REQUIRE(tau_base.size() == m.dof());
       for (int j = 0; j < m.dof(); ++j) CHECK(tau_base[j] == tau_standard[j]);
     }
-    MatrixN M_standard, M_base;
-    mass_matrix(m, pi, ws, M_standard);
-    base_mass_matrix(m, params, theta, ws, M_base);
-    REQUIRE(M_base.rows() == m.dof());
-    REQUIRE(M_base.cols() == m.dof());
-    CHECK((M_base.array() == M_standard.array()).all());
   }
 }
 

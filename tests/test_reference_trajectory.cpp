@@ -1,9 +1,11 @@
 // Reference trajectories: constant, sinusoid and Fourier channels, offsets, and the unit
 // conversion of gait columns.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <random>
 #include <string>
@@ -141,10 +143,10 @@ TEST_CASE("reference: gait columns in degrees become radians", "[reference]") {
   CHECK_THROWS_AS(gait_reference(table, {"angle"}, 3, 2.0), rpbc::UserError);
 }
 
-TEST_CASE("reference: the shared harmonic table gives each series' own sum, bit for bit",
+TEST_CASE("reference: channels of one period with different harmonics give each series' own sum",
           "[reference]") {
   const auto table = load_gait_csv(winter_csv());
-  // Channels of one period with different harmonic counts: the table grows as needed.
+  // Channels of one period with different harmonic counts: one bank group each, bit for bit.
   Reference r;
   std::vector<FourierSeries> series;
   for (const auto& [column, harmonics] : std::vector<std::pair<std::string, int>>{
@@ -170,29 +172,64 @@ TEST_CASE("reference: the shared harmonic table gives each series' own sum, bit 
 
 TEST_CASE("reference: the Fourier bank gives every channel its own bits, through every change",
           "[reference]") {
-  // Channels of two periods and two harmonic counts, with constants and sinusoids between them:
-  // groups of 1, 2 and 3 lane blocks (the register-held sums and the general loop), then an
-  // offset moved and a Fourier channel replaced by a constant and back.
+  // Groups (period, harmonics) of 10, 6, 3 and 8 channels: 3 lane blocks (the general loop), 2
+  // and 1 with padding, 2 without (the register-held sums), with constants (x) and sinusoids
+  // (y) between them; then offsets moved, a Fourier channel replaced by a constant and back,
+  // and one channel added.
+  struct GroupOf {
+    double period;
+    int harmonics;
+  };
+  const std::map<char, GroupOf> groups{
+      {'A', {1.1, 8}}, {'B', {1.1, 5}}, {'C', {0.9, 8}}, {'D', {0.9, 3}}};
+  const std::string layout = "ACBAxDCACByADCACBxADCACBAyCABAB";
   const auto table = load_gait_csv(winter_csv());
   const std::vector<std::string> columns = {"knee_deg", "ankle_deg", "thigh_deg", "hip_height_m"};
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> uniform(-2.0, 2.0);
   std::vector<Channel> channels;
-  for (int j = 0; j < 30; ++j) {  // lanes: 10 and 8 of period 1.1, 1 and 3 of 0.9
-    if (j % 7 == 3) {
+  for (std::size_t j = 0; j < layout.size(); ++j) {
+    const char c = layout[j];
+    if (c == 'x') {
       channels.push_back(Channel::constant(uniform(rng)));
-    } else if (j % 7 == 5) {
+    } else if (c == 'y') {
       channels.push_back(Channel::sinusoid(uniform(rng), 0.5, 1.3, 0.2));
     } else {
-      const double period = j < 24 ? 1.1 : 0.9;
-      const int harmonics = j % 2 == 0 ? 8 : 5;
+      const GroupOf g = groups.at(c);
       channels.push_back(Channel::fourier(
-          fit_fourier_series(table.phase(), table.column(columns[j % 4]), harmonics, period),
+          fit_fourier_series(table.phase(), table.column(columns[j % 4]), g.harmonics, g.period),
           uniform(rng), uniform(rng)));
     }
   }
   Reference r(channels);
+  // The bank's groups: one per (period, harmonics), a period's groups adjacent, every Fourier
+  // joint in exactly one lane, lanes padded to whole blocks.
+  auto check_groups = [&](const char* stage) {
+    INFO(stage);
+    std::map<int, int> lane_of_joint;
+    std::vector<double> periods;
+    for (const auto& g : r.bank().groups()) {
+      CHECK(g.lanes % FourierBank::kLaneBlock == 0);
+      CHECK(static_cast<int>(g.joint.size()) <= g.lanes);
+      CHECK(static_cast<int>(g.joint.size()) > g.lanes - FourierBank::kLaneBlock);
+      if (periods.empty() || periods.back() != g.period_s) {
+        CHECK(std::find(periods.begin(), periods.end(), g.period_s) == periods.end());
+        periods.push_back(g.period_s);
+      }
+      for (const int j : g.joint) {
+        CHECK(++lane_of_joint[j] == 1);
+        const Channel& ch = r.channel(j);
+        REQUIRE(ch.kind == ChannelKind::kFourier);
+        CHECK(ch.series.period_s == g.period_s);
+        CHECK(ch.series.harmonics() == g.harmonics);
+      }
+    }
+    int fourier = 0;
+    for (const Channel& ch : r.channels()) fourier += ch.kind == ChannelKind::kFourier;
+    CHECK(static_cast<int>(lane_of_joint.size()) == fourier);
+  };
   auto check_bits = [&](const char* stage) {
+    check_groups(stage);
     rpbc::VectorN q, qd, qdd;
     for (int i = 0; i < 50; ++i) {
       const double t = 0.0371 * i - 0.2;
@@ -208,9 +245,16 @@ TEST_CASE("reference: the Fourier bank gives every channel its own bits, through
     }
   };
   check_bits("built");
-  r.set_offset(4, 0.75);
-  REQUIRE(r.offset(4) == 0.75);
-  check_bits("offset moved");
+  std::map<std::pair<double, int>, int> sizes;
+  for (const auto& g : r.bank().groups()) sizes[{g.period_s, g.harmonics}] = g.joint.size();
+  CHECK(sizes == std::map<std::pair<double, int>, int>{
+                     {{1.1, 8}, 10}, {{1.1, 5}, 6}, {{0.9, 8}, 8}, {{0.9, 3}, 3}});
+  r.set_offset(3, 0.75);   // a Fourier channel
+  r.set_offset(4, -0.5);   // a constant
+  r.set_offset(10, 0.25);  // a sinusoid
+  CHECK(r.offset(3) == 0.75);
+  CHECK(r.offset(4) == -0.5);
+  check_bits("offsets moved");
   const Channel fourier = r.channel(6);
   r.set_channel(6, Channel::constant(0.1));
   check_bits("a Fourier channel replaced by a constant");
@@ -218,5 +262,21 @@ TEST_CASE("reference: the Fourier bank gives every channel its own bits, through
   r.add_channel(Channel::fourier_absolute(
       fit_fourier_series(table.phase(), table.column("knee_deg"), 8, 1.1), kDegToRad));
   check_bits("restored, and one channel added");
+  CHECK(r.dof() == 32);
   CHECK_THROWS_AS(r.set_channel(r.dof(), Channel::constant(0.0)), std::out_of_range);
+}
+
+TEST_CASE("reference: a bank group refuses more than kMaxDof channels and the reference is kept",
+          "[reference]") {
+  const auto table = load_gait_csv(winter_csv());
+  const FourierSeries knee = fit_fourier_series(table.phase(), table.column("knee_deg"), 8, 1.1);
+  Reference r(std::vector<Channel>(rpbc::kMaxDof, Channel::fourier_absolute(knee, kDegToRad)));
+  REQUIRE(r.bank().groups().size() == 1);
+  CHECK_THROWS_AS(r.add_channel(Channel::fourier_absolute(knee, kDegToRad)), std::logic_error);
+  CHECK(r.dof() == rpbc::kMaxDof);  // unchanged, and still evaluates
+  rpbc::VectorN q, qd, qdd;
+  r.evaluate(0.3, q, qd, qdd);
+  double x, xd, xdd;
+  r.channel(0).evaluate(0.3, x, xd, xdd);
+  CHECK(q(rpbc::kMaxDof - 1) == x);
 }

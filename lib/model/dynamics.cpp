@@ -33,6 +33,13 @@ void add_joint_terms(const Model& model, const ParameterLayout& layout, const Pa
       tau[i] += pi[layout.coulomb_index[i]] * std::tanh(qd[i] / model.friction[i].coulomb_velocity);
   }
 }
+// standard_from_base(θ) into a workspace buffer (no allocation); returns it.
+const ParamVector& standard_into(const Parameterization& params, const ParamVector& theta,
+                                 ParamVector& pi) {
+  pi.setZero(params.layout.size);
+  for (int k = 0; k < params.base.size(); ++k) pi[params.base.independent[k]] = theta[k];
+  return pi;
+}
 }  // namespace
 
 void spring_torque(const Model& model, const ParameterLayout& layout, const ParamVector& pi,
@@ -90,10 +97,8 @@ void base_torque_from_pass(const Model& model, const Parameterization& params,
                            TorqueTerms terms) {
   const ParameterLayout& layout = params.layout;
   if (!(model.planar.enabled && params.planar_ready())) {
-    ParamVector& pi = ws.standard_scratch;
-    pi.setZero(layout.size);
-    for (int k = 0; k < params.base.size(); ++k) pi[params.base.independent[k]] = theta[k];
-    torque_from_pass(model, layout, pi, ws, qd, tau, terms);
+    torque_from_pass(model, layout, standard_into(params, theta, ws.standard_scratch), ws, qd, tau,
+                     terms);
     return;
   }
   const int n = model.dof(), p = params.base.size();
@@ -127,10 +132,7 @@ void base_torque_from_pass(const Model& model, const Parameterization& params,
 void base_mass_matrix(const Model& model, const Parameterization& params, const ParamVector& theta,
                       Workspace& ws, MatrixN& M) {
   if (!(model.planar.enabled && params.planar_ready())) {
-    ParamVector& pi = ws.standard_scratch;
-    pi.setZero(params.layout.size);
-    for (int k = 0; k < params.base.size(); ++k) pi[params.base.independent[k]] = theta[k];
-    mass_matrix(model, pi, ws, M);
+    mass_matrix(model, standard_into(params, theta, ws.standard_scratch), ws, M);
     return;
   }
   planar_pass::base_body_params(model, params, theta.data(), ws.pParams.data());

@@ -43,8 +43,9 @@ void base_torque_from_pass(const Model& model, const Parameterization& params,
 
 // M(q) by the composite-rigid-body algorithm.
 void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, MatrixN& M);
-// M(q) of base parameters θ: mass_matrix of standard_from_base(θ), to the bit (a planar chain
-// sums θ straight into the bodies' planar parameters, as base_torque_from_pass).
+// M(q) of base parameters θ: mass_matrix of standard_from_base(θ), to the bit for finite θ up
+// to the sign of a zero entry (a planar chain sums θ straight into the bodies' planar
+// parameters from +0, as base_torque_from_pass).
 void base_mass_matrix(const Model& model, const Parameterization& params, const ParamVector& theta,
                       Workspace& ws, MatrixN& M);
 

@@ -12,8 +12,7 @@ namespace rpbc::reference {
 void FourierSeries::evaluate(double t, double& x, double& xdot, double& xddot) const {
   double c1, s1;
   fundamental(period_s, t, c1, s1);
-  constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  const double w = kTwoPi / period_s;
+  const double w = angular_frequency(period_s);
   double ck = c1;
   double sk = s1;
   double sum = mean, sum_dot = 0.0, sum_ddot = 0.0;

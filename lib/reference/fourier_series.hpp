@@ -1,6 +1,7 @@
 #pragma once
 // A periodic signal as a truncated Fourier series, so a reference and its first two
 // derivatives are one smooth function of time with exact analytic derivatives.
+#include <numbers>
 #include <vector>
 
 namespace rpbc::reference {
@@ -20,6 +21,9 @@ struct FourierSeries {
   void evaluate(double t, double& x, double& xdot, double& xddot) const;
   // The fundamental's (cos, sin) at t for a period: every series of that period shares it.
   static void fundamental(double period_s, double t, double& c1, double& s1);
+  // w = 2π / period_s; harmonic k's rate is k·w with k an exact double (FourierBank forms the
+  // rates as evaluate() does from this).
+  static double angular_frequency(double period_s) { return 2.0 * std::numbers::pi / period_s; }
   double value(double t) const;
 };
 

@@ -95,24 +95,38 @@ Reference::Reference(std::vector<Channel> channels) : channels_(std::move(channe
 
 void Reference::add_channel(Channel channel) {
   channels_.push_back(std::move(channel));
-  rebuild_bank();
+  try {
+    rebuild_bank();
+  } catch (...) {  // channels and bank stay as they were
+    channels_.pop_back();
+    throw;
+  }
 }
 
 void Reference::set_channel(int joint, Channel channel) {
-  channels_.at(static_cast<std::size_t>(joint)) = std::move(channel);
-  rebuild_bank();
+  Channel& slot = channels_.at(static_cast<std::size_t>(joint));
+  Channel previous = std::exchange(slot, std::move(channel));
+  try {
+    rebuild_bank();
+  } catch (...) {
+    slot = std::move(previous);
+    throw;
+  }
 }
 
 void Reference::rebuild_bank() {
-  bank_ = FourierBank{};
-  other_channels_.clear();
+  // Built aside and swapped in: a throw leaves the old bank whole.
+  FourierBank bank;
+  std::vector<int> others;
   for (int j = 0; j < dof(); ++j) {
     const Channel& ch = channels_[static_cast<std::size_t>(j)];
     if (ch.kind == ChannelKind::kFourier)
-      bank_.add(j, ch.series, ch.scale, ch.offset);
+      bank.add(j, ch.series, ch.scale, ch.offset);
     else
-      other_channels_.push_back(j);
+      others.push_back(j);
   }
+  bank_ = std::move(bank);
+  other_channels_ = std::move(others);
 }
 
 void Reference::evaluate(double t, VectorN& q_d, VectorN& qd_d, VectorN& qdd_d) const {

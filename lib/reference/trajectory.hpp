@@ -75,6 +75,9 @@ class Reference {
   double offset(int joint) const;
   void mean_removed(int joint, double t, double& q, double& qd, double& qdd) const;
 
+  // The evaluation's grouping of the Fourier channels (for inspection and tests).
+  const FourierBank& bank() const { return bank_; }
+
  private:
   void rebuild_bank();
 

@@ -167,15 +167,14 @@ bool robust_term_jacobian(const Experiment& e, ClosedLoopWorkspace& ws) {
       }
   s.robust_gain.resize(n, n);
   s.robust_acceleration_gain.resize(n, n);
-  // (Y Yᵀ)_ij and (Y W_aᵀ)_ij summed over b in order, column j at a time (contiguous in i).
-  const double* __restrict Y = s.Y.data();
-  const double* __restrict W_a = s.W_a.data();
+  // (Y Yᵀ)_ij and (Y W_aᵀ)_ij summed over b in order, column j at a time (Y's columns are
+  // contiguous in i).
   for (int j = 0; j < n; ++j) {
     double yy[kMaxDof], ya[kMaxDof];
     for (int i = 0; i < n; ++i) yy[i] = 0, ya[i] = 0;
     for (int b = 0; b < p; ++b) {
-      const double* Y_b = Y + static_cast<std::ptrdiff_t>(b) * n;
-      const double y_jb = Y_b[j], wa_jb = W_a[static_cast<std::ptrdiff_t>(b) * n + j];
+      const double* Y_b = s.Y.col(b).data();
+      const double y_jb = Y_b[j], wa_jb = s.W_a(j, b);
       for (int i = 0; i < n; ++i) {
         yy[i] += Y_b[i] * y_jb;
         ya[i] += Y_b[i] * wa_jb;
