@@ -40,32 +40,61 @@ const nlohmann::json& identity_of(const Shard& s) {
 }
 
 // Everything merge reads from a shard's manifest and summary, checked up front so that an
-// old, partial or hand-edited file is a clear error, not a crash.
-void check_shard_files(const Shard& s) {
-  try {
-    const auto& id = identity_of(s);
-    for (const char* key : {"resolved_spec_sha256", "inputs_sha256", "build", "seed", "samples",
-                            "samples_header_sha256"})
-      (void)id.at(key);
-    (void)id.at("shard").at("index").get<int>();
-    (void)id.at("shard").at("count").get<int>();
-    (void)id.at("range").at("first").get<long>();
-    const auto& resolved = s.manifest.at("resolved_spec");
-    (void)resolved.at("name").get<std::string>();
-    (void)resolved.at("checks");
-    (void)resolved.at("campaign").at("checks");
-    (void)s.summary.at("plants").at("rho");
-    (void)s.manifest.at("files").at("samples.csv").at("sha256").get<std::string>();
-    (void)s.manifest.at("files").at("summary.json").at("sha256").get<std::string>();
-    const auto& t = s.summary.at("timing");
-    (void)t.at("wall_time_s").get<double>();
-    (void)t.at("samples_computed").get<long>();
-    (void)t.at("threads").get<int>();
-  } catch (const nlohmann::json::exception& e) {
-    throw UserError(s.dir.string(), "",
-                    std::string("incomplete or foreign manifest.json/summary.json: ") + e.what(),
-                    "give the --out directories of finished `rpbc montecarlo --shard K/N` runs");
+// old, partial or hand-edited file is a clear error (the file and the JSON pointer), not a
+// crash or a silently truncated value.
+enum class Field { Any, Integer, Number, String };
+
+void require_field(const Shard& s, const char* file, const nlohmann::json& doc, const char* pointer,
+                   Field kind) {
+  const nlohmann::json::json_pointer ptr(pointer);
+  const fs::path path = s.dir / file;
+  const char* hint = "give the --out directories of finished `rpbc montecarlo --shard K/N` runs";
+  if (!doc.contains(ptr)) throw UserError(path.string(), pointer, "missing", hint);
+  const nlohmann::json& v = doc.at(ptr);
+  const bool ok = kind == Field::Any || (kind == Field::Integer && v.is_number_integer()) ||
+                  (kind == Field::Number && v.is_number()) ||
+                  (kind == Field::String && v.is_string());
+  if (!ok) {
+    const char* want = kind == Field::Integer  ? "an integer"
+                       : kind == Field::Number ? "a number"
+                                               : "a string";
+    throw UserError(path.string(), pointer, std::string("must be ") + want + ", not " + v.dump(),
+                    hint);
   }
+}
+
+struct RequiredField {
+  const char* pointer;
+  Field kind;
+};
+
+void check_shard_files(const Shard& s) {
+  static constexpr RequiredField manifest_fields[] = {
+      {"/campaign/resolved_spec_sha256", Field::Any},
+      {"/campaign/inputs_sha256", Field::Any},
+      {"/campaign/build", Field::Any},
+      {"/campaign/seed", Field::Integer},
+      {"/campaign/samples", Field::Integer},
+      {"/campaign/samples_header_sha256", Field::Any},
+      {"/campaign/shard/index", Field::Integer},
+      {"/campaign/shard/count", Field::Integer},
+      {"/campaign/range/first", Field::Integer},
+      {"/resolved_spec/name", Field::String},
+      {"/resolved_spec/checks", Field::Any},
+      {"/resolved_spec/campaign/checks", Field::Any},
+      {"/files/samples.csv/sha256", Field::String},
+      {"/files/summary.json/sha256", Field::String},
+  };
+  static constexpr RequiredField summary_fields[] = {
+      {"/plants/rho", Field::Any},
+      {"/timing/wall_time_s", Field::Number},
+      {"/timing/samples_computed", Field::Integer},
+      {"/timing/threads", Field::Integer},
+  };
+  for (const auto& f : manifest_fields)
+    require_field(s, "manifest.json", s.manifest, f.pointer, f.kind);
+  for (const auto& f : summary_fields)
+    require_field(s, "summary.json", s.summary, f.pointer, f.kind);
   // What the merge takes from the shard: its rows, its summary (ρ, timing) and its resolved
   // spec (name, checks), each as the campaign finished with it.
   for (const char* file : {"samples.csv", "summary.json"})

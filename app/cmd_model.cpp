@@ -179,7 +179,8 @@ int run_model(ModelOptions& o) {
   find_non_finite(out, "");
   if (!where.empty())
     throw UserError(
-        "", "--q/--qd/--v/--a",
+        o.state_file.empty() ? std::string() : o.state_file,
+        o.state_file.empty() ? "--q/--qd/--v/--a" : "",
         "the dynamics at this state overflow double precision (" + where + " is not finite)",
         "give joint values of physical magnitude");
   std::cout << out.dump(2) << '\n';

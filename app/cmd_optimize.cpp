@@ -120,6 +120,11 @@ int run_optimize(const OptimizeOptions& o) {
         out.string(), "",
         "not an optimisation directory: it holds no " + std::string(kLog) + " or " + kLogPartial,
         "use another --out, or drop --resume");
+  // An interrupted run's evaluations are worth keeping: say how, before the generic refusal.
+  if (!o.resume && !o.force && fs::exists(out / kLogPartial, ec))
+    throw UserError(out.string(), "",
+                    "an interrupted optimisation is here (" + std::string(kLogPartial) + ")",
+                    "continue it with --resume (the same command), or start over with --force");
   io::prepare_output_dir(out, o.force || o.resume, o.resume ? std::vector<std::string>{} : files,
                          "optimize");
   // --force starts afresh: the old results must not sit next to a new, unfinished run.
@@ -137,6 +142,15 @@ int run_optimize(const OptimizeOptions& o) {
       throw UserError((out / kLog).string(), "",
                       "these evaluations were made with a different spec (or --pareto setting)",
                       "use another --out, or --force to start afresh");
+    // Every line whole and this run's, also before anything is touched.
+    io::AppendLog::check(
+        out / kLog, header,
+        [&](std::string_view line, long) {
+          std::vector<double> u;
+          optimize::CandidateOutcome outcome;
+          return io::parse_evaluation_line(line, plan, u, outcome);
+        },
+        /*finished=*/true);
     // Its results go before its log reopens: an interrupted continuation must not leave the
     // old, complete-looking results beside an unfinished log (the log keeps every evaluation,
     // so a later --resume writes them again).

@@ -16,6 +16,7 @@
 #include "io/json_output.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
+#include "io/sha256.hpp"
 #include "io/sweep_report.hpp"
 #include "progress.hpp"
 #include "spec/json_file.hpp"
@@ -143,6 +144,22 @@ int run_sweep(const SweepOptions& o) {
       throw UserError((out / "manifest.json").string(), "",
                       "this directory holds a different sweep (spec, axes, samples or seed)",
                       "use another --out, or --force to start over");
+    // The exit code and any report come from its files: each must be the one the sweep
+    // finished with (a Slurm requeue resumes every task, finished or not).
+    if (!old.contains("files") || !old["files"].is_object())
+      throw UserError((out / "manifest.json").string(), "/files", "missing",
+                      "start the sweep over with --force");
+    for (const auto& [file, entry] : old["files"].items()) {
+      std::error_code ec;
+      const bool present = fs::is_regular_file(out / file, ec);
+      if (!present || !entry.is_object() || !entry.contains("sha256") ||
+          entry["sha256"] != io::sha256_file_hex(out / file))
+        throw UserError((out / file).string(), "",
+                        present ? "changed since the sweep finished (its SHA-256 differs from "
+                                  "manifest.json's)"
+                                : "missing from the finished sweep",
+                        "restore it, or rerun with --force");
+    }
     if (!o.quiet) std::cout << "sweep already complete in " << out.string() << '\n';
     if (!o.junit_file.empty()) {  // the report asked for, of the finished sweep's points
       std::vector<sweep::PointResult> results;

@@ -23,8 +23,12 @@ InterruptGuard::InterruptGuard() {
   struct sigaction sa {};
   sa.sa_handler = on_stop_signal;
   sigemptyset(&sa.sa_mask);
+  // A second Ctrl-C is the user's "now": SIGINT's handler resets itself. SIGTERM comes from
+  // tools (coreutils timeout sends it to the process and then to its process group, at once),
+  // so a repeat is the same request; a scheduler that will not wait sends SIGKILL.
   sa.sa_flags = SA_RESETHAND;
   sigaction(SIGINT, &sa, &g_old_int);
+  sa.sa_flags = 0;
   sigaction(SIGTERM, &sa, &g_old_term);
 }
 

@@ -3,6 +3,7 @@
 // output that could not be written).
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <csignal>
 #include <exception>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -62,6 +63,9 @@ std::string parse_error_hint(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A file-size limit (ulimit -f) then fails the write with EFBIG, which the writers report as
+  // an output error (exit 74, temporary files removed), instead of killing the process.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"rpbc: model, simulate and check controllers of robotic chains", "rpbc"};
   app.set_version_flag(
       "--version", std::string("rpbc ") + rpbc::kVersion + " (commit " + rpbc::kGitCommit + ")");

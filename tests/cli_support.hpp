@@ -56,13 +56,12 @@ inline Run run_rpbc(const std::string& args) {
 // Runs rpbc ARGS --out DIR in the background, sends SIGINT once the shell test `ready` holds
 // (polled every 5 ms), and returns its exit code; its stderr is in DIR.err.
 inline int interrupt_when(const std::string& args, const std::filesystem::path& dir,
-                          const std::string& ready) {
-  const std::string script = shell_quote(RPBC_BINARY) + " " + args + " --out " +
-                             shell_quote(dir.string()) + " >/dev/null 2>" +
-                             shell_quote(dir.string() + ".err") +
-                             " & pid=$!; for i in $(seq 1 4000); do " + ready +
-                             " && break; sleep 0.005; done; kill -INT $pid; wait $pid; echo $? > " +
-                             shell_quote(dir.string() + ".rc");
+                          const std::string& ready, const std::string& signal = "kill -INT $pid") {
+  const std::string script =
+      shell_quote(RPBC_BINARY) + " " + args + " --out " + shell_quote(dir.string()) +
+      " >/dev/null 2>" + shell_quote(dir.string() + ".err") +
+      " & pid=$!; for i in $(seq 1 4000); do " + ready + " && break; sleep 0.005; done; " + signal +
+      "; wait $pid; echo $? > " + shell_quote(dir.string() + ".rc");
   REQUIRE(std::system(("bash -c " + shell_quote(script) + " 2>/dev/null").c_str()) == 0);
   return std::stoi(read_all(dir.string() + ".rc"));
 }

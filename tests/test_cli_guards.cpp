@@ -122,6 +122,35 @@ TEST_CASE("merge refuses an OUT that is one of its shards, and rows whose seed i
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.err, Catch::Contains("its seed 12345 is not sample 2's"));
   CHECK_FALSE(fs::exists(base / "m" / "samples.csv"));
+
+  // A hand-edited manifest: the field is named by file and pointer, and a fractional shard
+  // index is not truncated into a valid one.
+  struct Edit {
+    const char* pointer;
+    nlohmann::json value;  // null: removed
+    const char* expected;
+  } edits[] = {
+      {"/campaign/shard/index", "2", "manifest.json: /campaign/shard/index: must be an integer"},
+      {"/campaign/shard/index", 2.7, "manifest.json: /campaign/shard/index: must be an integer"},
+      {"/files/samples.csv/sha256", nullptr, "manifest.json: /files/samples.csv/sha256: missing"},
+  };
+  int i = 0;
+  for (const auto& e : edits) {
+    const fs::path edited = base / ("edited" + std::to_string(i++));
+    fs::copy(base / "s2", edited);
+    auto m = nlohmann::json::parse(read_all(edited / "manifest.json"));
+    const nlohmann::json::json_pointer ptr(e.pointer);
+    if (e.value.is_null())
+      m.at(ptr.parent_pointer()).erase(ptr.back());
+    else
+      m[ptr] = e.value;
+    std::ofstream(edited / "manifest.json", std::ios::trunc) << m.dump();
+    const Run bad = run_rpbc("merge " + q(base / ("out" + std::to_string(i))) + " " +
+                             q(base / "s1") + " " + q(edited));
+    INFO(e.pointer << " = " << e.value.dump() << "\n" << bad.err);
+    CHECK(bad.exit_code == 2);
+    CHECK_THAT(bad.err, Catch::Contains(e.expected));
+  }
 }
 
 TEST_CASE("optimize --resume continues only an optimisation, and not with --evaluate",
@@ -199,6 +228,16 @@ TEST_CASE("spec mistakes made through --set or a missing file name the spec, poi
     CHECK_THAT(r.err, Catch::Contains("the value comes from --set"));
     CHECK_FALSE(fs::exists(out));
   }
+  // A belt 20 m up: the preload is out of the slide's reach, said with the gap, not blamed on
+  // the joint.
+  const Run far = run_rpbc("simulate " + paper_low() + " --out " + q(out) +
+                           " --set /environment/surface_height_m=20");
+  INFO(far.err);
+  CHECK(far.exit_code == 2);
+  CHECK_THAT(far.err, Catch::Contains("/reference/joints/hip/offset/preload_m: no offset of joint "
+                                      "\"hip\" within ±10 m gives this preload") &&
+                          Catch::Contains("check the units") && !Catch::Contains("does not raise"));
+  CHECK_FALSE(fs::exists(out));
 }
 
 TEST_CASE("a replay's manifest names its sample, and every manifest the input files' hashes",

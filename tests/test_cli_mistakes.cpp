@@ -39,6 +39,21 @@ TEST_CASE("simulate: SIGINT stops the run and leaves nothing half-written", "[cl
   CHECK(empty_dir(dir));  // neither the temporary time series nor any report
 }
 
+TEST_CASE("simulate: a repeated SIGTERM is one stop request", "[cli][simulate]") {
+  // coreutils timeout signals the process and then its process group: two SIGTERMs at once.
+  const fs::path base = cli_temp_dir() / "mistakes_sigterm";
+  fs::remove_all(base);
+  fs::create_directories(base);
+  const fs::path dir = base / "run";
+  const std::string args = "simulate " + paper_low() + " --set /duration_s=600";
+  const int rc = interrupt_when(
+      args, dir, "ls " + shell_quote(dir.string()) + "/timeseries.csv.tmp.* >/dev/null 2>&1",
+      "kill -TERM $pid; kill -TERM $pid; kill -TERM $pid");
+  CHECK(rc == 143);
+  CHECK_THAT(read_all(dir.string() + ".err"), Catch::Contains("interrupted: nothing written"));
+  CHECK(empty_dir(dir));
+}
+
 TEST_CASE("simulate: command-line values are checked as strictly as the spec's",
           "[cli][simulate]") {
   const fs::path base = cli_temp_dir() / "mistakes_cli";
@@ -49,6 +64,10 @@ TEST_CASE("simulate: command-line values are checked as strictly as the spec's",
       // Text meant as JSON that is not: said, not read as a string.
       {"--set /duration_s=1e400", "number overflow"},
       {"--set /duration_s=05", "leading zeros"},
+      // Every seed is bounded where a double still holds it exactly.
+      {"--set /controller/digital/noise/seed=18446744073709551615",
+       "/controller/digital/noise/seed: value 18446744073709551615 is above the maximum "
+       "9007199254740991"},
       // Bytes that are not UTF-8 cannot go into the reports.
       {"--set \"$(printf '/description=\\377\\376')\"", "not valid UTF-8"},
       // An empty --out (an unset $OUT) is not the default directory.
@@ -183,8 +202,20 @@ TEST_CASE("a model whose numbers overflow double precision is refused, not a cra
                shell_quote(source_path("experiments/models/prosthesis_test_robot.json").string()) +
                " --q 0,0.1,0.2,0.3 --qd 1e200,0,0,0");
   CHECK(state.exit_code == 2);
-  CHECK_THAT(state.err, Catch::Contains("overflow double precision"));
+  CHECK_THAT(state.err,
+             Catch::Contains("--q/--qd/--v/--a") && Catch::Contains("overflow double precision"));
   CHECK(state.out.empty());
+  // The same state from a --state file names the file, not flags that were not given.
+  const fs::path state_file = write_temp_file(
+      "overflowing_state.json", R"({"q": [0, 0.1, 0.2, 0.3], "qd": [1e200, 0, 0, 0]})");
+  const Run from_file =
+      run_rpbc("model " +
+               shell_quote(source_path("experiments/models/prosthesis_test_robot.json").string()) +
+               " --state " + shell_quote(state_file.string()));
+  CHECK(from_file.exit_code == 2);
+  CHECK_THAT(from_file.err, Catch::Contains(state_file.string() + ": the dynamics at this state") &&
+                                !Catch::Contains("--q/"));
+  CHECK(from_file.out.empty());
 }
 
 TEST_CASE("no command writes into another command's results, even with --force",

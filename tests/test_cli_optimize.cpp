@@ -4,8 +4,11 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <csignal>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "cli_support.hpp"
 
@@ -140,7 +143,10 @@ TEST_CASE("an interrupted optimisation resumed equals the uninterrupted one", "[
     CHECK(code == 130);
     CHECK_THAT(read_all(dir.string() + ".err"), Catch::Contains("--resume"));
     CHECK_FALSE(fs::exists(dir / "history.csv"));
-    CHECK(run_rpbc(args + out_arg(dir)).exit_code == 2);  // refused without --resume
+    const Run refused = run_rpbc(args + out_arg(dir));  // refused without --resume
+    CHECK(refused.exit_code == 2);
+    CHECK_THAT(refused.err, Catch::Contains("an interrupted optimisation is here") &&
+                                Catch::Contains("continue it with --resume"));
     const Run resumed = run_rpbc(args + " --resume" + out_arg(dir));
     INFO(resumed.err);
     REQUIRE(resumed.exit_code == 0);
@@ -494,4 +500,42 @@ TEST_CASE("an interrupted continuation of a finished optimisation leaves no stal
   const Run empty = run_rpbc(balanced_args(4, "--resume") + out_arg(dir));
   CHECK(empty.exit_code == 2);
   CHECK_THAT(empty.err, Catch::Contains("it is empty"));
+}
+
+TEST_CASE("a finished optimisation whose log was changed is refused before anything is touched",
+          "[cli][optimize]") {
+  const fs::path base = cli_temp_dir() / "opt_resume_changed";
+  fs::remove_all(base);
+  const fs::path dir = base / "run";
+  REQUIRE(run_rpbc(balanced_args(4) + out_arg(dir)).exit_code == 0);
+  const std::vector<std::string> files = {"history.csv", "summary.json", "best.json",
+                                          "manifest.json", "evaluations.jsonl"};
+  auto snapshot = [&] {
+    std::vector<std::string> contents;
+    for (const auto& f : files) contents.push_back(read_all(dir / f));
+    return contents;
+  };
+  const std::string log = read_all(dir / "evaluations.jsonl");
+  struct Change {
+    const char* what;
+    std::string text, expected;
+  } changes[] = {
+      {"an unfinished line appended", log + "{\"garbage\": ", "has no newline"},
+      {"a whole foreign line appended", log + "{\"garbage\": 1}\n", "is not the next entry"},
+      {"an evaluation replaced",
+       log.substr(0, log.find('\n') + 1) + "not json\n" +
+           log.substr(log.find('\n', log.find('\n') + 1) + 1),
+       "line 2 is not the next entry"},
+  };
+  for (const auto& c : changes) {
+    INFO(c.what);
+    { std::ofstream(dir / "evaluations.jsonl", std::ios::binary | std::ios::trunc) << c.text; }
+    const auto before = snapshot();
+    const Run r = run_rpbc(balanced_args(8, "--resume") + out_arg(dir));
+    INFO(r.err);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Catch::Contains("evaluations.jsonl") && Catch::Contains(c.expected));
+    CHECK(snapshot() == before);  // every result still there, unchanged
+    CHECK_FALSE(fs::exists(dir / "evaluations.partial.jsonl"));
+  }
 }

@@ -319,7 +319,8 @@ TEST_CASE("an output that cannot be written once the run began is exit 74 and no
   // the file, no half-written file under its name, and not the exit code of a bad input.
   const fs::path dir = cli_temp_dir() / "output_error";
   fs::remove_all(dir);
-  const std::string cmd = "trap '' XFSZ; ulimit -f 40; " + shell_quote(RPBC_BINARY) + " simulate " +
+  // (rpbc itself ignores SIGXFSZ: the limit's signal would kill it otherwise.)
+  const std::string cmd = "trap - XFSZ; ulimit -f 40; " + shell_quote(RPBC_BINARY) + " simulate " +
                           paper_low() + kShort + " --set /duration_s=0.4 --out " + q(dir) + " 2>" +
                           q(dir.string() + ".err") + "; echo $? > " + q(dir.string() + ".rc");
   REQUIRE(std::system(("bash -c " + shell_quote(cmd)).c_str()) == 0);

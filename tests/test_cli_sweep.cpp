@@ -329,6 +329,18 @@ TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[
     const Run again = run_rpbc(args + " --resume" + out_arg(dir));
     CHECK(again.exit_code == 0);
     CHECK_THAT(again.out, Catch::Contains("already complete"));
+    // ... unless its files are no longer those it finished with: refused, nothing rewritten.
+    const std::string point1 = read_all(dir / "points" / "1" / "summary.json");
+    std::ofstream(dir / "points" / "1" / "summary.json", std::ios::app) << " ";
+    const Run changed = run_rpbc(args + " --resume" + out_arg(dir));
+    CHECK(changed.exit_code == 2);
+    CHECK_THAT(changed.err, Catch::Contains("points/1/summary.json: changed since the sweep "
+                                            "finished"));
+    std::ofstream(dir / "points" / "1" / "summary.json", std::ios::trunc) << point1;
+    fs::remove(dir / "sweep.csv");
+    const Run missing = run_rpbc(args + " --resume" + out_arg(dir));
+    CHECK(missing.exit_code == 2);
+    CHECK_THAT(missing.err, Catch::Contains("sweep.csv: missing from the finished sweep"));
   }
   SECTION("campaigns: finished points are read back, an unfinished one continues") {
     const std::string args = sweep_planar(" --samples 5 --seed 3 --threads 2");

@@ -101,25 +101,42 @@ TEST_CASE("belt damping resists penetration only", "[contact]") {
 }
 
 TEST_CASE("contact torques equal minus J transpose F", "[contact]") {
+  // Virtual work: the belt's forces F_k on the points do the work T_e·δq = −Σ F_k·δp_k, with
+  // δp_k/δq_i taken by central differences of the points' positions (not the code's Jacobian).
   Setup s;
   s.env.belt.damping_Ns_per_m = 300;
-  model::Workspace ws(s.m);
+  model::Workspace ws(s.m), ws_fd(s.m);
   std::mt19937_64 rng(3);
+  const double h = 1e-6;
   for (int trial = 0; trial < 20; ++trial) {
     auto x = test::random_state(s.m, rng);
-    x.q[1] *= 0.2, x.q[2] *= 0.2, x.q[3] *= 0.2, x.q[0] = -0.03;
+    x.q[1] *= 0.2, x.q[2] *= 0.2, x.q[3] *= 0.2, x.q[0] = 0;
+    // The hip slide lowers both points alike: put the higher one 1 cm into the belt.
+    double gap[2];
+    model::update_kinematics(s.m, ws, x.q);
+    contact::contact_gaps(s.m, ws, s.env, gap);
+    x.q[0] = -(std::max(gap[0], gap[1]) + 0.01);
     VectorN Te;
     contact::PointContact c[2];
     model::update_kinematics(s.m, ws, x.q);
     contact::contact_forces(s.m, ws, s.env, x.qd, c, Te);
     VectorN expected = VectorN::Zero(4);
-    Jacobian3 J;
     for (int k = 0; k < 2; ++k) {
       const auto& cp = s.m.contact_points[k];
-      model::point_jacobian(s.m, ws, cp.body, cp.position, J);
-      expected -= J.transpose() * Vec3(c[k].tangential_force_N, 0, c[k].normal_force_N);
-      CHECK(c[k].normal_force_N >= 0);
+      const Vec3 F(c[k].tangential_force_N, 0, c[k].normal_force_N);
+      CHECK(c[k].normal_force_N > 0);  // both points in the belt: every trial has forces
+      for (int i = 0; i < 4; ++i) {
+        VectorN q = x.q;
+        q[i] = x.q[i] + h;
+        model::update_kinematics(s.m, ws_fd, q);
+        const Vec3 p_plus = model::point_position(s.m, ws_fd, cp.body, cp.position);
+        q[i] = x.q[i] - h;
+        model::update_kinematics(s.m, ws_fd, q);
+        const Vec3 p_minus = model::point_position(s.m, ws_fd, cp.body, cp.position);
+        expected[i] -= F.dot((p_plus - p_minus) / (2 * h));
+      }
     }
-    CHECK((Te - expected).norm() < 1e-9 * (1 + Te.norm()));
+    INFO("T_e " << Te.transpose() << " expected " << expected.transpose());
+    CHECK((Te - expected).norm() < 1e-6 * (1 + Te.norm()));
   }
 }

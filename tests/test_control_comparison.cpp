@@ -311,8 +311,10 @@ TEST_CASE("a target with a rest offset and a bias force is attained as specified
   const auto& fit = r.impedance[0];
   REQUIRE(fit.joint == "knee");
   REQUIRE(fit.identifiable);
-  CHECK(fit.relative_error[1] < 0.05);  // b
-  CHECK(fit.relative_error[2] < 0.05);  // k
+  // Measured: I 7.5e-5, b 1.1e-6, k 1.9e-6 (the nominal plant).
+  CHECK(fit.relative_error[0] < 1e-3);  // I
+  CHECK(fit.relative_error[1] < 1e-4);  // b
+  CHECK(fit.relative_error[2] < 1e-4);  // k
   // The offsets move the knee: its error differs from the run without them.
   const sim::RunResult p = sim::simulate(paper_low({"/plant={\"kind\": \"nominal\"}"}).experiment);
   CHECK(std::abs(p.joints[knee].rms_error - r.joints[knee].rms_error) > 1e-3);

@@ -236,7 +236,11 @@ TEST_CASE("with contact and a small epsilon the attained impedance matches the t
     INFO(f.joint << " attained I " << f.attained[0] << " b " << f.attained[1] << " k "
                  << f.attained[2]);
     REQUIRE(f.identifiable);
-    for (int k = 0; k < 3; ++k) CHECK(f.relative_error[k] < 0.03);
+    // Measured: I 3.9e-4, b 8e-5, k 1.5e-5. A gain slip the size of K_d's A·I term (0.36 % of
+    // the ankle's b) or K_f = 1.01 would fail.
+    CHECK(f.relative_error[0] < 4e-3);
+    CHECK(f.relative_error[1] < 1e-3);
+    CHECK(f.relative_error[2] < 1e-3);
   }
 }
 

@@ -6,6 +6,10 @@
 // (The paper prints the stiffness coefficient as A Λ_I + K_p; the derivation gives
 // K_p − A F_r⁻¹ Λ_I.) Matching I q̃̈ + b q̃̇ + k q̃ = −T_I term by term:
 //   F_r = I⁻¹,  K_p = k + A I Λ_I,  K_d = b − I Λ_I + A I,  K_f = 1.
+// A target with a rest offset q₀ and a bias force f, I q̃̈ + b q̃̇ + k (q̃ − q₀) = f − T_I, is
+// the same with T_I − w in place of T_I, w = f + k q₀: the compensator runs
+//   ż = A z + K_p q̃ + K_d q̃̇ + K_f (T_I − w)
+// with the same gains.
 // All matrices are diagonal, one entry per impedance-controlled joint.
 #include <vector>
 
@@ -21,7 +25,7 @@ struct TargetImpedance {
   double force = 0;        // f  [N·m or N]: bias force of the target
 };
 
-// w = f + k q₀, what the target's offsets add to the compensator's input (above).
+// w = f + k q₀, what the target's offsets take from the compensator's input T_I (above).
 inline double target_offset(const TargetImpedance& t) {
   return t.force + t.stiffness * t.equilibrium;
 }

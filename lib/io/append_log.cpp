@@ -48,8 +48,15 @@ AppendLog AppendLog::create(const std::filesystem::path& path, std::string_view 
   return log;
 }
 
-AppendLog AppendLog::reopen(const std::filesystem::path& path, std::string_view header,
-                            const std::function<bool(std::string_view, long)>& accept) {
+namespace {
+struct ScanResult {
+  long kept = 0;
+  std::streamoff good_end = 0;   // the end of the last complete line kept
+  bool unfinished_tail = false;  // a last line without its newline
+};
+
+ScanResult scan(const std::filesystem::path& path, std::string_view header,
+                const std::function<bool(std::string_view, long)>& accept) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw UserError(path.string(), "", "not a regular file", "use --force to start over");
@@ -68,27 +75,47 @@ AppendLog AppendLog::reopen(const std::filesystem::path& path, std::string_view 
                     "its columns are not those of this run (a different spec or model?)",
                     "resume only with the command that started it, or use --force");
   }
-  long kept = 0;
-  std::streamoff good_end = in.tellg();
+  ScanResult r;
+  r.good_end = in.tellg();
   while (std::getline(in, line)) {
-    if (in.eof()) break;  // no newline: the line being written when the run was killed
+    if (in.eof()) {  // no newline: the line being written when the run was killed
+      r.unfinished_tail = true;
+      break;
+    }
     // A kill loses only the unfinished last line; a whole line that is not the next one of
     // this run was changed by hand (or by another run): stop rather than drop it and all after.
-    if (!accept(line, kept))
+    if (!accept(line, r.kept))
       throw UserError(path.string(), "",
-                      "line " + std::to_string(kept + 2) + " is not the next entry of this run",
+                      "line " + std::to_string(r.kept + 2) + " is not the next entry of this run",
                       "the file was changed after it was written; use --force to start over");
-    ++kept;
-    good_end = in.tellg();
+    ++r.kept;
+    r.good_end = in.tellg();
   }
-  in.close();
+  return r;
+}
+}  // namespace
+
+long AppendLog::check(const std::filesystem::path& path, std::string_view header,
+                      const std::function<bool(std::string_view, long)>& accept, bool finished) {
+  const ScanResult r = scan(path, header, accept);
+  if (finished && r.unfinished_tail)
+    throw UserError(
+        path.string(), "",
+        "line " + std::to_string(r.kept + 2) + " has no newline, which a finished file never has",
+        "the file was changed after it was written; use --force to start over");
+  return r.kept;
+}
+
+AppendLog AppendLog::reopen(const std::filesystem::path& path, std::string_view header,
+                            const std::function<bool(std::string_view, long)>& accept) {
+  const ScanResult r = scan(path, header, accept);
   const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
   if (fd < 0) fail(path, "cannot open for appending");
-  if (::ftruncate(fd, good_end) != 0 || ::lseek(fd, 0, SEEK_END) < 0) {
+  if (::ftruncate(fd, r.good_end) != 0 || ::lseek(fd, 0, SEEK_END) < 0) {
     ::close(fd);
     fail(path, "cannot truncate");
   }
-  return AppendLog(path, fd, kept);
+  return AppendLog(path, fd, r.kept);
 }
 
 void AppendLog::append(std::string_view line) {

@@ -20,6 +20,12 @@ class AppendLog {
   // Throws rpbc::UserError when the header differs or a complete line is not accepted.
   static AppendLog reopen(const std::filesystem::path& path, std::string_view header,
                           const std::function<bool(std::string_view, long)>& accept);
+  // Reads `path` as reopen() does, with its checks and errors, and changes nothing; a finished
+  // log (`finished`: one commit() renamed into place, so every line is whole) with an
+  // unfinished last line is an error too. Returns the number of lines kept.
+  static long check(const std::filesystem::path& path, std::string_view header,
+                    const std::function<bool(std::string_view, long)>& accept,
+                    bool finished = false);
 
   AppendLog(AppendLog&& other) noexcept;
   AppendLog& operator=(AppendLog&&) = delete;

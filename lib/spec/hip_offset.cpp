@@ -68,12 +68,22 @@ double solve_preload_offset(const model::Model& m, const contact::Environment& e
     std::swap(lo, hi);
     std::swap(g_lo, g_hi);
   }
-  if (!(g_lo < 0 && g_hi > 0))
-    throw UserError(file, pointer,
-                    "no offset of joint \"" + m.joints[joint].name +
-                        "\" within ±10 gives this preload: the joint does not raise the contact "
-                        "points",
-                    "use the preload on the vertical hip joint, or give the offset directly");
+  if (!(g_lo < 0 && g_hi > 0)) {
+    const std::string joint_name = "\"" + m.joints[joint].name + "\"";
+    // Whether the slide moves the points at all tells a wrong joint from a wrong magnitude.
+    if (!(std::abs(g_hi - g_lo) > 1e-9))
+      throw UserError(file, pointer,
+                      "no offset of joint " + joint_name +
+                          " gives this preload: the joint does not raise the contact points",
+                      "use the preload on the vertical hip joint, or give the offset directly");
+    std::ostringstream os;
+    os << "no offset of joint " << joint_name
+       << " within ±10 m gives this preload: at offset 0 the stride's lowest contact point is "
+       << gaps.lowest(0.0) << " m above the belt";
+    throw UserError(file, pointer, os.str(),
+                    "check the units of the gait's hip heights (m), the belt's surface height "
+                    "and the contact points, or give the offset directly");
+  }
   for (int it = 0; it < 200 && std::abs(hi - lo) > 1e-12; ++it) {
     const double mid = 0.5 * (lo + hi);
     const double g = gaps.lowest(mid) + preload_m;
