@@ -180,6 +180,44 @@ TEST_CASE("validate accepts only what simulate and montecarlo accept", "[cli][va
             .exit_code == 0);
 }
 
+TEST_CASE("a model of unphysical magnitudes is refused at the field that has them",
+          "[cli][model]") {
+  const auto base_model =
+      nlohmann::json::parse(read_all(source_path("experiments/models/prosthesis_test_robot.json")));
+  struct Case {
+    const char* pointer;
+    nlohmann::json value;
+    std::string expected;
+  } cases[] = {
+      {"/joints/2/geometry/mdh/a", 1e308, "/joints/2/geometry/mdh/a: value"},
+      {"/joints/3/link/inertia/Izz", 1e300, "/joints/3/link/inertia/Izz: value"},
+      {"/joints/1/link/com", {1e200, 0, 0}, "/joints/1/link/com/0: value"},
+      {"/contact_points/0/position", {0, 0, 1e300}, "/contact_points/0/position/2: value"},
+  };
+  int i = 0;
+  for (const auto& c : cases) {
+    auto model = base_model;
+    model[nlohmann::json::json_pointer(c.pointer)] = c.value;
+    const fs::path file =
+        write_temp_file("magnitude_" + std::to_string(i++) + ".json", model.dump());
+    const Run r = run_rpbc("model " + shell_quote(file.string()));
+    INFO(c.pointer << "\n" << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Catch::Contains(file.string() + ": " + c.expected) &&
+                          !Catch::Contains("moves no mass"));
+  }
+  // Only an axis's direction counts: a huge one is the same joint.
+  auto model = base_model;
+  model["joints"][0]["geometry"] = {{"origin", {{"xyz", {0, 0, 0}}}}, {"axis", {0, 0, 1e300}}};
+  const fs::path huge_axis = write_temp_file("magnitude_axis.json", model.dump());
+  model["joints"][0]["geometry"]["axis"] = {0, 0, 1};
+  const fs::path unit_axis = write_temp_file("magnitude_unit_axis.json", model.dump());
+  const Run huge = run_rpbc("model " + shell_quote(huge_axis.string()));
+  INFO(huge.err);
+  CHECK(huge.exit_code == 0);
+  CHECK(huge.out == run_rpbc("model " + shell_quote(unit_axis.string())).out);
+}
+
 TEST_CASE("a model whose numbers overflow double precision is refused, not a crash",
           "[cli][model]") {
   auto model =

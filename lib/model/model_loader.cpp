@@ -48,11 +48,13 @@ void read_geometry(const nlohmann::json& g, Joint& joint, const std::string& fil
                              spatial::axis_rotation(Vec3::UnitY(), rpy.y()) *
                              spatial::axis_rotation(Vec3::UnitX(), rpy.x());
   joint.placement_translation = vec3(origin["xyz"]);
+  // Only the direction counts: scaled by its largest entry first, a huge axis is no overflow.
   const Vec3 axis = vec3(g["axis"]);
-  if (!(axis.norm() > 1e-9))
+  const double largest = axis.cwiseAbs().maxCoeff();
+  if (!(largest > 0) || !std::isfinite(largest) || !((axis / largest).norm() * largest > 1e-9))
     throw UserError(file, pointer + "/axis", "the joint axis has zero length",
                     "give a direction such as [0, 0, 1]");
-  joint.axis = axis.normalized();
+  joint.axis = (axis / largest).normalized();
 }
 
 Body read_link(const nlohmann::json& l, const std::string& file, const std::string& pointer) {
@@ -63,9 +65,9 @@ Body read_link(const nlohmann::json& l, const std::string& file, const std::stri
   const double Ixx = in["Ixx"], Iyy = in["Iyy"], Izz = in["Izz"];
   const double Ixy = in["Ixy"], Ixz = in["Ixz"], Iyz = in["Iyz"];
   b.inertia_about_com << Ixx, Ixy, Ixz, Ixy, Iyy, Iyz, Ixz, Iyz, Izz;
-  if (b.com.norm() > kMaxComDistance_m)
+  if (b.com.stableNorm() > kMaxComDistance_m)
     throw UserError(file, pointer + "/com",
-                    "the centre of mass is " + std::to_string(b.com.norm()) +
+                    "the centre of mass is " + std::to_string(b.com.stableNorm()) +
                         " m from the joint frame origin, outside reason (limit 10 m)",
                     "COM coordinates are in metres, in the link's joint frame");
   const Eigen::SelfAdjointEigenSolver<Mat3> eig(b.inertia_about_com);
@@ -166,6 +168,11 @@ Model build_model(const nlohmann::json& raw, const std::string& file) {
     for (int i = 0; i < m.dof(); ++i) q[i] = 0.37 * trial * (i + 1);
     update_kinematics(m, ws, q);
     mass_matrix(m, pi, ws, ws.M);
+    if (!ws.M.allFinite())  // (the schema's bounds keep every product finite; this says so)
+      throw UserError(file, "/joints",
+                      "the mass matrix overflows double precision: the masses, inertias and "
+                      "lengths are too large together",
+                      "give masses in kg, lengths in m and inertias in kg·m²");
     const Eigen::SelfAdjointEigenSolver<MatrixN> eig(ws.M);
     if (!(eig.eigenvalues().minCoeff() > 1e-12 * std::max(1.0, eig.eigenvalues().maxCoeff()))) {
       int worst = 0;
