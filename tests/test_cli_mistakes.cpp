@@ -344,6 +344,15 @@ TEST_CASE("a reference field the joint's kind does not read is named in a warnin
       "/reference/joints/knee/column has no effect: a constant reference does not read it";
   CHECK_THAT(r.err, Catch::Contains(warning));
   CHECK_THAT(read_all(out / "summary.json"), Catch::Contains(warning));
+  // The plant's fields too: base parameters beside kind perturbed are not read.
+  const Run plant =
+      run_rpbc("simulate " + paper_low() +
+               " --set /duration_s=0.05 --set '/plant/base_parameters={\"theta/hip.m\": 31}'"
+               " --quiet" +
+               out_arg(cli_temp_dir() / "mistakes_unused_plant_field"));
+  INFO(plant.err);
+  CHECK_THAT(plant.err, Catch::Contains("/plant/base_parameters has no effect: a perturbed plant "
+                                        "does not read it"));
   // The shipped specs have no such field.
   const Run paper = run_rpbc("simulate " + paper_low() + " --set /duration_s=0.05 --quiet" +
                              out_arg(cli_temp_dir() / "mistakes_unused_field_none"));

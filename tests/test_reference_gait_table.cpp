@@ -157,6 +157,9 @@ TEST_CASE("reference: gait CSV errors name the file and line", "[reference]") {
   SECTION("non-finite value") {
     check_error(tmp, "phase,knee_deg\n0.0,nan\n", "line 2, column knee_deg", "not a finite");
     check_error(tmp, "phase,knee_deg\n0.0,-inf\n", "line 2, column knee_deg", "not a finite");
+    // Finite but no angle of a stride (a unit mistake): said at the cell, not left to the fit.
+    check_error(tmp, "phase,knee_deg\n0.0,1e300\n", "line 2, column knee_deg",
+                "1e300 is outside ±1e6");
     check_error(tmp, "phase,knee_deg\n0.0,1e999\n", "line 2, column knee_deg", "not a");
   }
   SECTION("phase not increasing") {

@@ -171,6 +171,13 @@ GaitTable parse_gait_csv(std::istream& in, const std::string& label) {
       if (!std::isfinite(v)) {
         throw UserError(file, where, "not a finite number: \"" + std::string(fields[j]) + "\"");
       }
+      // Degrees, metres or seconds of one stride: a larger value is a mistake, and its Fourier
+      // fit would drive the loop to a non-finite state rather than say so.
+      static_assert(kMaxGaitValue == 1e6, "the message below says ±1e6");
+      if (std::abs(v) > kMaxGaitValue) {
+        throw UserError(file, where, std::string(fields[j]) + " is outside ±1e6",
+                        "gait columns are in degrees, metres and seconds");
+      }
       // Phase (or time) checks here, while the line number is at hand.
       const bool is_phase = t.names_[j] == "phase";
       const bool is_time = t.names_[j] == "time_s";

@@ -13,6 +13,8 @@ namespace rpbc::reference {
 
 inline constexpr std::size_t kMinGaitRows = 8;
 inline constexpr std::size_t kMaxGaitRows = 100000;
+// The largest magnitude of any value in a gait table (degrees, metres, seconds).
+inline constexpr double kMaxGaitValue = 1e6;
 
 class GaitTable {
  public:

@@ -107,6 +107,29 @@ void warn_unused_reference_fields(const nlohmann::json& raw, std::vector<std::st
   }
 }
 
+// The same for the plant: a field its kind does not read (base_parameters left beside
+// kind perturbed, a seed beside kind explicit) has no effect, said in a warning.
+void warn_unused_plant_fields(const nlohmann::json& raw, std::vector<std::string>& warnings) {
+  if (!raw.contains("plant") || !raw["plant"].is_object()) return;
+  const nlohmann::json& plant = raw["plant"];
+  static const std::map<std::string, std::vector<std::string>> reads{
+      {"nominal", {"kind"}},
+      {"perturbed", {"kind", "relative_norm", "direction", "seed", "max_redraws"}},
+      {"explicit", {"kind", "base_parameters"}}};
+  const std::string kind =
+      plant.contains("kind") && plant["kind"].is_string() ? plant["kind"] : "nominal";
+  const auto fields = reads.find(kind);
+  if (fields == reads.end()) return;
+  const nlohmann::json& properties =
+      schema_json("spec").at("definitions").at("plant").at("properties");
+  for (const auto& [key, value] : plant.items())
+    if (std::find(fields->second.begin(), fields->second.end(), key) == fields->second.end() &&
+        !(properties.contains(key) && properties[key].contains("default") &&
+          properties[key]["default"] == value))
+      warnings.push_back("/plant/" + escape_pointer_token(key) + " has no effect: a " + kind +
+                         " plant does not read it");
+}
+
 reference::Reference build_reference(const nlohmann::json& ref, const model::Model& m,
                                      const contact::Environment& env, const std::string& file,
                                      const std::filesystem::path& base_dir,
@@ -466,6 +489,7 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
 
   // Reference (needs the environment for the hip preload).
   warn_unused_reference_fields(raw, out.warnings);
+  warn_unused_plant_fields(raw, out.warnings);
   e.reference = build_reference(doc["reference"], m, e.environment, file, base_dir, out.warnings);
 
   // Plant.
