@@ -13,10 +13,10 @@
 #include "commands.hpp"
 #include "interrupt.hpp"
 #include "io/atomic_file.hpp"
+#include "io/campaign_report.hpp"
 #include "io/json_output.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
-#include "io/sha256.hpp"
 #include "io/sweep_report.hpp"
 #include "progress.hpp"
 #include "spec/json_file.hpp"
@@ -149,11 +149,11 @@ int run_sweep(const SweepOptions& o) {
     if (!old.contains("files") || !old["files"].is_object())
       throw UserError((out / "manifest.json").string(), "/files", "missing",
                       "start the sweep over with --force");
-    for (const auto& [file, entry] : old["files"].items()) {
+    for (const auto& item : old["files"].items()) {
+      const std::string& file = item.key();
       std::error_code ec;
       const bool present = fs::is_regular_file(out / file, ec);
-      if (!present || !entry.is_object() || !entry.contains("sha256") ||
-          entry["sha256"] != io::sha256_file_hex(out / file))
+      if (!present || !io::matches_manifest_hash(out, old, file))
         throw UserError((out / file).string(), "",
                         present ? "changed since the sweep finished (its SHA-256 differs from "
                                   "manifest.json's)"

@@ -40,9 +40,13 @@ campaign::Aggregate write_campaign_reports(const std::filesystem::path& dir,
 
 bool matches_manifest_hash(const std::filesystem::path& dir, const nlohmann::json& manifest,
                            const std::string& file) {
-  const nlohmann::json::json_pointer recorded("/files/" + file + "/sha256");
-  return manifest.contains(recorded) && manifest[recorded].is_string() &&
-         manifest[recorded].get<std::string>() == sha256_file_hex(dir / file);
+  // Looked up by key, not by JSON pointer: a file under a folder ("points/0/summary.json") is
+  // one key of /files.
+  if (!manifest.contains("files") || !manifest["files"].is_object()) return false;
+  const auto entry = manifest["files"].find(file);
+  return entry != manifest["files"].end() && entry->is_object() && entry->contains("sha256") &&
+         (*entry)["sha256"].is_string() &&
+         (*entry)["sha256"].get<std::string>() == sha256_file_hex(dir / file);
 }
 
 namespace {

@@ -78,6 +78,20 @@ std::filesystem::path existing_input(const std::string& spec_file, const std::st
   return p;
 }
 
+// Warns of each field of `object` that `reads` does not list and that is not at its schema
+// default (`properties`: the object's schema properties): "<pointer>/<key> has no effect:
+// <reader> does not read it".
+void warn_unread_fields(const nlohmann::json& object, const std::vector<std::string>& reads,
+                        const nlohmann::json& properties, const std::string& pointer,
+                        const std::string& reader, std::vector<std::string>& warnings) {
+  for (const auto& [key, value] : object.items())
+    if (std::find(reads.begin(), reads.end(), key) == reads.end() &&
+        !(properties.contains(key) && properties[key].contains("default") &&
+          properties[key]["default"] == value))
+      warnings.push_back(pointer + "/" + escape_pointer_token(key) + " has no effect: " + reader +
+                         " does not read it");
+}
+
 // The fields each kind of joint reference reads. One of another kind (a column left behind by
 // --set .../kind=constant) has no effect: said in a warning, since switching kinds with --set
 // is a legitimate use, but a field silently ignored is not. A field at its schema default says
@@ -97,13 +111,9 @@ void warn_unused_reference_fields(const nlohmann::json& raw, std::vector<std::st
     const std::string kind = jr.contains("kind") && jr["kind"].is_string() ? jr["kind"] : "gait";
     const auto fields = reads.find(kind);
     if (fields == reads.end()) continue;
-    for (const auto& [key, value] : jr.items())
-      if (std::find(fields->second.begin(), fields->second.end(), key) == fields->second.end() &&
-          !(properties.contains(key) && properties[key].contains("default") &&
-            properties[key]["default"] == value))
-        warnings.push_back("/reference/joints/" + escape_pointer_token(name) + "/" +
-                           escape_pointer_token(key) + " has no effect: a " + kind +
-                           " reference does not read it");
+    warn_unread_fields(jr, fields->second, properties,
+                       "/reference/joints/" + escape_pointer_token(name),
+                       "a " + kind + " reference", warnings);
   }
 }
 
@@ -122,12 +132,7 @@ void warn_unused_plant_fields(const nlohmann::json& raw, std::vector<std::string
   if (fields == reads.end()) return;
   const nlohmann::json& properties =
       schema_json("spec").at("definitions").at("plant").at("properties");
-  for (const auto& [key, value] : plant.items())
-    if (std::find(fields->second.begin(), fields->second.end(), key) == fields->second.end() &&
-        !(properties.contains(key) && properties[key].contains("default") &&
-          properties[key]["default"] == value))
-      warnings.push_back("/plant/" + escape_pointer_token(key) + " has no effect: a " + kind +
-                         " plant does not read it");
+  warn_unread_fields(plant, fields->second, properties, "/plant", "a " + kind + " plant", warnings);
 }
 
 reference::Reference build_reference(const nlohmann::json& ref, const model::Model& m,
