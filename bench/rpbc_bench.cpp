@@ -5,6 +5,7 @@
 // the median of repeated runs. Usage: rpbc_bench [SOURCE_DIR] (default: the current directory).
 #include <sys/resource.h>
 
+#include <cstdlib>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <rpbc/version.hpp>
@@ -18,14 +19,34 @@
 #include "sim/newton_jacobian.hpp"
 #include "sim/simulate.hpp"
 #include "sim/sundials_kernels.hpp"
+#include "spec/error.hpp"
 #include "spec/experiment_loader.hpp"
 
 using namespace rpbc;
 
+namespace {
+spec::LoadedSpec load_paper_case(const std::filesystem::path& root) {
+  try {
+    return spec::load_experiment(root / "experiments/paper_low_impedance.json",
+                                 {"/output/timeseries=false"});
+  } catch (const UserError& e) {
+    std::cerr << "rpbc_bench: " << e.what()
+              << "\nusage: rpbc_bench [SOURCE_DIR]  (the directory that holds experiments/)\n";
+    std::exit(kExitUserError);
+  }
+}
+}  // namespace
+
 int main(int argc, char** argv) {
-  const std::filesystem::path root = argc > 1 ? argv[1] : ".";
-  const spec::LoadedSpec spec = spec::load_experiment(root / "experiments/paper_low_impedance.json",
-                                                      {"/output/timeseries=false"});
+  const std::string arg = argc > 1 ? argv[1] : ".";
+  if (argc > 2 || arg == "-h" || arg == "--help") {
+    std::cout << "usage: rpbc_bench [SOURCE_DIR]\n"
+                 "Prints one JSON record of per-call costs and the paper's 5 s case; SOURCE_DIR "
+                 "(default .) holds experiments/.\n";
+    return argc > 2 ? kExitUserError : kExitOk;
+  }
+  const std::filesystem::path root = arg;
+  const spec::LoadedSpec spec = load_paper_case(root);
   const sim::Experiment& e = spec.experiment;
   const model::Model& m = e.model;
   const auto& layout = e.params.layout;

@@ -320,6 +320,41 @@ TEST_CASE("an experiment spec given as a model file is called what it is", "[cli
   CHECK_THAT(as_model.err, Catch::Contains("/model: ") && Catch::Contains("is an experiment spec"));
 }
 
+TEST_CASE("an input file that cannot be read says where the spec names it", "[cli][guards]") {
+  const fs::path base = cli_temp_dir() / "guards_inputs";
+  fs::remove_all(base);
+  fs::create_directories(base);
+  const fs::path not_json = base / "notes.txt", not_csv = base / "stride.csv";
+  std::ofstream(not_json) << "root:x:0:0\n";
+  std::ofstream(not_csv) << "t,x\n";
+  fs::resize_file(not_csv, 17u * 1024 * 1024);  // past the gait table's size limit (sparse)
+  // A model that is not JSON: the file's own error, and the spec's pointer that named it.
+  const Run model = run_rpbc("simulate " + paper_low() + " --set /model=" + q(not_json) +
+                             " --out " + q(base / "a"));
+  CHECK(model.exit_code == 2);
+  CHECK_THAT(model.err, Catch::Contains(not_json.string() + ": invalid JSON") &&
+                            Catch::Contains("the file named by /model in "));
+  // A gait table too large to be one: the same for /reference/gait_csv.
+  const Run gait = run_rpbc("simulate " + paper_low() + " --set /reference/gait_csv=" + q(not_csv) +
+                            " --out " + q(base / "b"));
+  CHECK(gait.exit_code == 2);
+  CHECK_THAT(gait.err, Catch::Contains(not_csv.string() + ": ") &&
+                           Catch::Contains("the file named by /reference/gait_csv in "));
+  // An unreadable gait table says why (root reads any file, so only when not root).
+  if (::geteuid() != 0) {
+    std::ofstream(not_csv) << "t,x\n0,1\n";
+    fs::permissions(not_csv, fs::perms::none);
+    const Run denied =
+        run_rpbc("simulate " + paper_low() + " --set /reference/gait_csv=" + q(not_csv) +
+                 " --out " + q(base / "c"));
+    CHECK(denied.exit_code == 2);
+    CHECK_THAT(denied.err, Catch::Contains("cannot open file: Permission denied"));
+    fs::permissions(not_csv, fs::perms::owner_all);
+  }
+  CHECK(!fs::exists(base / "a"));
+  CHECK(!fs::exists(base / "b"));
+}
+
 TEST_CASE("a campaign of a spec that does not say how to perturb says that the default applies",
           "[cli][guards]") {
   const fs::path base = cli_temp_dir() / "guards_defaults";

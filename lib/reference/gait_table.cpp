@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <string_view>
+#include <system_error>
 
 #include "spec/error.hpp"
 
@@ -102,7 +104,7 @@ GaitTable load_gait_csv(const std::filesystem::path& path) {
                         std::to_string(kMaxGaitCsvBytes),
                     "a gait CSV holds one stride: a few hundred rows");
   std::ifstream in(path);
-  if (!in) throw UserError(file, "", "cannot open file for reading");
+  if (!in) throw UserError(file, "", "cannot open file: " + std::generic_category().message(errno));
   return parse_gait_csv(in, file);
 }
 

@@ -66,6 +66,18 @@ void write_row(const Experiment& e, const ClosedLoopWorkspace& ws, double t, dou
 }
 
 // Checks the state against the experiment's guards; returns a reason or "".
+// True when every state is finite and within the bounds: the check run at every step and
+// output sample, with no string built (state_health says what is wrong when it is not).
+bool state_is_healthy(const Experiment& e, const double* x) {
+  const int n = e.dof();
+  bool ok = true;
+  for (int i = 0; i < e.n_states(); ++i) ok &= std::isfinite(x[i]);
+  for (int j = 0; j < n; ++j)
+    ok &= std::abs(x[j]) <= e.bounds.max_abs_position &&
+          std::abs(x[n + j]) <= e.bounds.max_abs_velocity;
+  return ok;
+}
+
 std::string state_health(const Experiment& e, const double* x, double t) {
   const int n = e.dof();
   for (int i = 0; i < e.n_states(); ++i) {
@@ -205,6 +217,7 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
   };
   // Ends the run when a state, returned or interpolated, is non-finite or out of bounds.
   auto unhealthy = [&](const double* state, double t) {
+    if (state_is_healthy(e, state)) return false;
     const std::string health = state_health(e, state, t);
     if (health.empty()) return false;
     fail(health, health.rfind("diverged", 0) == 0 ? "diverged" : "non_finite_state");

@@ -78,6 +78,22 @@ std::filesystem::path existing_input(const std::string& spec_file, const std::st
   return p;
 }
 
+// Runs `read` on an input file the spec names at `pointer`. An error about the file as a whole
+// (unreadable, not JSON, not a CSV) names that file only, so it also says where the spec names
+// it: the user may not know which setting brought /etc/passwd in.
+template <typename Read>
+auto read_named_input(const std::string& spec_file, const std::string& pointer, Read read) {
+  try {
+    return read();
+  } catch (const WrongFileKind&) {
+    throw;
+  } catch (const UserError& e) {
+    if (!e.pointer().empty() || e.file().empty() || e.file() == spec_file) throw;
+    const std::string where = "the file named by " + pointer + " in " + spec_file;
+    throw UserError(e.file(), "", e.message(), e.hint().empty() ? where : e.hint() + "; " + where);
+  }
+}
+
 // Warns of each field of `object` that `reads` does not list and that is not at its schema
 // default (`properties`: the object's schema properties): "<pointer>/<key> has no effect:
 // <reader> does not read it".
@@ -170,8 +186,11 @@ reference::Reference build_reference(const nlohmann::json& ref, const model::Mod
       if (!jr.contains("column"))
         throw UserError(file, ptr, "missing required key \"column\" for kind gait");
       if (!table)
-        table = std::make_unique<reference::GaitTable>(reference::load_gait_csv(existing_input(
-            file, "/reference/gait_csv", base_dir, ref["gait_csv"].get<std::string>())));
+        table = std::make_unique<reference::GaitTable>(
+            read_named_input(file, "/reference/gait_csv", [&] {
+              return reference::load_gait_csv(existing_input(file, "/reference/gait_csv", base_dir,
+                                                             ref["gait_csv"].get<std::string>()));
+            }));
       const std::string column = jr["column"].get<std::string>();
       if (!table->has_column(column)) {
         throw UserError(file, ptr + "/column", "the gait CSV has no column \"" + column + "\"",
@@ -302,7 +321,8 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
     const std::filesystem::path model_file =
         existing_input(file, "/model", base_dir, doc["model"].get<std::string>());
     try {
-      e.model = model::load_model_file(model_file);
+      e.model =
+          read_named_input(file, "/model", [&] { return model::load_model_file(model_file); });
     } catch (const WrongFileKind& error) {
       // The spec's mistake, not the file's: say where it is named.
       throw UserError(file, "/model", model_file.string() + " is an experiment spec, not a model",
