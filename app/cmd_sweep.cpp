@@ -72,8 +72,8 @@ void print_outcome(const std::string& name, const std::vector<sweep::PointResult
   std::cout << "  table in " << (out / "sweep.csv").string() << '\n';
 }
 
-void print_grid(const sweep::SweepRequest& request, const std::vector<sweep::SweepPoint>& points) {
-  std::cout << points.front().spec.experiment.name << ": " << points.size() << " point"
+void print_grid(const sweep::SweepRequest& request, const std::vector<sweep::PointInfo>& points) {
+  std::cout << points.front().name << ": " << points.size() << " point"
             << (points.size() == 1 ? "" : "s") << ", "
             << (request.campaign() ? std::to_string(request.samples) + " samples each"
                                    : std::string("one run each"))
@@ -112,11 +112,11 @@ int run_sweep(const SweepOptions& o) {
   }
   request.samples = o.samples;
   request.seed = seed;
-  const std::vector<sweep::SweepPoint> points = sweep::load_points(request);
   if (o.dry_run) {
-    print_grid(request, points);
+    print_grid(request, sweep::validate_points(request));
     return kExitOk;
   }
+  const std::vector<sweep::SweepPoint> points = sweep::load_points(request);
   const int threads = o.threads > 0
                           ? o.threads
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));

@@ -113,6 +113,16 @@ TEST_CASE("sweep points: each point is the spec that --set with its values loads
   }
   CHECK(points[3].spec.resolved["controller"]["K"]["shoulder"] == 60);
   CHECK(points[3].spec.resolved["integrator"]["rtol"] == 1e-7);
+  // A dry run's validation keeps what the listing names each point by, and no spec (~50 KB
+  // each: a 100,000-point grid held them all).
+  const auto infos = sweep::validate_points(request);
+  REQUIRE(infos.size() == points.size());
+  for (std::size_t i = 0; i < infos.size(); ++i) {
+    CHECK(infos[i].index == points[i].index);
+    CHECK(infos[i].assignments == points[i].assignments);
+    CHECK(infos[i].name == points[i].spec.experiment.name);
+  }
+  STATIC_REQUIRE(sizeof(sweep::PointInfo) * 100 < sizeof(spec::LoadedSpec));
 }
 
 TEST_CASE("sweep points: a bad value at one point names the file, pointer and --vary value",
@@ -125,6 +135,14 @@ TEST_CASE("sweep points: a bad value at one point names the file, pointer and --
     FAIL("no error");
   } catch (const UserError& e) {
     CHECK(e.file() == request.spec_file.string());
+    CHECK(e.pointer() == "/controller/K/elbow");
+    CHECK(e.hint().find("--vary /controller/K/elbow=-5 (sweep point 1 of 4)") != std::string::npos);
+  }
+  // The dry run's validation says the same.
+  try {
+    (void)sweep::validate_points(request);
+    FAIL("no error");
+  } catch (const UserError& e) {
     CHECK(e.pointer() == "/controller/K/elbow");
     CHECK(e.hint().find("--vary /controller/K/elbow=-5 (sweep point 1 of 4)") != std::string::npos);
   }

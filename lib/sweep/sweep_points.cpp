@@ -1,5 +1,7 @@
 #include "sweep/sweep_points.hpp"
 
+#include <utility>
+
 #include "campaign/aggregate.hpp"
 #include "io/run_report.hpp"
 #include "spec/error.hpp"
@@ -70,7 +72,7 @@ void check_axes(const SweepRequest& request) {
 }
 
 // As spec::load_experiment, with the override labels a sweep's messages need.
-SweepPoint load_point(const nlohmann::json& file_doc, const SweepRequest& request, long index) {
+SweepPoint build_point(const nlohmann::json& file_doc, const SweepRequest& request, long index) {
   SweepPoint p;
   p.index = index;
   p.assignments = point_assignments(request.axes, index);
@@ -104,19 +106,37 @@ std::vector<std::string> point_overrides(const SweepRequest& request,
   return out;
 }
 
-std::vector<SweepPoint> load_points(const SweepRequest& request) {
+// Loads and validates every point in order, handing each to `take`; throws UserError for the
+// first bad one.
+template <typename Take>
+void for_each_point(const SweepRequest& request, Take take) {
   check_axes(request);
   const long count = grid_size(request.axes);
   const nlohmann::json file_doc = spec::load_json_file(request.spec_file);
-  std::vector<SweepPoint> points;
-  points.reserve(static_cast<std::size_t>(count));
   for (long i = 0; i < count; ++i) {
+    SweepPoint p;
     try {
-      points.push_back(load_point(file_doc, request, i));
+      p = build_point(file_doc, request, i);
     } catch (const UserError& e) {
       rethrow_for_point(e, request, point_assignments(request.axes, i), i, count);
     }
+    take(std::move(p));
   }
+}
+
+std::vector<SweepPoint> load_points(const SweepRequest& request) {
+  std::vector<SweepPoint> points;
+  points.reserve(static_cast<std::size_t>(grid_size(request.axes)));
+  for_each_point(request, [&](SweepPoint&& p) { points.push_back(std::move(p)); });
+  return points;
+}
+
+std::vector<PointInfo> validate_points(const SweepRequest& request) {
+  std::vector<PointInfo> points;
+  points.reserve(static_cast<std::size_t>(grid_size(request.axes)));
+  for_each_point(request, [&](SweepPoint&& p) {
+    points.push_back({p.index, std::move(p.assignments), p.spec.experiment.name});
+  });
   return points;
 }
 

@@ -36,12 +36,23 @@ struct SweepPoint {
   std::vector<optimize::Term> objective;         // a spec with /optimize: simulate reports J
 };
 
+// What a validation keeps of a point: what the grid listing names it by.
+struct PointInfo {
+  long index = 0;
+  std::vector<std::string> assignments;  // as SweepPoint's
+  std::string name;                      // the experiment's (a --vary of /name changes it)
+};
+
 // Every override of point `assignments`, in the order applied (as a --set list).
 std::vector<std::string> point_overrides(const SweepRequest& request,
                                          const std::vector<std::string>& assignments);
 
 // Loads and validates every point; throws UserError for the first bad one.
 std::vector<SweepPoint> load_points(const SweepRequest& request);
+
+// The same checks, keeping only a PointInfo of each point (a loaded point is about 50 KB, its
+// experiment's buffers): `sweep --dry-run` of a 100,000-point grid in flat memory.
+std::vector<PointInfo> validate_points(const SweepRequest& request);
 
 // The spec with the --set overrides only, schema defaults filled when it is valid as it is.
 nlohmann::json resolved_base_spec(const SweepRequest& request);
