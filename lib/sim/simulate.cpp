@@ -65,7 +65,6 @@ void write_row(const Experiment& e, const ClosedLoopWorkspace& ws, double t, dou
   }
 }
 
-// Checks the state against the experiment's guards; returns a reason or "".
 // True when every state is finite and within the bounds: the check run at every step and
 // output sample, with no string built (state_health says what is wrong when it is not).
 bool state_is_healthy(const Experiment& e, const double* x) {
@@ -78,6 +77,7 @@ bool state_is_healthy(const Experiment& e, const double* x) {
   return ok;
 }
 
+// Checks the state against the experiment's guards; returns a reason or "".
 std::string state_health(const Experiment& e, const double* x, double t) {
   const int n = e.dof();
   for (int i = 0; i < e.n_states(); ++i) {
