@@ -5,7 +5,6 @@
 // the median of repeated runs. Usage: rpbc_bench [SOURCE_DIR] (default: the current directory).
 #include <sys/resource.h>
 
-#include <cstdlib>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <rpbc/version.hpp>
@@ -25,28 +24,14 @@
 using namespace rpbc;
 
 namespace {
-spec::LoadedSpec load_paper_case(const std::filesystem::path& root) {
-  try {
-    return spec::load_experiment(root / "experiments/paper_low_impedance.json",
-                                 {"/output/timeseries=false"});
-  } catch (const UserError& e) {
-    std::cerr << "rpbc_bench: " << e.what()
-              << "\nusage: rpbc_bench [SOURCE_DIR]  (the directory that holds experiments/)\n";
-    std::exit(kExitUserError);
-  }
-}
-}  // namespace
+constexpr const char* kUsage =
+    "usage: rpbc_bench [SOURCE_DIR]\n"
+    "Prints one JSON record of per-call costs and the paper's 5 s case; SOURCE_DIR (default .) "
+    "holds experiments/.\n";
 
-int main(int argc, char** argv) {
-  const std::string arg = argc > 1 ? argv[1] : ".";
-  if (argc > 2 || arg == "-h" || arg == "--help") {
-    std::cout << "usage: rpbc_bench [SOURCE_DIR]\n"
-                 "Prints one JSON record of per-call costs and the paper's 5 s case; SOURCE_DIR "
-                 "(default .) holds experiments/.\n";
-    return argc > 2 ? kExitUserError : kExitOk;
-  }
-  const std::filesystem::path root = arg;
-  const spec::LoadedSpec spec = load_paper_case(root);
+int run(const std::filesystem::path& root) {
+  const spec::LoadedSpec spec = spec::load_experiment(root / "experiments/paper_low_impedance.json",
+                                                      {"/output/timeseries=false"});
   const sim::Experiment& e = spec.experiment;
   const model::Model& m = e.model;
   const auto& layout = e.params.layout;
@@ -338,4 +323,23 @@ int main(int argc, char** argv) {
   out["peak_rss_MiB"] = usage.ru_maxrss / 1024.0;
   std::cout << out.dump(2) << '\n';
   return 0;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string arg = argc > 1 ? argv[1] : ".";
+  if (arg == "-h" || arg == "--help") {
+    std::cout << kUsage;
+    return kExitOk;
+  }
+  if (argc > 2) {  // stdout is the JSON record scripts/bench.py reads
+    std::cerr << kUsage;
+    return kExitUserError;
+  }
+  try {
+    return run(arg);
+  } catch (const UserError& e) {  // a SOURCE_DIR without the experiments it loads
+    std::cerr << "rpbc_bench: " << e.what() << '\n' << kUsage;
+    return kExitUserError;
+  }
 }

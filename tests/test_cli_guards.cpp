@@ -324,35 +324,37 @@ TEST_CASE("an input file that cannot be read says where the spec names it", "[cl
   const fs::path base = cli_temp_dir() / "guards_inputs";
   fs::remove_all(base);
   fs::create_directories(base);
-  const fs::path not_json = base / "notes.txt", not_csv = base / "stride.csv";
+  const fs::path not_json = base / "notes.txt", too_large = base / "stride.csv";
   std::ofstream(not_json) << "root:x:0:0\n";
-  std::ofstream(not_csv) << "t,x\n";
-  fs::resize_file(not_csv, 17u * 1024 * 1024);  // past the gait table's size limit (sparse)
+  std::ofstream(too_large) << "t,x\n";
+  fs::resize_file(too_large, 17u * 1024 * 1024);  // past the gait table's size limit (sparse)
+  auto simulate = [&](const std::string& set, const char* out) {
+    return run_rpbc("simulate " + paper_low() + " --set " + set + " --out " + q(base / out));
+  };
   // A model that is not JSON: the file's own error, and the spec's pointer that named it.
-  const Run model = run_rpbc("simulate " + paper_low() + " --set /model=" + q(not_json) +
-                             " --out " + q(base / "a"));
+  const Run model = simulate("/model=" + q(not_json), "a");
   CHECK(model.exit_code == 2);
   CHECK_THAT(model.err, Catch::Contains(not_json.string() + ": invalid JSON") &&
-                            Catch::Contains("the file named by /model in "));
-  // A gait table too large to be one: the same for /reference/gait_csv.
-  const Run gait = run_rpbc("simulate " + paper_low() + " --set /reference/gait_csv=" + q(not_csv) +
-                            " --out " + q(base / "b"));
-  CHECK(gait.exit_code == 2);
-  CHECK_THAT(gait.err, Catch::Contains(not_csv.string() + ": ") &&
-                           Catch::Contains("the file named by /reference/gait_csv in "));
-  // An unreadable gait table says why (root reads any file, so only when not root).
-  if (::geteuid() != 0) {
-    std::ofstream(not_csv) << "t,x\n0,1\n";
-    fs::permissions(not_csv, fs::perms::none);
-    const Run denied =
-        run_rpbc("simulate " + paper_low() + " --set /reference/gait_csv=" + q(not_csv) +
-                 " --out " + q(base / "c"));
+                            Catch::Contains("the file /model names (") &&
+                            Catch::Contains("after any --set)"));
+  // The same for a gait table too large to be one, and for one that is not a CSV (its errors
+  // name a line of the file, and still the pointer).
+  for (const fs::path& gait : {too_large, not_json}) {
+    const Run r = simulate("/reference/gait_csv=" + q(gait), "b");
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Catch::Contains(gait.string() + ": ") &&
+                          Catch::Contains("the file /reference/gait_csv names ("));
+  }
+  // An unreadable gait table says why (when this user cannot read it: root can).
+  std::ofstream(too_large, std::ios::trunc) << "t,x\n0,1\n";
+  fs::permissions(too_large, fs::perms::none);
+  if (!std::ifstream(too_large)) {
+    const Run denied = simulate("/reference/gait_csv=" + q(too_large), "c");
     CHECK(denied.exit_code == 2);
     CHECK_THAT(denied.err, Catch::Contains("cannot open file: Permission denied"));
-    fs::permissions(not_csv, fs::perms::owner_all);
   }
-  CHECK(!fs::exists(base / "a"));
-  CHECK(!fs::exists(base / "b"));
+  fs::permissions(too_large, fs::perms::owner_all);
+  for (const char* out : {"a", "b", "c"}) CHECK(!fs::exists(base / out));
 }
 
 TEST_CASE("a campaign of a spec that does not say how to perturb says that the default applies",

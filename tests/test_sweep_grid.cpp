@@ -113,8 +113,8 @@ TEST_CASE("sweep points: each point is the spec that --set with its values loads
   }
   CHECK(points[3].spec.resolved["controller"]["K"]["shoulder"] == 60);
   CHECK(points[3].spec.resolved["integrator"]["rtol"] == 1e-7);
-  // A dry run's validation keeps what the listing names each point by, and no spec (~50 KB
-  // each: a 100,000-point grid held them all).
+  // A dry run's validation keeps what the listing names each point by (its memory, by hand:
+  // docs/sweep.md).
   const auto infos = sweep::validate_points(request);
   REQUIRE(infos.size() == points.size());
   for (std::size_t i = 0; i < infos.size(); ++i) {
@@ -122,7 +122,6 @@ TEST_CASE("sweep points: each point is the spec that --set with its values loads
     CHECK(infos[i].assignments == points[i].assignments);
     CHECK(infos[i].name == points[i].spec.experiment.name);
   }
-  STATIC_REQUIRE(sizeof(sweep::PointInfo) * 100 < sizeof(spec::LoadedSpec));
 }
 
 TEST_CASE("sweep points: a bad value at one point names the file, pointer and --vary value",

@@ -103,8 +103,14 @@ GaitTable load_gait_csv(const std::filesystem::path& path) {
                     "the file has " + std::to_string(bytes) + " bytes, more than the limit of " +
                         std::to_string(kMaxGaitCsvBytes),
                     "a gait CSV holds one stride: a few hundred rows");
+  errno = 0;
   std::ifstream in(path);
-  if (!in) throw UserError(file, "", "cannot open file: " + std::generic_category().message(errno));
+  if (!in) {
+    const int err = errno;  // set by the open (libstdc++), not promised by the standard
+    throw UserError(file, "",
+                    err ? "cannot open file: " + std::generic_category().message(err)
+                        : std::string("cannot open file for reading"));
+  }
   return parse_gait_csv(in, file);
 }
 

@@ -78,20 +78,15 @@ std::filesystem::path existing_input(const std::string& spec_file, const std::st
   return p;
 }
 
-// Runs `read` on an input file the spec names at `pointer`. An error about the file as a whole
-// (unreadable, not JSON, not a CSV) names that file only, so it also says where the spec names
-// it: the user may not know which setting brought /etc/passwd in.
-template <typename Read>
-auto read_named_input(const std::string& spec_file, const std::string& pointer, Read read) {
-  try {
-    return read();
-  } catch (const WrongFileKind&) {
-    throw;
-  } catch (const UserError& e) {
-    if (!e.pointer().empty() || e.file().empty() || e.file() == spec_file) throw;
-    const std::string where = "the file named by " + pointer + " in " + spec_file;
-    throw UserError(e.file(), "", e.message(), e.hint().empty() ? where : e.hint() + "; " + where);
-  }
+// Where an input file's error came from: an error about the whole file (unreadable, not JSON,
+// dynamics that overflow) names only that file, and the user may not know which setting
+// brought /etc/passwd in. A gait CSV's errors all get it (their "pointers" are its lines).
+UserError named_input_error(const UserError& e, const std::string& spec_file,
+                            const std::string& pointer, bool every_error) {
+  if (!every_error && !e.pointer().empty()) return e;
+  const std::string where = "the file " + pointer + " names (" + spec_file + ", after any --set)";
+  return UserError(e.file(), e.pointer(), e.message(),
+                   e.hint().empty() ? where : e.hint() + "; " + where);
 }
 
 // Warns of each field of `object` that `reads` does not list and that is not at its schema
@@ -185,12 +180,15 @@ reference::Reference build_reference(const nlohmann::json& ref, const model::Mod
                         "joint \"" + name + "\" uses kind gait but no gait_csv is given");
       if (!jr.contains("column"))
         throw UserError(file, ptr, "missing required key \"column\" for kind gait");
-      if (!table)
-        table = std::make_unique<reference::GaitTable>(
-            read_named_input(file, "/reference/gait_csv", [&] {
-              return reference::load_gait_csv(existing_input(file, "/reference/gait_csv", base_dir,
-                                                             ref["gait_csv"].get<std::string>()));
-            }));
+      if (!table) {
+        const std::filesystem::path csv = existing_input(file, "/reference/gait_csv", base_dir,
+                                                         ref["gait_csv"].get<std::string>());
+        try {
+          table = std::make_unique<reference::GaitTable>(reference::load_gait_csv(csv));
+        } catch (const UserError& error) {
+          throw named_input_error(error, file, "/reference/gait_csv", /*every_error=*/true);
+        }
+      }
       const std::string column = jr["column"].get<std::string>();
       if (!table->has_column(column)) {
         throw UserError(file, ptr + "/column", "the gait CSV has no column \"" + column + "\"",
@@ -321,17 +319,20 @@ LoadedSpec build_experiment(const nlohmann::json& raw, const std::string& file,
     const std::filesystem::path model_file =
         existing_input(file, "/model", base_dir, doc["model"].get<std::string>());
     try {
-      e.model =
-          read_named_input(file, "/model", [&] { return model::load_model_file(model_file); });
+      e.model = model::load_model_file(model_file);
     } catch (const WrongFileKind& error) {
       // The spec's mistake, not the file's: say where it is named.
       throw UserError(file, "/model", model_file.string() + " is an experiment spec, not a model",
                       error.hint());
+    } catch (const UserError& error) {
+      throw named_input_error(error, file, "/model", /*every_error=*/false);
     }
     try {
       e.params = model::make_parameterization(e.model);
     } catch (const UserError& error) {  // the model file's numbers: name it
-      throw UserError(model_file.string(), error.pointer(), error.message(), error.hint());
+      throw named_input_error(
+          UserError(model_file.string(), error.pointer(), error.message(), error.hint()), file,
+          "/model", /*every_error=*/false);
     }
   }
   const model::Model& m = e.model;

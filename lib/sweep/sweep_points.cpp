@@ -114,13 +114,11 @@ void for_each_point(const SweepRequest& request, Take take) {
   const long count = grid_size(request.axes);
   const nlohmann::json file_doc = spec::load_json_file(request.spec_file);
   for (long i = 0; i < count; ++i) {
-    SweepPoint p;
     try {
-      p = build_point(file_doc, request, i);
+      take(build_point(file_doc, request, i));  // (take throws no UserError)
     } catch (const UserError& e) {
       rethrow_for_point(e, request, point_assignments(request.axes, i), i, count);
     }
-    take(std::move(p));
   }
 }
 

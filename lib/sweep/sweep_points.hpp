@@ -50,8 +50,8 @@ std::vector<std::string> point_overrides(const SweepRequest& request,
 // Loads and validates every point; throws UserError for the first bad one.
 std::vector<SweepPoint> load_points(const SweepRequest& request);
 
-// The same checks, keeping only a PointInfo of each point (a loaded point is about 50 KB, its
-// experiment's buffers): `sweep --dry-run` of a 100,000-point grid in flat memory.
+// The same checks, keeping only a PointInfo of each point (a few hundred bytes; a loaded point
+// is about 50 KB, its experiment's buffers): what `sweep --dry-run` needs.
 std::vector<PointInfo> validate_points(const SweepRequest& request);
 
 // The spec with the --set overrides only, schema defaults filled when it is valid as it is.
