@@ -1,6 +1,7 @@
 // `rpbc simulate SPEC.json --out DIR`: one closed-loop run of the paper's controller, with
-// timeseries.csv, summary.json and manifest.json written atomically into DIR, the spec's
-// checks evaluated (exit 3 when one fails or the run fails) and an optional JUnit report.
+// timeseries.csv, summary.json and manifest.json (and with --solver-trace solver_trace.csv)
+// written atomically into DIR, the spec's checks evaluated (exit 3 when one fails or the run
+// fails) and an optional JUnit report.
 #include <charconv>
 #include <iostream>
 #include <memory>
@@ -18,6 +19,7 @@
 #include "io/provenance.hpp"
 #include "io/run_report.hpp"
 #include "io/sha256.hpp"
+#include "io/solver_trace_csv.hpp"
 #include "sim/metrics.hpp"
 #include "sim/simulate.hpp"
 #include "spec/campaign_loader.hpp"
@@ -33,6 +35,7 @@ struct SimulateOptions {
   long sample = -1;  // ≥ 0: replay this Monte Carlo sample
   std::string seed;  // with --sample: the campaign's master seed (sets /campaign/seed)
   bool force = false, quiet = false, junit_given = false;
+  bool solver_trace = false;  // also write solver_trace.csv, one row per accepted step
 };
 
 class CsvSink : public sim::TimeseriesSink {
@@ -85,7 +88,8 @@ int run_simulate(const SimulateOptions& o) {
   // Every file simulate may write: a forced run removes, once its own are written, the ones it
   // did not write this time (a time series turned off), so nothing beside the new summary is
   // from an older run, and an interrupted run leaves the older results whole.
-  const std::vector<std::string> files{"summary.json", "manifest.json", "timeseries.csv"};
+  const std::vector<std::string> files{"summary.json", "manifest.json", "timeseries.csv",
+                                       "solver_trace.csv"};
   check_report_path("--junit", o.junit_given, o.junit_file, o.force, out, spec_inputs(spec), files);
   check_inputs_not_outputs(out, spec_inputs(spec), files);
   io::prepare_output_dir(out, o.force, files, "simulate");
@@ -103,16 +107,22 @@ int run_simulate(const SimulateOptions& o) {
                                                 "no physical plant in " +
                                                     std::to_string(draw->redraws + 1) +
                                                     " draws (last: " + draw->rejection + ")");
-  } else if (spec.write_timeseries) {
-    io::AtomicFile ts(out / "timeseries.csv");
-    CsvSink sink(ts.stream());
-    result = sim::simulate(*experiment, &sink, interrupt.flag());
-    if (interrupt.signal_number() != 0) return interrupted_exit(interrupt, out);
-    ts.commit();
-    written.push_back({"timeseries.csv", io::sha256_file_hex(out / "timeseries.csv")});
   } else {
-    result = sim::simulate(*experiment, nullptr, interrupt.flag());
+    std::optional<io::AtomicFile> timeseries_file, trace_file;
+    std::optional<CsvSink> sink;
+    std::optional<io::SolverTraceCsv> trace;
+    if (spec.write_timeseries)
+      sink.emplace(timeseries_file.emplace(out / "timeseries.csv").stream());
+    if (o.solver_trace) trace.emplace(trace_file.emplace(out / "solver_trace.csv").stream());
+    result = sim::simulate(*experiment, sink ? &*sink : nullptr, interrupt.flag(),
+                           trace ? &*trace : nullptr);
     if (interrupt.signal_number() != 0) return interrupted_exit(interrupt, out);
+    for (auto* file : {&timeseries_file, &trace_file}) {
+      if (!*file) continue;
+      (*file)->commit();
+      const auto& target = (*file)->target();
+      written.push_back({target.filename().string(), io::sha256_file_hex(target)});
+    }
   }
   result.warnings.insert(result.warnings.begin(), spec.warnings.begin(), spec.warnings.end());
   nlohmann::json summary = io::summary_json(*experiment, plant, result);
@@ -140,12 +150,17 @@ int run_simulate(const SimulateOptions& o) {
     manifest["seed"] = draw->seed;  // the plant's seed: sample i's, not the spec's /plant one
   }
   io::write_file_atomically(out / "manifest.json", io::dump_json(manifest));
-  if (!spec.write_timeseries) {
+  // An older run's time series or trace that this run did not write (turned off, or a sample
+  // that never ran) goes, so that every file in DIR is of this run.
+  for (const char* name : {"timeseries.csv", "solver_trace.csv"}) {
+    bool ours = false;
+    for (const auto& w : written) ours |= w.name == name;
+    if (ours) continue;
     std::error_code ec;
-    std::filesystem::remove(out / "timeseries.csv", ec);
+    std::filesystem::remove(out / name, ec);
     if (ec)
-      throw OutputError((out / "timeseries.csv").string(), "",
-                        "cannot remove an older run's time series: " + ec.message());
+      throw OutputError((out / name).string(), "",
+                        std::string("cannot remove an older run's ") + name + ": " + ec.message());
   }
   if (!o.junit_file.empty()) {
     // The checks, and the run itself: a failed run fails the report even with no check.
@@ -188,6 +203,9 @@ void add_simulate_command(CLI::App& root, Context& ctx) {
   sub->add_option("--out", o->out_dir, "Output directory (default: results/<spec name>)")
       ->check(non_empty_path());
   sub->add_option("--junit", o->junit_file, "Also write the checks as a JUnit XML report");
+  sub->add_flag("--solver-trace", o->solver_trace,
+                "Also write solver_trace.csv: every accepted solver step, its size and order and "
+                "the state that limited it");
   sub->add_flag("--force", o->force, "Overwrite results already in the output directory");
   sub->add_flag("--quiet", o->quiet, "Print nothing but warnings and errors");
   sub->add_option("--sample", o->sample,

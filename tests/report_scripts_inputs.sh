@@ -21,7 +21,7 @@ expect_refusal() {  # SCRIPT ARGS...
   fi
 }
 for script in plot_paper_figures.py plot_campaign.py plot_optimize.py optimize_tables.py \
-  comparison_table.py; do
+  comparison_table.py solver_trace_summary.py; do
   expect_refusal "$script"
   expect_refusal "$script" "$tmp/missing"
   expect_refusal "$script" "$tmp/empty"
@@ -32,4 +32,12 @@ expect_refusal compare_with_paper.py "$tmp/foreign" "$tmp/foreign"
 expect_refusal compare_with_paper.py "$tmp/not_an_object" "$tmp/not_an_object"
 expect_refusal plot_paper_figures.py "$tmp/foreign"
 expect_refusal plot_campaign.py "$tmp/foreign"
+mkdir -p "$tmp/foreign_trace" "$tmp/empty_trace" "$tmp/garbled_trace"
+echo 'a,b' >"$tmp/foreign_trace/solver_trace.csv"
+: >"$tmp/empty_trace/solver_trace.csv"
+printf 't_s,step_s,order,limiting_state,limiting_weighted_error,error_test_failures,nonlinear_convergence_failures,root\nx,1,1,q,1,0,0,0\n' \
+  >"$tmp/garbled_trace/solver_trace.csv"
+for d in foreign_trace empty_trace garbled_trace; do expect_refusal solver_trace_summary.py "$tmp/$d"; done
+expect_refusal solver_trace_summary.py "$tmp/empty_trace" --window
+expect_refusal solver_trace_summary.py "$tmp/empty_trace" --after-root -1
 exit "$failed"

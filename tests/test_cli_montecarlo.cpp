@@ -536,13 +536,21 @@ TEST_CASE("campaign checks bound failure categories, 0 when none occurred", "[cl
   CHECK_THAT(read_all(base / "all_failed" / "sensitivity.csv"),
              Catch::Contains("no sample succeeded") &&
                  !Catch::Contains("the metric is the same in every sample"));
-  // Its replay reports what a run that never started has: no metric (null, never 0).
-  const Run replay = run_rpbc(
-      "simulate " + shell_quote(source_path("experiments/paper_low_impedance.json").string()) +
-      " --sample 1 --seed 11 --set /campaign/perturbation/relative=5"
-      " --set /campaign/perturbation/max_redraws=0 --quiet --out " +
-      shell_quote((base / "replay").string()));
+  // Its replay reports what a run that never started has: no metric (null, never 0). Forced
+  // into the directory of an earlier run, it leaves none of that run's time series or trace.
+  const std::string paper =
+      shell_quote(source_path("experiments/paper_low_impedance.json").string());
+  REQUIRE(run_rpbc("simulate " + paper + " --set /duration_s=0.1 --solver-trace --quiet --out " +
+                   shell_quote((base / "replay").string()))
+              .exit_code == 0);
+  REQUIRE(fs::exists(base / "replay" / "timeseries.csv"));
+  const Run replay = run_rpbc("simulate " + paper +
+                              " --sample 1 --seed 11 --set /campaign/perturbation/relative=5"
+                              " --set /campaign/perturbation/max_redraws=0 --force --quiet --out " +
+                              shell_quote((base / "replay").string()));
   CHECK(replay.exit_code == 3);
+  CHECK_FALSE(fs::exists(base / "replay" / "timeseries.csv"));
+  CHECK_FALSE(fs::exists(base / "replay" / "solver_trace.csv"));
   const auto rs = nlohmann::json::parse(read_all(base / "replay" / "summary.json"));
   CHECK(rs["failure"] == "non_physical_plant");
   for (const char* p : {"/end_time_s", "/energy_consumed_J", "/lyapunov/max",

@@ -23,6 +23,8 @@ struct OdeIntegrator::Impl {
   SUNContext ctx = nullptr;
   N_Vector y = nullptr;    // CVODE writes its outputs here: this is state()
   N_Vector dky = nullptr;  // interpolated derivative, reused for every output
+  // last_step_details(): CVODE's local error estimates and error weights, allocated on first use.
+  N_Vector local_errors = nullptr, error_weights = nullptr;
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
   void* mem = nullptr;
@@ -47,6 +49,8 @@ struct OdeIntegrator::Impl {
     if (A) SUNMatDestroy(A);
     if (y) N_VDestroy(y);
     if (dky) N_VDestroy(dky);
+    if (local_errors) N_VDestroy(local_errors);
+    if (error_weights) N_VDestroy(error_weights);
     if (ctx) SUNContext_Free(&ctx);
   }
 
@@ -413,6 +417,34 @@ bool OdeIntegrator::interpolate(double t, double* x, double* xdot) const {
     if (xdot) std::fill(xdot, xdot + n, NAN);
   }
   return ok;
+}
+
+StepDetails OdeIntegrator::last_step_details() const {
+  Impl& m = *impl_;
+  StepDetails d;
+  if (!m.local_errors) {
+    m.local_errors = N_VClone(m.y);
+    m.error_weights = N_VClone(m.y);
+    if (!m.local_errors || !m.error_weights)
+      throw std::runtime_error("OdeIntegrator: SUNDIALS allocation failed");
+  }
+  CVodeGetLastStep(m.mem, &d.step);
+  CVodeGetLastOrder(m.mem, &d.order);
+  if (CVodeGetEstLocalErrors(m.mem, m.local_errors) != CV_SUCCESS ||
+      CVodeGetErrWeights(m.mem, m.error_weights) != CV_SUCCESS)
+    return d;
+  // CVODE's error test bounds the weighted RMS of these products by 1: the largest names the
+  // state that sets the step size.
+  const double* e = NV_DATA_S(m.local_errors);
+  const double* w = NV_DATA_S(m.error_weights);
+  for (int i = 0; i < m.system.n_states; ++i) {
+    const double weighted = std::abs(e[i] * w[i]);
+    if (d.limiting_state < 0 || weighted > d.limiting_weighted_error) {
+      d.limiting_state = i;
+      d.limiting_weighted_error = weighted;
+    }
+  }
+  return d;
 }
 
 const double* OdeIntegrator::state() const {

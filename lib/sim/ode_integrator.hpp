@@ -90,6 +90,16 @@ struct AdvanceResult {
   bool restartable = false;
 };
 
+// The last step taken, for a step trace (rpbc simulate --solver-trace): its size and order, and
+// the state whose local error estimate times its error weight (1/(rtol·|x_i| + atol)) is the
+// largest: the one that sets the step size under CVODE's error test.
+struct StepDetails {
+  double step = 0;  // [s]
+  int order = 0;
+  int limiting_state = -1;  // -1: CVODE gave no estimate
+  double limiting_weighted_error = 0;
+};
+
 class OdeIntegrator {
  public:
   // Throws std::invalid_argument for an inconsistent system/options, std::runtime_error if
@@ -120,6 +130,9 @@ class OdeIntegrator {
   // (CVodeGetDky); t must lie within that step. Unlike f(t, x) at an interpolated x, this ẋ's
   // error is not amplified by the system's stiffness. Returns false (and NaN) if CVODE refuses t.
   bool interpolate(double t, double* x, double* xdot) const;
+
+  // After a successful step(); allocates two vectors on its first call.
+  StepDetails last_step_details() const;
 
   const double* state() const;
   double time() const;

@@ -30,6 +30,14 @@ std::vector<std::string> timeseries_columns(const Experiment& e) {
   return c;
 }
 
+std::vector<std::string> state_names(const Experiment& e) {
+  std::vector<std::string> names;
+  for (const char* prefix : {"q_", "dq_"})
+    for (const auto& j : e.model.joints) names.push_back(prefix + j.name);
+  for (int j : e.controller.config.impedance_joints) names.push_back("z_" + e.model.joints[j].name);
+  return names;
+}
+
 namespace {
 
 // Restarts from the last accepted state after a restartable solver failure, per run; each must
@@ -82,17 +90,8 @@ std::string state_health(const Experiment& e, const double* x, double t) {
   const int n = e.dof();
   for (int i = 0; i < e.n_states(); ++i) {
     if (!std::isfinite(x[i])) {
-      // Name the quantity: x = (q, q̇, z).
-      std::string what;
-      if (i < n) {
-        what = "q_" + e.model.joints[i].name;
-      } else if (i < 2 * n) {
-        what = "dq_" + e.model.joints[i - n].name;
-      } else {
-        what = "z_" + e.model.joints[e.controller.config.impedance_joints[i - 2 * n]].name;
-      }
       std::ostringstream os;
-      os << "non-finite state: " << what << " = " << x[i] << " at t = " << t << " s";
+      os << "non-finite state: " << state_names(e)[i] << " = " << x[i] << " at t = " << t << " s";
       return os.str();
     }
   }
@@ -135,7 +134,8 @@ void initial_contact_phase(const Experiment& e, ClosedLoopWorkspace& ws, const d
 
 }  // namespace
 
-RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<bool>* cancel) {
+RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<bool>* cancel,
+                   SolverTraceSink* trace) {
   const auto wall_start = std::chrono::steady_clock::now();
   ClosedLoopWorkspace ws(e);
   ClosedLoopContext ctx{&e, &ws};
@@ -164,6 +164,7 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
   MetricsAccumulator metrics(e);
   RunResult result;
   if (sink) sink->header(timeseries_columns(e));
+  if (trace) trace->header(state_names(e));
   std::vector<double> x_out(e.n_states()), xdot_out(e.n_states());
   std::string energy_failure;  // set by record() when the energy bound is crossed
   // xdot: ẋ at t from the step's interpolating polynomial, for a state read from it; its q̈
@@ -271,6 +272,11 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
         integrator.step(t_sample, coincide ? t_sample : std::min(t_stop, e.duration_s));
     const double* state = integrator.state();
     t_reached = step.t;
+    if (trace && step.status != AdvanceStatus::Failed) {
+      const OdeStatistics& so_far = integrator.statistics();
+      trace->step({step.t, integrator.last_step_details(), so_far.error_test_failures,
+                   so_far.nonlinear_convergence_failures, step.status == AdvanceStatus::Root});
+    }
     if (step.status == AdvanceStatus::Failed && step.restartable && restarts < kMaxSolverRestarts &&
         step.t > last_restart_t) {
       // The error test or the corrector failed repeatedly on the step after an accepted state,

@@ -22,9 +22,31 @@ class TimeseriesSink {
 
 std::vector<std::string> timeseries_columns(const Experiment& experiment);
 
+// The names of the states x = (q, q̇, z): q_<joint>, dq_<joint>, z_<IC joint>.
+std::vector<std::string> state_names(const Experiment& experiment);
+
+// One accepted solver step: where it ended, its size and order, the state that limited it, and
+// the solver's failure counters so far (all segments of the run).
+struct SolverStep {
+  double t = 0;  // [s] the step's end (a root's time when it found one)
+  StepDetails details;
+  long error_test_failures = 0;
+  long nonlinear_convergence_failures = 0;
+  bool root = false;  // a contact touchdown or lift-off was located in it
+};
+
+// Receives every accepted step (rpbc simulate --solver-trace); header() first, with the states'
+// names that SolverStep::details.limiting_state indexes. Tracing changes no result.
+class SolverTraceSink {
+ public:
+  virtual ~SolverTraceSink() = default;
+  virtual void header(const std::vector<std::string>& state_names) = 0;
+  virtual void step(const SolverStep& step) = 0;
+};
+
 // `cancel`, when given, is polled at every solver step; once it is true the run stops with
 // status "cancelled" (a campaign being interrupted).
 RunResult simulate(const Experiment& experiment, TimeseriesSink* sink = nullptr,
-                   const std::atomic<bool>* cancel = nullptr);
+                   const std::atomic<bool>* cancel = nullptr, SolverTraceSink* trace = nullptr);
 
 }  // namespace rpbc::sim
