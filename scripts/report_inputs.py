@@ -3,6 +3,7 @@
 A missing, unfinished or foreign results directory gets one line that names it and exit 2,
 never a Python traceback.
 """
+import csv
 import json
 import os
 import sys
@@ -43,6 +44,6 @@ def guarded(main, *args):
     except BrokenPipeError:  # the reader went away (… | head): not the results' fault
         os._exit(1)
     except (KeyError, IndexError, ValueError, TypeError, AttributeError, UnicodeDecodeError,
-            OSError) as e:
+            OverflowError, OSError, csv.Error) as e:
         fail(f"the results do not hold what this script reads ({type(e).__name__}: {e}); "
              "are they the output of the rpbc command the script's usage names?")

@@ -10,6 +10,7 @@ densest --window (default 0.05 s) stretches of the run. --json prints the same a
 """
 import csv
 import json
+import math
 import os
 import sys
 from collections import Counter
@@ -20,6 +21,10 @@ from report_inputs import fail, guarded, results_dir, usage
 def summarize(rows, window, after_root):
     steps = len(rows)
     t = [float(r["t_s"]) for r in rows]
+    for i in range(1, steps):
+        if not t[i] > t[i - 1]:
+            fail(f"row {i + 2} of the trace: t_s = {t[i]!r} does not come after {t[i - 1]!r}; "
+                 "rpbc writes the steps in time order")
     by_state = Counter(r["limiting_state"] or "(none)" for r in rows)
     by_order = Counter(int(r["order"]) for r in rows)
     roots = [t[i] for i, r in enumerate(rows) if r["root"] == "1"]
@@ -79,8 +84,8 @@ def positive(text, option):
         value = float(text)
     except ValueError:
         value = float("nan")
-    if not value > 0:
-        fail(f"{option} needs a positive number of seconds, got {text!r}")
+    if not (value > 0 and math.isfinite(value)):
+        fail(f"{option} needs a positive, finite number of seconds, got {text!r}")
     return value
 
 
@@ -110,7 +115,7 @@ def main(argv):
     run_dir = results_dir(args[0], ["solver_trace.csv"], "rpbc simulate --solver-trace")
     with open(os.path.join(run_dir, "solver_trace.csv"), newline="", encoding="utf-8") as f:
         reader = csv.DictReader(f)
-        expected = {"t_s", "order", "limiting_state", "root", "error_test_failures",
+        expected = {"t_s", "order", "limiting_state", "root", "stop", "error_test_failures",
                     "nonlinear_convergence_failures"}
         if not expected <= set(reader.fieldnames or []):
             fail(f"{run_dir}/solver_trace.csv: not a solver trace (its columns are "

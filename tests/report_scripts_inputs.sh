@@ -35,9 +35,23 @@ expect_refusal plot_campaign.py "$tmp/foreign"
 mkdir -p "$tmp/foreign_trace" "$tmp/empty_trace" "$tmp/garbled_trace"
 echo 'a,b' >"$tmp/foreign_trace/solver_trace.csv"
 : >"$tmp/empty_trace/solver_trace.csv"
-printf 't_s,step_s,order,limiting_state,limiting_weighted_error,error_test_failures,nonlinear_convergence_failures,root\nx,1,1,q,1,0,0,0\n' \
-  >"$tmp/garbled_trace/solver_trace.csv"
-for d in foreign_trace empty_trace garbled_trace; do expect_refusal solver_trace_summary.py "$tmp/$d"; done
-expect_refusal solver_trace_summary.py "$tmp/empty_trace" --window
+mkdir -p "$tmp/huge_trace" "$tmp/unordered_trace"
+head='t_s,step_s,order,limiting_state,limiting_weighted_error,error_test_failures,nonlinear_convergence_failures,root,stop'
+printf '%s\nx,1,1,q,1,0,0,0,0\n' "$head" >"$tmp/garbled_trace/solver_trace.csv"
+printf '%s\n1.7e308,1,1,q,1,0,0,0,0\n' "$head" >"$tmp/huge_trace/solver_trace.csv"
+printf '%s\n0.2,0.1,1,q,1,0,0,0,0\n0.1,0.1,1,q,1,0,0,0,0\n' "$head" >"$tmp/unordered_trace/solver_trace.csv"
+for d in foreign_trace empty_trace garbled_trace huge_trace unordered_trace; do
+  expect_refusal solver_trace_summary.py "$tmp/$d"
+done
+mkdir -p "$tmp/ok_trace"
+printf '%s\n0.1,0.1,1,q,1,0,0,0,0\n0.2,0.1,1,q,1,0,0,0,1\n' "$head" >"$tmp/ok_trace/solver_trace.csv"
+if ! /usr/bin/python3 "$root/scripts/solver_trace_summary.py" "$tmp/ok_trace" --json >/dev/null; then
+  echo "scripts/solver_trace_summary.py: refused a well-formed trace" >&2
+  failed=1
+fi
+for w in '' -1 inf nan 1e-320; do
+  expect_refusal solver_trace_summary.py "$tmp/ok_trace" --window $w
+done
 expect_refusal solver_trace_summary.py "$tmp/empty_trace" --after-root -1
+expect_refusal solver_trace_summary.py "$tmp/empty_trace" --after-root inf
 exit "$failed"

@@ -417,3 +417,40 @@ TEST_CASE("ode: kinematic rows must lie in [0, n/2]", "[ode]") {
     CHECK_THROWS_AS(OdeIntegrator(sys, OdeOptions{}), std::invalid_argument);
   }
 }
+
+namespace {
+// Two decoupled decays, rates 1 and 3.
+int two_decays_rhs(double, const double* x, double* xdot, void*) {
+  xdot[0] = -x[0];
+  xdot[1] = -3 * x[1];
+  return 0;
+}
+}  // namespace
+
+TEST_CASE("ode: last_step_details names the state whose error test is the tighter", "[ode]") {
+  // An atol of 1 makes a state's error weight ~1 and its weighted error negligible: the other
+  // state, held to 1e-12, then sets every step.
+  for (int tight : {0, 1}) {
+    OdeOptions opt;
+    opt.rtol = 1e-3;
+    opt.atol_per_state = {tight == 0 ? 1e-12 : 1.0, tight == 1 ? 1e-12 : 1.0};
+    OdeIntegrator ode(make_system(2, two_decays_rhs, nullptr), opt);
+    const double x0[2] = {1.0, 1.0};
+    ode.reset(0.0, x0);
+    double t_before = 0;
+    int highest_order = 0;
+    for (int k = 0; k < 40; ++k) {
+      const AdvanceResult r = ode.step(10.0, 10.0);
+      REQUIRE(r.status == AdvanceStatus::Reached);
+      const StepDetails d = ode.last_step_details();
+      INFO("tight state " << tight << ", step " << k);
+      CHECK(d.limiting_state == tight);
+      CHECK(d.limiting_weighted_error > 0);
+      CHECK(d.limiting_weighted_error <= std::sqrt(2.0) * (1 + 1e-12));
+      CHECK(d.step == Approx(r.t - t_before).epsilon(1e-12));  // the step just taken
+      highest_order = std::max(highest_order, d.order);
+      t_before = r.t;
+    }
+    CHECK(highest_order > 1);
+  }
+}

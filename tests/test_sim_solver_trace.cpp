@@ -1,5 +1,6 @@
 // The solver trace (sim::SolverTraceSink, rpbc simulate --solver-trace): one row per accepted
 // step, consistent with the run's own statistics and CVODE's error test, and no effect on the run.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
@@ -41,7 +42,9 @@ TEST_CASE("a solver trace has every accepted step and leaves the run unchanged",
   }
   CHECK(traced.energy_consumed_J == plain.energy_consumed_J);
 
-  CHECK(trace.names == sim::state_names(e));
+  CHECK(trace.names == std::vector<std::string>{"q_hip", "q_thigh", "q_knee", "q_ankle", "dq_hip",
+                                                "dq_thigh", "dq_knee", "dq_ankle", "z_knee",
+                                                "z_ankle"});
   REQUIRE(static_cast<long>(trace.steps.size()) == traced.solver.steps);
   const int n = e.n_states();
   long roots = 0;
@@ -57,6 +60,8 @@ TEST_CASE("a solver trace has every accepted step and leaves the run unchanged",
     // no one state's weighted error exceeds √n.
     CHECK(s.details.limiting_weighted_error <= std::sqrt(static_cast<double>(n)) * (1 + 1e-12));
     roots += s.root ? 1 : 0;
+    // No hold, schedule or digital controller here: the run's end is the only stop.
+    CHECK(s.stop == (i + 1 == trace.steps.size()));
     if (i == 0) continue;
     const sim::SolverStep& before = trace.steps[i - 1];
     CHECK(s.t > before.t);
@@ -79,6 +84,10 @@ TEST_CASE("a solver trace has every accepted step and leaves the run unchanged",
   for (const auto& c : traced.contacts) events += c.touchdowns + c.liftoffs;
   CHECK(events > 0);
   CHECK(roots == events);  // one root per step here: no two points cross in one step
+  // The ankle's velocity, the loop's stiffest state (docs/integrator.md), limits the most steps.
+  std::vector<long> limited(n, 0);
+  for (const auto& s : trace.steps) ++limited[s.details.limiting_state];
+  CHECK(std::max_element(limited.begin(), limited.end()) - limited.begin() == 7);  // dq_ankle
 }
 
 TEST_CASE("the solver trace CSV names the limiting state and leaves an unknown one empty", "[io]") {
@@ -89,13 +98,13 @@ TEST_CASE("the solver trace CSV names the limiting state and leaves an unknown o
   s.t = 0.25, s.details = {1e-3, 4, 1, 0.5}, s.error_test_failures = 3, s.root = true;
   csv.step(s);
   s.details.limiting_state = -1;  // CVODE gave no estimate
-  s.root = false;
+  s.root = false, s.stop = true;
   csv.step(s);
   CHECK(out.str() ==
         "t_s,step_s,order,limiting_state,limiting_weighted_error,error_test_failures,"
-        "nonlinear_convergence_failures,root\n"
-        "0.25,0.001,4,dq_hip,0.5,3,0,1\n"
-        "0.25,0.001,4,,,3,0,0\n");
+        "nonlinear_convergence_failures,root,stop\n"
+        "0.25,0.001,4,dq_hip,0.5,3,0,1,0\n"
+        "0.25,0.001,4,,,3,0,0,1\n");
 }
 
 TEST_CASE("simulate --solver-trace writes solver_trace.csv and a run without it removes it",

@@ -7,7 +7,7 @@ namespace rpbc::io {
 void SolverTraceCsv::header(const std::vector<std::string>& state_names) {
   state_names_ = state_names;
   out_ << "t_s,step_s,order,limiting_state,limiting_weighted_error,error_test_failures,"
-          "nonlinear_convergence_failures,root\n";
+          "nonlinear_convergence_failures,root,stop\n";
 }
 
 void SolverTraceCsv::step(const sim::SolverStep& s) {
@@ -31,6 +31,8 @@ void SolverTraceCsv::step(const sim::SolverStep& s) {
   line_ += std::to_string(s.nonlinear_convergence_failures);
   line_ += ',';
   line_ += s.root ? '1' : '0';
+  line_ += ',';
+  line_ += s.stop ? '1' : '0';
   line_ += '\n';
   out_ << line_;
 }

@@ -12,8 +12,8 @@ namespace rpbc::io {
 
 // Columns: t_s, step_s, order, limiting_state (a name of sim::state_names),
 // limiting_weighted_error, error_test_failures, nonlinear_convergence_failures (both so far in
-// the run), root (1 when the step located a contact touchdown or lift-off). Numbers as in every
-// rpbc CSV (csv_cells.hpp).
+// the run), root (1 when the step located a contact touchdown or lift-off), stop (1 when it
+// ended at a stop, which cut its size). Numbers as in every rpbc CSV (csv_cells.hpp).
 class SolverTraceCsv : public sim::SolverTraceSink {
  public:
   explicit SolverTraceCsv(std::ostream& out) : out_(out) {}

@@ -275,7 +275,8 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
     if (trace && step.status != AdvanceStatus::Failed) {
       const OdeStatistics& so_far = integrator.statistics();
       trace->step({step.t, integrator.last_step_details(), so_far.error_test_failures,
-                   so_far.nonlinear_convergence_failures, step.status == AdvanceStatus::Root});
+                   so_far.nonlinear_convergence_failures, step.status == AdvanceStatus::Root,
+                   step.status == AdvanceStatus::Stopped});
     }
     if (step.status == AdvanceStatus::Failed && step.restartable && restarts < kMaxSolverRestarts &&
         step.t > last_restart_t) {

@@ -33,6 +33,9 @@ struct SolverStep {
   long error_test_failures = 0;
   long nonlinear_convergence_failures = 0;
   bool root = false;  // a contact touchdown or lift-off was located in it
+  // It ended at a stop (a hold instant, a control period, a schedule breakpoint, the run's
+  // end), which then cut its size rather than the limiting state.
+  bool stop = false;
 };
 
 // Receives every accepted step (rpbc simulate --solver-trace); header() first, with the states'
