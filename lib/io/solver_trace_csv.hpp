@@ -1,7 +1,6 @@
 #pragma once
 // solver_trace.csv (rpbc simulate --solver-trace): one row per accepted CVODE step, to see where
 // a run spends its steps and which state's error test sets their size (docs/integrator.md).
-#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
