@@ -320,9 +320,12 @@ int run_optimize(const OptimizeOptions& o) {
   const std::string summary_text = io::dump_json(summary);
   const std::string best_text =
       io::dump_json(io::best_spec(spec.resolved, plan, best.values, spec.path.parent_path(), out));
-  io::write_file_atomically(out / "history.csv", history);
-  io::write_file_atomically(out / "best.json", best_text);
-  io::write_file_atomically(out / "summary.json", summary_text);
+  // Every report is written before any replaces an older run's (a full disk leaves those
+  // whole); then the log goes into place and the manifest last.
+  io::StagedFiles reports;
+  reports.add(out / "history.csv", history);
+  reports.add(out / "best.json", best_text);
+  reports.add(out / "summary.json", summary_text);
   nlohmann::json manifest = {
       {"rpbc_manifest", "1"},
       {"command", "optimize"},
@@ -340,14 +343,17 @@ int run_optimize(const OptimizeOptions& o) {
   if (front) {
     const std::string csv = io::pareto_csv(plan, *front);
     const std::string ps = io::dump_json(io::pareto_summary(plan, *front));
-    io::write_file_atomically(out / "pareto.csv", csv);
-    io::write_file_atomically(out / "pareto_summary.json", ps);
+    reports.add(out / "pareto.csv", csv);
+    reports.add(out / "pareto_summary.json", ps);
     manifest["files"]["pareto.csv"] = {{"sha256", io::sha256_hex(csv)}};
     manifest["files"]["pareto_summary.json"] = {{"sha256", io::sha256_hex(ps)}};
   }
+  manifest["files"][kLog] = {{"sha256", io::sha256_file_hex(log.path())}};
+  io::StagedFiles manifest_file;
+  manifest_file.add(out / "manifest.json", io::dump_json(manifest));
+  reports.commit();
   log.commit(out / kLog);
-  manifest["files"][kLog] = {{"sha256", io::sha256_file_hex(out / kLog)}};
-  io::write_file_atomically(out / "manifest.json", io::dump_json(manifest));
+  manifest_file.commit();
   if (!o.quiet) {
     std::cout << spec.experiment.name << ": J " << initial.scored.objective << " → "
               << best.scored.objective << " in " << opt.history().size() << " evaluations ("

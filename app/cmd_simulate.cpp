@@ -102,26 +102,35 @@ int run_simulate(const SimulateOptions& o) {
   InterruptGuard interrupt;
   sim::RunResult result;
   std::vector<io::WrittenFile> written;
+  // Every file of the run is written before any replaces an older run's (a full disk then
+  // leaves the older results whole), the manifest renamed last.
+  io::StagedFiles staged;
   if (draw && !draw->physical) {
     result = sim::MetricsAccumulator::never_run(*experiment, "non_physical_plant",
                                                 "no physical plant in " +
                                                     std::to_string(draw->redraws + 1) +
                                                     " draws (last: " + draw->rejection + ")");
   } else {
-    std::optional<io::AtomicFile> timeseries_file, trace_file;
+    std::unique_ptr<io::AtomicFile> timeseries_file, trace_file;
     std::optional<CsvSink> sink;
     std::optional<io::SolverTraceCsv> trace;
-    if (spec.write_timeseries)
-      sink.emplace(timeseries_file.emplace(out / "timeseries.csv").stream());
-    if (o.solver_trace) trace.emplace(trace_file.emplace(out / "solver_trace.csv").stream());
+    if (spec.write_timeseries) {
+      timeseries_file = std::make_unique<io::AtomicFile>(out / "timeseries.csv");
+      sink.emplace(timeseries_file->stream());
+    }
+    if (o.solver_trace) {
+      trace_file = std::make_unique<io::AtomicFile>(out / "solver_trace.csv");
+      trace.emplace(trace_file->stream());
+    }
     result = sim::simulate(*experiment, sink ? &*sink : nullptr, interrupt.flag(),
                            trace ? &*trace : nullptr);
     if (interrupt.signal_number() != 0) return interrupted_exit(interrupt, out);
     for (auto* file : {&timeseries_file, &trace_file}) {
       if (!*file) continue;
-      (*file)->commit();
-      const auto& target = (*file)->target();
-      written.push_back({target.filename().string(), io::sha256_file_hex(target)});
+      (*file)->prepare();
+      written.push_back(
+          {(*file)->target().filename().string(), io::sha256_file_hex((*file)->temp_path())});
+      staged.add(std::move(*file));
     }
   }
   result.warnings.insert(result.warnings.begin(), spec.warnings.begin(), spec.warnings.end());
@@ -141,7 +150,7 @@ int run_simulate(const SimulateOptions& o) {
         io::run_objective_json(spec::parse_objective_terms(spec), *experiment, result, summary);
   const auto outcomes = io::evaluate_checks(summary, spec.checks);
   const std::string summary_text = io::dump_json(summary);
-  io::write_file_atomically(out / "summary.json", summary_text);
+  staged.add(out / "summary.json", summary_text);
   written.push_back({"summary.json", io::sha256_hex(summary_text)});
   nlohmann::json manifest = io::manifest_json(spec, result, started, written);
   // A replay ran sample i's plant, not the resolved spec's: say which.
@@ -149,7 +158,8 @@ int run_simulate(const SimulateOptions& o) {
     manifest["sample"] = summary["sample"];
     manifest["seed"] = draw->seed;  // the plant's seed: sample i's, not the spec's /plant one
   }
-  io::write_file_atomically(out / "manifest.json", io::dump_json(manifest));
+  staged.add(out / "manifest.json", io::dump_json(manifest));
+  staged.commit();
   // An older run's time series or trace that this run did not write (turned off, or a sample
   // that never ran) goes, so that every file in DIR is of this run.
   for (const char* name : {"timeseries.csv", "solver_trace.csv"}) {

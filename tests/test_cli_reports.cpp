@@ -5,6 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <vector>
 
 #include "cli_support.hpp"
 #include "io/sha256.hpp"
@@ -311,6 +312,37 @@ TEST_CASE("the two bounds of one check are JUnit test cases of distinct names", 
     for (const auto& c : summary["checks"])
       CHECK(std::find(names.begin(), names.end(), c["name"].get<std::string>()) != names.end());
   }
+}
+
+TEST_CASE("a forced run whose output fails part-way leaves the older run's files whole",
+          "[cli][reports]") {
+  // The time series fits under the size limit and the solver trace does not: the run's files
+  // are all written before any replaces the older run's, so none of them is replaced.
+  const fs::path dir = cli_temp_dir() / "output_error_partway";
+  fs::remove_all(dir);
+  const std::string older_run = " --set /duration_s=0.4 --set /output/rate_hz=10 --solver-trace";
+  const Run first =
+      run_rpbc("simulate " + paper_low() + older_run + " --out " + q(dir) + " --quiet");
+  REQUIRE(first.exit_code == 0);
+  const std::vector<std::string> files{"summary.json", "manifest.json", "timeseries.csv",
+                                       "solver_trace.csv"};
+  std::vector<std::string> before;
+  for (const auto& f : files) before.push_back(read_all(dir / f));
+  REQUIRE(before[3].size() > 30000);  // the trace: above the limit below
+  REQUIRE(before[2].size() < 10000);  // the time series: under it
+  const std::string cmd =
+      "trap - XFSZ; ulimit -f 20; " + shell_quote(RPBC_BINARY) + " simulate " + paper_low() +
+      " --set /duration_s=0.35 --set /output/rate_hz=20 --solver-trace --out " + q(dir) +
+      " --force 2>" + q(dir.string() + ".err") + "; echo $? > " + q(dir.string() + ".rc");
+  REQUIRE(std::system(("bash -c " + shell_quote(cmd)).c_str()) == 0);
+  CHECK(std::stoi(read_all(dir.string() + ".rc")) == 74);
+  CHECK_THAT(read_all(dir.string() + ".err"), Catch::Contains("solver_trace.csv"));
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    INFO(files[i]);
+    CHECK(read_all(dir / files[i]) == before[i]);
+  }
+  for (const auto& e : fs::directory_iterator(dir))
+    CHECK(e.path().filename().string().find(".tmp.") == std::string::npos);
 }
 
 TEST_CASE("an output that cannot be written once the run began is exit 74 and not a user error",

@@ -5,7 +5,9 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "io/atomic_file.hpp"
@@ -30,6 +32,29 @@ std::string slurp(const fs::path& p) {
 std::size_t entries(const fs::path& dir) {
   return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), {}));
 }
+
+// A full disk, simulated with a file-size limit: write(2) fails with EFBIG (SIGXFSZ ignored)
+// until the limit goes out of scope.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) {
+    REQUIRE(::getrlimit(RLIMIT_FSIZE, &old_) == 0);
+    rlimit small = old_;
+    small.rlim_cur = bytes;
+    old_handler_ = ::signal(SIGXFSZ, SIG_IGN);
+    REQUIRE(::setrlimit(RLIMIT_FSIZE, &small) == 0);
+  }
+  ~FileSizeLimit() {
+    ::setrlimit(RLIMIT_FSIZE, &old_);
+    ::signal(SIGXFSZ, old_handler_);
+  }
+  FileSizeLimit(const FileSizeLimit&) = delete;
+  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
+
+ private:
+  rlimit old_{};
+  void (*old_handler_)(int) = nullptr;
+};
 
 }  // namespace
 
@@ -99,25 +124,75 @@ TEST_CASE("io: AtomicFile in an unwritable directory is a UserError", "[io]") {
 TEST_CASE("io: a failed write on commit is a UserError and leaves no file", "[io]") {
   ScratchDir dir("atomic_write_fails");
   const fs::path target = dir.path / "out.txt";
-  // Simulate a full disk with a file-size limit; write(2) then fails with EFBIG.
-  rlimit old{};
-  REQUIRE(::getrlimit(RLIMIT_FSIZE, &old) == 0);
-  rlimit small = old;
-  small.rlim_cur = 1024;
-  auto* old_handler = ::signal(SIGXFSZ, SIG_IGN);
-  REQUIRE(::setrlimit(RLIMIT_FSIZE, &small) == 0);
   bool threw = false;
-  try {
-    write_file_atomically(target, std::string(100000, 'x'));
-  } catch (const rpbc::UserError& e) {
-    threw = true;
-    CHECK(e.file() == target.string());
+  {
+    const FileSizeLimit limit(1024);
+    try {
+      write_file_atomically(target, std::string(100000, 'x'));
+    } catch (const rpbc::UserError& e) {
+      threw = true;
+      CHECK(e.file() == target.string());
+    }
   }
-  ::setrlimit(RLIMIT_FSIZE, &old);
-  ::signal(SIGXFSZ, old_handler);
   CHECK(threw);
   CHECK_FALSE(fs::exists(target));
   CHECK(entries(dir.path) == 0);
+}
+
+TEST_CASE("io: staged files replace their targets together or not at all", "[io]") {
+  ScratchDir dir("staged_files");
+  const fs::path a = dir.path / "a.csv", b = dir.path / "manifest.json";
+  write_file_atomically(a, "old a\n");
+  write_file_atomically(b, "old b\n");
+  SECTION("the second file's write fails: the first target keeps its older content") {
+    bool threw = false;
+    {
+      const FileSizeLimit limit(1024);
+      try {
+        rpbc::io::StagedFiles staged;
+        staged.add(a, "new a\n");                 // fits
+        staged.add(b, std::string(100000, 'x'));  // does not: thrown before any rename
+        staged.commit();
+      } catch (const rpbc::UserError& e) {
+        threw = true;
+        CHECK(e.file() == b.string());
+      }
+    }
+    CHECK(threw);
+    CHECK(slurp(a) == "old a\n");
+    CHECK(slurp(b) == "old b\n");
+    CHECK(entries(dir.path) == 2);  // the temporaries are gone
+  }
+  SECTION("committed: both have the new content; not committed: neither") {
+    {
+      rpbc::io::StagedFiles staged;
+      staged.add(a, "new a\n");
+      auto streamed = std::make_unique<AtomicFile>(b);
+      streamed->stream() << "new b\n";
+      staged.add(std::move(streamed));
+      CHECK(slurp(a) == "old a\n");  // nothing replaced before commit()
+      CHECK(entries(dir.path) == 4);
+      staged.commit();
+    }
+    CHECK(slurp(a) == "new a\n");
+    CHECK(slurp(b) == "new b\n");
+    {
+      rpbc::io::StagedFiles abandoned;
+      abandoned.add(a, "newer a\n");
+    }
+    CHECK(slurp(a) == "new a\n");
+    CHECK(entries(dir.path) == 2);
+  }
+}
+
+TEST_CASE("io: AtomicFile::stream after prepare is a logic error", "[io]") {
+  ScratchDir dir("atomic_prepare");
+  AtomicFile file(dir.path / "out.txt");
+  file.stream() << "x";
+  file.prepare();
+  CHECK_THROWS_AS(file.stream(), std::logic_error);
+  file.commit();
+  CHECK(slurp(dir.path / "out.txt") == "x");
 }
 
 TEST_CASE("io: AtomicFile takes another name when a killed run's temporary has its own", "[io]") {

@@ -32,7 +32,9 @@ class AppendLog {
   ~AppendLog();
 
   long lines() const { return lines_; }  // data lines, not counting the header
-  void append(std::string_view line);    // throws rpbc::UserError on a write error
+  // The file appended to (every line written through to it), until commit() renames it.
+  const std::filesystem::path& path() const { return path_; }
+  void append(std::string_view line);  // throws rpbc::UserError on a write error
   void commit(const std::filesystem::path& final_path);
 
  private:

@@ -112,12 +112,12 @@ AtomicFile::~AtomicFile() {
 }
 
 std::ostream& AtomicFile::stream() {
-  if (committed_) throw std::logic_error("AtomicFile::stream() after commit()");
+  if (prepared_) throw std::logic_error("AtomicFile::stream() after prepare() or commit()");
   return stream_;
 }
 
-void AtomicFile::commit() {
-  if (committed_) throw std::logic_error("AtomicFile::commit() called twice");
+void AtomicFile::prepare() {
+  if (prepared_) return;
   stream_.flush();
   if (!stream_) {
     const int err = buf_->error();
@@ -126,9 +126,16 @@ void AtomicFile::commit() {
   if (::fsync(buf_->fd()) != 0) fail(target_, "cannot fsync '" + temp_.string() + "'", errno);
   if (const int err = buf_->close_fd(); err != 0)
     fail(target_, "cannot close '" + temp_.string() + "'", err);
+  stream_.rdbuf(nullptr);
+  buf_.reset();  // its 64 KiB buffer, while the file waits for its commit()
+  prepared_ = true;
+}
+
+void AtomicFile::commit() {
+  if (committed_) throw std::logic_error("AtomicFile::commit() called twice");
+  prepare();
   if (::rename(temp_.c_str(), target_.c_str()) != 0) fail(target_, "cannot replace file", errno);
   committed_ = true;
-  stream_.rdbuf(nullptr);
 
   // Make the rename itself durable. EINVAL means the filesystem does not support fsync on
   // directories, which is not an error worth failing a finished run for.
@@ -146,6 +153,22 @@ void write_file_atomically(const fs::path& target, std::string_view content) {
   AtomicFile file(target);
   file.stream().write(content.data(), static_cast<std::streamsize>(content.size()));
   file.commit();
+}
+
+void StagedFiles::add(const fs::path& target, std::string_view content) {
+  auto file = std::make_unique<AtomicFile>(target);
+  file->stream().write(content.data(), static_cast<std::streamsize>(content.size()));
+  add(std::move(file));
+}
+
+void StagedFiles::add(std::unique_ptr<AtomicFile> file) {
+  file->prepare();
+  files_.push_back(std::move(file));
+}
+
+void StagedFiles::commit() {
+  for (auto& file : files_) file->commit();
+  files_.clear();
 }
 
 bool is_temporary_name(std::string_view file) {

@@ -7,6 +7,7 @@
 #include <memory>
 #include <ostream>
 #include <string_view>
+#include <vector>
 
 namespace rpbc::io {
 
@@ -19,10 +20,15 @@ class AtomicFile {
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
 
-  std::ostream& stream();  // valid until commit()
+  std::ostream& stream();  // valid until prepare() or commit()
 
-  // Flushes, fsyncs, renames over the target and fsyncs the directory. Throws rpbc::UserError
-  // naming the path on any failure (e.g. disk full), in which case the target is untouched.
+  // Flushes, fsyncs and closes the temporary file: where a full disk fails, with the target
+  // untouched. Throws rpbc::UserError naming the path. commit() then only renames.
+  void prepare();
+
+  // prepare() if not yet done, then renames over the target and fsyncs the directory. Throws
+  // rpbc::UserError naming the path on any failure (e.g. disk full), in which case the target
+  // is untouched.
   void commit();
 
   const std::filesystem::path& target() const { return target_; }
@@ -33,7 +39,24 @@ class AtomicFile {
   std::filesystem::path target_, temp_;
   std::unique_ptr<FdBuf> buf_;
   std::ostream stream_{nullptr};
-  bool committed_ = false;
+  bool prepared_ = false, committed_ = false;
+};
+
+// Files written together, such as a run's reports: each is written and fsynced to its
+// temporary as it is added, so a full disk fails before any target changes, and commit()
+// renames them over their targets in the order added (a manifest last). Destroyed
+// uncommitted, it removes every temporary and leaves every target as it was.
+class StagedFiles {
+ public:
+  // Writes `content` to a temporary of `target` and fsyncs it.
+  void add(const std::filesystem::path& target, std::string_view content);
+  // A file the caller streamed (a time series): prepared here if it is not yet.
+  void add(std::unique_ptr<AtomicFile> file);
+  // Renames every file over its target, in the order added.
+  void commit();
+
+ private:
+  std::vector<std::unique_ptr<AtomicFile>> files_;
 };
 
 void write_file_atomically(const std::filesystem::path& target, std::string_view content);

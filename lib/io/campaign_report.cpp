@@ -23,8 +23,11 @@ campaign::Aggregate write_campaign_reports(const std::filesystem::path& dir,
        timing.wall_time_s > 0 ? timing.samples_computed / timing.wall_time_s : 0.0},
       {"threads", timing.threads}};
   const std::string summary_text = dump_json(agg.summary);
-  write_file_atomically(dir / "sensitivity.csv", agg.sensitivity_csv);
-  write_file_atomically(dir / "summary.json", summary_text);
+  // All written before any replaces an older report (a full disk leaves those whole), the
+  // manifest renamed last.
+  StagedFiles staged;
+  staged.add(dir / "sensitivity.csv", agg.sensitivity_csv);
+  staged.add(dir / "summary.json", summary_text);
   manifest["wall_time_s"] = timing.wall_time_s;
   manifest["threads"] = timing.threads;
   manifest["samples_computed"] = timing.samples_computed;  // for reports written again later
@@ -33,8 +36,9 @@ campaign::Aggregate write_campaign_reports(const std::filesystem::path& dir,
                        {"sensitivity.csv", {{"sha256", sha256_hex(agg.sensitivity_csv)}}},
                        {"summary.json", {{"sha256", sha256_hex(summary_text)}}}};
   if (!junit_file.empty())
-    write_file_atomically(junit_file, junit_xml(input.name, agg.outcomes, timing.wall_time_s));
-  write_file_atomically(dir / "manifest.json", dump_json(manifest));
+    staged.add(junit_file, junit_xml(input.name, agg.outcomes, timing.wall_time_s));
+  staged.add(dir / "manifest.json", dump_json(manifest));
+  staged.commit();
   return agg;
 }
 

@@ -136,7 +136,9 @@ void write_sweep_reports(const std::filesystem::path& out_dir, const SweepRun& r
                       {"dir", "points/" + std::to_string(i)}});
   }
   const std::string csv = sweep_csv(request.axes, results, request.campaign());
-  write_file_atomically(out_dir / "sweep.csv", csv);
+  // Both written before either replaces an older sweep's, the manifest renamed last.
+  StagedFiles staged;
+  staged.add(out_dir / "sweep.csv", csv);
   files["sweep.csv"] = {{"sha256", sha256_hex(csv)}};
 
   nlohmann::json manifest = {{"rpbc_manifest", "1"},
@@ -151,7 +153,8 @@ void write_sweep_reports(const std::filesystem::path& out_dir, const SweepRun& r
                              {"threads", run.threads},
                              {"files", files}};
   manifest.update(sweep_identity(run, results.size()));
-  write_file_atomically(out_dir / "manifest.json", dump_json(manifest));
+  staged.add(out_dir / "manifest.json", dump_json(manifest));
+  staged.commit();
 }
 
 }  // namespace rpbc::io
