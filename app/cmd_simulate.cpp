@@ -102,8 +102,8 @@ int run_simulate(const SimulateOptions& o) {
   InterruptGuard interrupt;
   sim::RunResult result;
   std::vector<io::WrittenFile> written;
-  // Every file of the run is written before any replaces an older run's (a full disk then
-  // leaves the older results whole), the manifest renamed last.
+  // Every file of the run, and its JUnit report, is written before any replaces an older
+  // run's (a full disk then leaves the older results whole), the manifest renamed last.
   io::StagedFiles staged;
   if (draw && !draw->physical) {
     result = sim::MetricsAccumulator::never_run(*experiment, "non_physical_plant",
@@ -125,6 +125,8 @@ int run_simulate(const SimulateOptions& o) {
     result = sim::simulate(*experiment, sink ? &*sink : nullptr, interrupt.flag(),
                            trace ? &*trace : nullptr);
     if (interrupt.signal_number() != 0) return interrupted_exit(interrupt, out);
+    sink.reset();  // the writers go before their files' buffers do
+    trace.reset();
     for (auto* file : {&timeseries_file, &trace_file}) {
       if (!*file) continue;
       (*file)->prepare();
@@ -158,6 +160,12 @@ int run_simulate(const SimulateOptions& o) {
     manifest["sample"] = summary["sample"];
     manifest["seed"] = draw->seed;  // the plant's seed: sample i's, not the spec's /plant one
   }
+  if (!o.junit_file.empty()) {
+    // The checks, and the run itself: a failed run fails the report even with no check.
+    staged.add(o.junit_file, io::junit_xml(spec.experiment.name,
+                                           io::run_cases(outcomes, result.status, result.reason),
+                                           result.wall_time_s));
+  }
   staged.add(out / "manifest.json", io::dump_json(manifest));
   staged.commit();
   // An older run's time series or trace that this run did not write (turned off, or a sample
@@ -171,13 +179,6 @@ int run_simulate(const SimulateOptions& o) {
     if (ec)
       throw OutputError((out / name).string(), "",
                         std::string("cannot remove an older run's ") + name + ": " + ec.message());
-  }
-  if (!o.junit_file.empty()) {
-    // The checks, and the run itself: a failed run fails the report even with no check.
-    io::write_file_atomically(
-        o.junit_file,
-        io::junit_xml(spec.experiment.name, io::run_cases(outcomes, result.status, result.reason),
-                      result.wall_time_s));
   }
 
   int failed_checks = 0;

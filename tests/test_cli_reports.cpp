@@ -328,6 +328,10 @@ TEST_CASE("a forced run whose output fails part-way leaves the older run's files
                                        "solver_trace.csv"};
   std::vector<std::string> before;
   for (const auto& f : files) before.push_back(read_all(dir / f));
+  // The manifest's hashes are of the files as they were renamed into place.
+  const auto manifest = nlohmann::json::parse(before[1]);
+  for (const char* f : {"summary.json", "timeseries.csv", "solver_trace.csv"})
+    CHECK(manifest["files"][f]["sha256"] == rpbc::io::sha256_hex(read_all(dir / f)));
   REQUIRE(before[3].size() > 30000);  // the trace: above the limit below
   REQUIRE(before[2].size() < 10000);  // the time series: under it
   const std::string cmd =

@@ -185,6 +185,20 @@ TEST_CASE("io: staged files replace their targets together or not at all", "[io]
   }
 }
 
+TEST_CASE("io: a failed prepare is final: neither a retry nor commit renames the file", "[io]") {
+  ScratchDir dir("atomic_prepare_fails");
+  const fs::path target = dir.path / "out.txt";
+  AtomicFile file(target);
+  file.stream() << std::string(100000, 'x');
+  {
+    const FileSizeLimit limit(1024);
+    CHECK_THROWS_AS(file.prepare(), rpbc::UserError);
+  }
+  CHECK_THROWS_AS(file.prepare(), rpbc::UserError);  // the limit is gone; the content is not
+  CHECK_THROWS_AS(file.commit(), rpbc::UserError);
+  CHECK_FALSE(fs::exists(target));
+}
+
 TEST_CASE("io: AtomicFile::stream after prepare is a logic error", "[io]") {
   ScratchDir dir("atomic_prepare");
   AtomicFile file(dir.path / "out.txt");

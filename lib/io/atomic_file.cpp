@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cerrno>
@@ -32,6 +33,18 @@ std::string errno_text(int err) {
 
 // Unique within the process; the pid makes it unique across concurrent runs.
 std::atomic<unsigned> temp_counter{0};
+
+// Makes the renames into `dir` durable. EINVAL means the filesystem does not support fsync on
+// directories, which is not an error worth failing a finished run for.
+void sync_directory(fs::path dir) {
+  if (dir.empty()) dir = ".";
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd < 0) fail(dir, "cannot open directory to fsync it", errno);
+  const int rc = ::fsync(dfd);
+  const int err = errno;
+  ::close(dfd);
+  if (rc != 0 && err != EINVAL) fail(dir, "cannot fsync directory", err);
+}
 
 }  // namespace
 
@@ -118,6 +131,8 @@ std::ostream& AtomicFile::stream() {
 
 void AtomicFile::prepare() {
   if (prepared_) return;
+  if (failed_) fail(target_, "an earlier write of '" + temp_.string() + "' failed", EIO);
+  failed_ = true;  // until every step below succeeded
   stream_.flush();
   if (!stream_) {
     const int err = buf_->error();
@@ -128,25 +143,20 @@ void AtomicFile::prepare() {
     fail(target_, "cannot close '" + temp_.string() + "'", err);
   stream_.rdbuf(nullptr);
   buf_.reset();  // its 64 KiB buffer, while the file waits for its commit()
+  failed_ = false;
   prepared_ = true;
 }
 
 void AtomicFile::commit() {
+  rename_into_place();
+  sync_directory(target_.parent_path());
+}
+
+void AtomicFile::rename_into_place() {
   if (committed_) throw std::logic_error("AtomicFile::commit() called twice");
   prepare();
   if (::rename(temp_.c_str(), target_.c_str()) != 0) fail(target_, "cannot replace file", errno);
   committed_ = true;
-
-  // Make the rename itself durable. EINVAL means the filesystem does not support fsync on
-  // directories, which is not an error worth failing a finished run for.
-  fs::path dir = target_.parent_path();
-  if (dir.empty()) dir = ".";
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd < 0) fail(dir, "cannot open directory to fsync it", errno);
-  const int rc = ::fsync(dfd);
-  const int err = errno;
-  ::close(dfd);
-  if (rc != 0 && err != EINVAL) fail(dir, "cannot fsync directory", err);
 }
 
 void write_file_atomically(const fs::path& target, std::string_view content) {
@@ -167,8 +177,14 @@ void StagedFiles::add(std::unique_ptr<AtomicFile> file) {
 }
 
 void StagedFiles::commit() {
-  for (auto& file : files_) file->commit();
+  std::vector<fs::path> dirs;
+  for (auto& file : files_) {
+    file->rename_into_place();
+    fs::path dir = file->target().parent_path();
+    if (std::find(dirs.begin(), dirs.end(), dir) == dirs.end()) dirs.push_back(std::move(dir));
+  }
   files_.clear();
+  for (const auto& dir : dirs) sync_directory(dir);
 }
 
 bool is_temporary_name(std::string_view file) {

@@ -23,12 +23,13 @@ class AtomicFile {
   std::ostream& stream();  // valid until prepare() or commit()
 
   // Flushes, fsyncs and closes the temporary file: where a full disk fails, with the target
-  // untouched. Throws rpbc::UserError naming the path. commit() then only renames.
+  // untouched. Throws rpbc::UserError naming the path; a failure is final (the content may be
+  // incomplete), so a later prepare() or commit() throws again. commit() then only renames.
   void prepare();
 
   // prepare() if not yet done, then renames over the target and fsyncs the directory. Throws
-  // rpbc::UserError naming the path on any failure (e.g. disk full), in which case the target
-  // is untouched.
+  // rpbc::UserError naming the path on any failure (e.g. disk full): before the rename the
+  // target is untouched; only a failed fsync of the directory comes after it.
   void commit();
 
   const std::filesystem::path& target() const { return target_; }
@@ -39,13 +40,19 @@ class AtomicFile {
   std::filesystem::path target_, temp_;
   std::unique_ptr<FdBuf> buf_;
   std::ostream stream_{nullptr};
-  bool prepared_ = false, committed_ = false;
+  bool prepared_ = false, committed_ = false, failed_ = false;
+
+  void rename_into_place();  // commit() without the directory's fsync
+  friend class StagedFiles;
 };
 
 // Files written together, such as a run's reports: each is written and fsynced to its
 // temporary as it is added, so a full disk fails before any target changes, and commit()
-// renames them over their targets in the order added (a manifest last). Destroyed
-// uncommitted, it removes every temporary and leaves every target as it was.
+// renames them over their targets in the order added (a manifest last), then fsyncs each
+// directory once. Destroyed uncommitted, it removes every temporary and leaves every target as
+// it was. A rename that fails in commit() (rare: the temporaries sit beside their targets)
+// leaves the files before it replaced and the rest as they were, so a manifest added last
+// never describes files that are not in place.
 class StagedFiles {
  public:
   // Writes `content` to a temporary of `target` and fsyncs it.

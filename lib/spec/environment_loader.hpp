@@ -1,6 +1,7 @@
 #pragma once
 // The /environment block: the compliant belt of the model card (paper Eqs. 14-15) and the
-// contact points it acts on (all of the model's when none are listed), or no contact.
+// contact points it acts on (all of the model's when the spec has no contact_points; an empty
+// list: none), or no contact.
 #include <nlohmann/json.hpp>
 #include <string>
 

@@ -17,8 +17,9 @@ namespace rpbc::spec {
 // perturbed, a seed beside kind explicit). `raw`: the spec before its defaults are filled.
 void warn_unused_plant_fields(const nlohmann::json& raw, std::vector<std::string>& warnings);
 
-// Sets e.plant (Θ and the standard parameters π) from the schema-valid /plant block `plant`;
-// reads e.model and e.params. theta0, pi0: the nominal base and standard parameters.
+// Sets e.plant (Θ and the standard parameters π) from the schema-valid /plant block `plant`
+// and returns what the reports say of it (kind, seed, redraws, attained ‖Θ − Θ₀‖/‖Θ₀‖); reads
+// e.model and e.params. theta0, pi0: the nominal base and standard parameters.
 PlantInfo build_plant(const nlohmann::json& plant, const std::string& file,
                       const ParamVector& theta0, const ParamVector& pi0, sim::Experiment& e);
 

@@ -1,5 +1,6 @@
 #include "spec/reference_loader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>

@@ -18,8 +18,9 @@ namespace rpbc::spec {
 // a field silently ignored is not. `raw`: the spec before its defaults are filled.
 void warn_unused_reference_fields(const nlohmann::json& raw, std::vector<std::string>& warnings);
 
-// The reference of a schema-valid /reference block (`ref`, defaults filled); the environment is
-// needed for a hip offset solved from a preload. Appends its warnings (a foot that never
+// The reference of a schema-valid /reference block (`ref`, defaults filled). The environment
+// is needed for a hip offset solved from a preload, the contact-consistent hip and the
+// warnings about the feet's contact with the belt. Appends its warnings (a foot that never
 // touches, a contact-consistent fit that misses its depth).
 reference::Reference build_reference(const nlohmann::json& ref, const model::Model& m,
                                      const contact::Environment& env, const std::string& file,
