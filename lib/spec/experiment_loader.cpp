@@ -9,7 +9,6 @@
 #include "spec/environment_loader.hpp"
 #include "spec/error.hpp"
 #include "spec/json_file.hpp"
-#include "spec/name_hint.hpp"
 #include "spec/overrides.hpp"
 #include "spec/plant_loader.hpp"
 #include "spec/reference_loader.hpp"
@@ -162,11 +161,7 @@ UserError misnamed_joint_error(const nlohmann::json& doc, const std::filesystem:
       const model::Model m =
           model::load_model_file(resolve(path.parent_path(), doc["model"].get<std::string>()));
       if (m.joint_index(name) >= 0) return e;
-      std::vector<std::string> names;
-      for (const auto& j : m.joints) names.push_back(j.name);
-      return UserError(e.file(), prefix + name,
-                       "no joint named \"" + name + "\" in model " + m.name,
-                       name_hint(name, names, "joints"));
+      return unknown_joint_error(m, name, e.file(), prefix + name);
     } catch (const UserError&) {
       return e;  // the model's own trouble is reported where it is built
     }

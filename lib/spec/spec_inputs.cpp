@@ -14,14 +14,19 @@ std::string joint_list(const model::Model& m) {
   return s;
 }
 
+UserError unknown_joint_error(const model::Model& m, const std::string& name,
+                              const std::string& file, const std::string& pointer) {
+  std::vector<std::string> names;
+  for (const auto& j : m.joints) names.push_back(j.name);
+  return UserError(file, pointer, "no joint named \"" + name + "\" in model " + m.name,
+                   name_hint(name, names, "joints"));
+}
+
 int require_joint(const model::Model& m, const std::string& name, const std::string& file,
                   const std::string& pointer) {
   const int idx = m.joint_index(name);
   if (idx >= 0) return idx;
-  std::vector<std::string> names;
-  for (const auto& j : m.joints) names.push_back(j.name);
-  throw UserError(file, pointer, "no joint named \"" + name + "\" in model " + m.name,
-                  name_hint(name, names, "joints"));
+  throw unknown_joint_error(m, name, file, pointer);
 }
 
 VectorN per_joint(const nlohmann::json& map, const model::Model& m, const std::string& file,

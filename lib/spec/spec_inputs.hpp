@@ -16,7 +16,11 @@ namespace rpbc::spec {
 // The model's joint names, comma-separated (for messages).
 std::string joint_list(const model::Model& m);
 
-// The index of joint `name`, or a UserError at `pointer` with a did-you-mean hint.
+// "no joint named <name> in model <model>" at `pointer`, with a did-you-mean hint.
+UserError unknown_joint_error(const model::Model& m, const std::string& name,
+                              const std::string& file, const std::string& pointer);
+
+// The index of joint `name`; throws unknown_joint_error when there is none.
 int require_joint(const model::Model& m, const std::string& name, const std::string& file,
                   const std::string& pointer);
 
