@@ -66,8 +66,10 @@ void validate_document(const nlohmann::json& doc, const std::filesystem::path& p
     spec::validate_against_schema(doc, schema_name, path.string());
     spec::check_semantics(schema_name, doc, path);
   } catch (const UserError& e) {
-    // The file may be fine and the override wrong: point at the --set that wrote the value.
-    throw spec::with_override_hint(e, sets);
+    // A misspelt joint is named as a run names it; the file may be fine and the override
+    // wrong: point at the --set that wrote the value.
+    throw spec::with_override_hint(
+        schema_name == "spec" ? spec::with_joint_name_hint(doc, path, e) : e, sets);
   }
 }
 

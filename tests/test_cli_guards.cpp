@@ -211,6 +211,9 @@ TEST_CASE("spec mistakes made through --set or a missing file name the spec, poi
   } cases[] = {
       {"/duration_s=abc", "/duration_s: expected number, got string"},
       {"/controller/impedance/kne/b=1", "/controller/impedance/kne: no joint named \"kne\""},
+      // A misspelt joint whose block also fails the schema: the joint is named, not the key.
+      {R"(/controller/impedance/knew={"b": 1})",
+       "/controller/impedance/knew: no joint named \"knew\""},
       {R"(/reference/joints/ankel={"kind": "constant"})", "/reference/joints/ankel: no joint"},
       {"/model=models/nope.json", "/model: no such file"},
       {"/reference/gait_csv=data/nope.csv", "/reference/gait_csv: no such file"},
@@ -227,6 +230,10 @@ TEST_CASE("spec mistakes made through --set or a missing file name the spec, poi
     CHECK_THAT(r.err, Catch::Contains("paper_low_impedance.json: " + c.expect));
     CHECK_THAT(r.err, Catch::Contains("the value comes from --set"));
     CHECK_FALSE(fs::exists(out));
+    // validate says what a run would say, word for word.
+    const Run v = run_rpbc("validate " + paper_low() + " --set " + shell_quote(c.set));
+    CHECK(v.exit_code == 2);
+    CHECK(v.err == r.err);
   }
   // A belt 20 m up: the preload is out of the slide's reach, said with the gap, not blamed on
   // the joint.

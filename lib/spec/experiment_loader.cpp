@@ -142,12 +142,7 @@ std::vector<Check> parse_checks(const nlohmann::json& list, const std::string& f
   return out;
 }
 
-namespace {
-
-// A schema error inside a map keyed by joint name ("missing required key k" at
-// /controller/impedance/kne) is often a misspelt joint: say that, if the model is readable and
-// has no such joint; otherwise the schema's own error.
-UserError misnamed_joint_error(const nlohmann::json& doc, const std::filesystem::path& path,
+UserError with_joint_name_hint(const nlohmann::json& doc, const std::filesystem::path& path,
                                const UserError& e) {
   static const char* const kJointMaps[] = {"/controller/impedance/", "/reference/joints/",
                                            "/controller/schedule/impedance/"};
@@ -169,8 +164,6 @@ UserError misnamed_joint_error(const nlohmann::json& doc, const std::filesystem:
   return e;
 }
 
-}  // namespace
-
 LoadedSpec load_experiment(const std::filesystem::path& path,
                            const std::vector<std::string>& overrides) {
   nlohmann::json doc = load_json_file(path);
@@ -182,7 +175,7 @@ LoadedSpec load_experiment(const std::filesystem::path& path,
     out.overrides = overrides;
     return out;
   } catch (const UserError& e) {
-    throw with_override_hint(misnamed_joint_error(doc, path, e), overrides);
+    throw with_override_hint(with_joint_name_hint(doc, path, e), overrides);
   }
 }
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "sim/experiment.hpp"
+#include "spec/error.hpp"
 
 namespace rpbc::spec {
 
@@ -45,6 +46,13 @@ struct LoadedSpec {
 // A checks array (schema-valid): bounds on the JSON pointers of a summary.
 std::vector<Check> parse_checks(const nlohmann::json& list, const std::string& file,
                                 const std::string& pointer);
+
+// A schema error inside a map keyed by joint name ("missing required key k" at
+// /controller/impedance/kne) is often a misspelt joint: the "no joint named" error then, if the
+// spec's model is readable and has no such joint; otherwise e itself. Every command that checks
+// a spec against its schema passes its error through this, so validate and a run agree.
+UserError with_joint_name_hint(const nlohmann::json& doc, const std::filesystem::path& path,
+                               const UserError& e);
 
 // Loads the file, applies `--set` overrides, validates and builds.
 LoadedSpec load_experiment(const std::filesystem::path& path,
