@@ -40,7 +40,7 @@ struct SweepOptions {
 std::vector<fs::path> sweep_inputs(const std::vector<sweep::SweepPoint>& points) {
   std::vector<fs::path> inputs;
   for (const auto& p : points)
-    for (const auto& f : spec_inputs(p.spec))
+    for (const auto& f : p.inputs)
       if (std::find(inputs.begin(), inputs.end(), f) == inputs.end()) inputs.push_back(f);
   return inputs;
 }

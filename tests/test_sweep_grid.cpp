@@ -1,7 +1,10 @@
 // The grid of `rpbc sweep`: axis parsing, order and size, value parsing shared with --set,
 // points equal to the spec --set would load, and the table's columns.
 #include <cmath>
+#include <fstream>
 
+#include "io/campaign_report.hpp"
+#include "io/sha256.hpp"
 #include "io/sweep_report.hpp"
 #include "spec/error.hpp"
 #include "spec/overrides.hpp"
@@ -109,10 +112,32 @@ TEST_CASE("sweep points: each point is the spec that --set with its values loads
     const auto overrides = sweep::point_overrides(request, p.assignments);
     CHECK(overrides.front() == "/duration_s=0.2");
     const auto by_set = spec::load_experiment(request.spec_file, overrides);
-    CHECK(p.spec.resolved == by_set.resolved);
+    // A single run's point keeps its experiment, not its document (held for every point until
+    // the sweep ends), and the input files the document named.
+    CHECK(p.spec.resolved.is_null());
+    CHECK(p.spec.experiment.controller.config.K == by_set.experiment.controller.config.K);
+    CHECK(p.spec.experiment.ode.rtol == by_set.experiment.ode.rtol);
+    CHECK(p.spec.experiment.duration_s == by_set.experiment.duration_s);
+    std::vector<std::filesystem::path> inputs{by_set.path};
+    for (const auto& f : io::input_file_paths(by_set.resolved, by_set.path.parent_path()))
+      inputs.push_back(f);
+    CHECK(p.inputs == inputs);
+    CHECK(inputs.size() >= 2);  // the spec and its model
   }
-  CHECK(points[3].spec.resolved["controller"]["K"]["shoulder"] == 60);
-  CHECK(points[3].spec.resolved["integrator"]["rtol"] == 1e-7);
+  CHECK(points[3].spec.experiment.controller.config.K[0] == 60);
+  CHECK(points[3].spec.experiment.ode.rtol == 1e-7);
+  // A campaign's point keeps its document too (its manifest holds it): the one --set loads.
+  sweep::SweepRequest campaign_request = request;
+  campaign_request.samples = 2;
+  const auto campaign_points = sweep::load_points(campaign_request);
+  REQUIRE(campaign_points.size() == 4);
+  for (const auto& p : campaign_points) {
+    const auto overrides = sweep::point_overrides(campaign_request, p.assignments);
+    CHECK(overrides.back() == "/campaign/samples=2");
+    CHECK(p.spec.resolved == spec::load_experiment(request.spec_file, overrides).resolved);
+  }
+  CHECK(campaign_points[3].spec.resolved["controller"]["K"]["shoulder"] == 60);
+  CHECK(campaign_points[3].spec.resolved["integrator"]["rtol"] == 1e-7);
   // A dry run's validation keeps what the listing names each point by (its memory, by hand:
   // docs/sweep.md).
   const auto infos = sweep::validate_points(request);
@@ -179,14 +204,19 @@ TEST_CASE("sweep reports: a point that ended without a summary writes none", "[s
   request.axes = parse_axes({"/a=1,2"});
   const io::SweepRun run{&request, nlohmann::json::object(), "2026-12-15T00:00:00Z", 0.0, 1};
   std::vector<sweep::PointResult> results(2);
-  results[0].summary = {{"status", "ok"}};
+  // Point 0's summary as the runner wrote it when the point finished.
+  std::filesystem::create_directories(dir.path / "points" / "0");
+  const std::string summary_text = "{\n  \"status\": \"ok\"\n}\n";
+  std::ofstream(dir.path / "points" / "0" / "summary.json") << summary_text;
+  results[0].has_summary = true;
   results[1].status = "failed";
   results[1].reason = "internal error: boom";
   io::write_sweep_reports(dir.path, run, results);
-  CHECK(std::filesystem::exists(dir.path / "points" / "0" / "summary.json"));
+  CHECK(test::read_all_text(dir.path / "points" / "0" / "summary.json") == summary_text);
   CHECK_FALSE(std::filesystem::exists(dir.path / "points" / "1" / "summary.json"));
   const auto manifest = nlohmann::json::parse(test::read_all_text(dir.path / "manifest.json"));
   CHECK(manifest["files"].contains("points/0/summary.json"));
+  CHECK(manifest["files"]["points/0/summary.json"]["sha256"] == io::sha256_hex(summary_text));
   CHECK_FALSE(manifest["files"].contains("points/1/summary.json"));
   CHECK(manifest["points"][1]["status"] == "failed");
   CHECK(io::sweep_identity_of_manifest(manifest) == io::sweep_identity(run, 2));

@@ -119,17 +119,10 @@ void write_sweep_reports(const std::filesystem::path& out_dir, const SweepRun& r
     const long index = static_cast<long>(i);
     const std::filesystem::path dir = sweep::point_dir(out_dir, index);
     const std::string relative = "points/" + std::to_string(i) + "/summary.json";
-    if (!request.campaign() && results[i].summary.is_null()) {
-      // An internal error ended the run before it had a summary: nothing to write, and a
-      // resume runs the point again.
-    } else if (!request.campaign()) {
-      std::filesystem::create_directories(dir);
-      const std::string text = dump_json(results[i].summary);
-      write_file_atomically(dir / "summary.json", text);
-      files[relative] = {{"sha256", sha256_hex(text)}};
-    } else {
+    // Every point's summary.json was written as it finished (a resumed point's by the run
+    // before). A single run that an internal error ended has none: a resume runs it again.
+    if (request.campaign() || results[i].has_summary)
       files[relative] = {{"sha256", sha256_file_hex(dir / "summary.json")}};
-    }
     points.push_back({{"index", index},
                       {"vary", sweep::point_overrides_json(request.axes, index)},
                       {"status", results[i].status},

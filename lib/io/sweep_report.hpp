@@ -1,10 +1,10 @@
 #pragma once
 // The reports of a finished sweep: sweep.csv (tidy, one row per point: point, one column per
 // varied pointer, status, reason, for campaigns the sample counts, then the metrics in a fixed
-// order), points/<i>/summary.json for single runs (rewritten with the bytes the runner wrote as
-// each point finished; campaign points write their own directories) and manifest.json (base
-// spec, axes, points, provenance, wall time, the sweep's identity), each written atomically,
-// manifest.json last.
+// order) and manifest.json (base spec, axes, points, provenance, wall time, the sweep's
+// identity, the SHA-256 of every point's summary.json as it is on disk: the runner wrote those
+// as each point finished, campaign points their whole directories), both written before
+// either replaces an older one, manifest.json renamed last.
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>

@@ -130,7 +130,6 @@ PointResult campaign_point_result(const SweepPoint& point, const campaign::Aggre
     out.reason = failed;
   }
   out.outcomes = agg.outcomes;  // the checks and "all samples succeeded"
-  out.summary = agg.summary;
   return out;
 }
 

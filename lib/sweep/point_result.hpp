@@ -14,7 +14,9 @@ struct PointResult {
   std::vector<std::string> columns;  // metric column names, e.g. joints/knee/peak_square_error
   std::vector<double> values;        // one per column; NaN: no value (an empty cell)
   long samples_ok = 0, samples_failed = 0;  // campaigns
-  nlohmann::json summary;                   // a single run's summary.json
+  // A single run: its summary.json exists (the sweep writes it as the point finishes, and
+  // keeps only this result, not the summary, until its reports are written).
+  bool has_summary = false;
   // The point's JUnit cases: its checks, then its run's status (a campaign: all samples ok).
   std::vector<io::CheckOutcome> outcomes;
   bool cancelled = false;  // interrupted: no result

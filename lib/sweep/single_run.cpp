@@ -14,24 +14,26 @@
 
 namespace rpbc::sweep {
 
-PointResult run_single_point(const SweepPoint& point, const std::atomic<bool>* cancel) {
+SinglePointRun run_single_point(const SweepPoint& point, const std::atomic<bool>* cancel) {
   const spec::LoadedSpec& spec = point.spec;
   const sim::Experiment& experiment = spec.experiment;
-  PointResult out;
+  SinglePointRun out;
   sim::RunResult result = sim::simulate(experiment, nullptr, cancel);
   if (result.status == "cancelled") {
-    out.cancelled = true;
+    out.result.cancelled = true;
     return out;
   }
   result.warnings.insert(result.warnings.begin(), spec.warnings.begin(), spec.warnings.end());
   nlohmann::json summary = io::summary_json(experiment, spec.plant, result);
   // A spec with an /optimize block: J as `rpbc simulate` reports it (cmd_simulate.cpp).
-  if (spec.resolved.contains("optimize"))
+  if (point.has_objective)
     summary["objective"] = io::run_objective_json(point.objective, experiment, result, summary);
-  return single_point_result(point, std::move(summary));
+  out.result = single_point_result(point, summary);
+  out.summary = std::move(summary);
+  return out;
 }
 
-PointResult single_point_result(const SweepPoint& point, nlohmann::json summary) {
+PointResult single_point_result(const SweepPoint& point, nlohmann::json& summary) {
   PointResult out;
   // Re-evaluating the checks of a summary read back rewrites its "checks" with the same list.
   const auto outcomes = io::evaluate_checks(summary, point.spec.checks);
@@ -50,7 +52,7 @@ PointResult single_point_result(const SweepPoint& point, nlohmann::json summary)
                                summary.value("reason", std::string()));
   out.samples_ok = ok ? 1 : 0;
   out.samples_failed = ok ? 0 : 1;
-  out.summary = std::move(summary);
+  out.has_summary = true;
   return out;
 }
 
@@ -60,7 +62,7 @@ std::optional<PointResult> finished_single_point(const SweepPoint& point,
   if (!std::filesystem::exists(file)) return std::nullopt;
   nlohmann::json summary = spec::load_json_file(file);
   try {
-    return single_point_result(point, std::move(summary));
+    return single_point_result(point, summary);
   } catch (const nlohmann::json::exception& e) {
     // Edited or foreign: a user's file, not a bug.
     throw UserError(file.string(), "", std::string("not a run summary of this point: ") + e.what(),

@@ -11,12 +11,18 @@
 
 namespace rpbc::sweep {
 
-PointResult run_single_point(const SweepPoint& point, const std::atomic<bool>* cancel = nullptr);
+// A point's run: its result and the summary.json to write for it (null when cancelled).
+struct SinglePointRun {
+  PointResult result;
+  nlohmann::json summary;
+};
+SinglePointRun run_single_point(const SweepPoint& point, const std::atomic<bool>* cancel = nullptr);
 
 // The point's result from its summary.json (as run_single_point made it): status, reason,
-// checks and the flattened metrics. run_single_point ends here too, so a result read back from
-// disk is the one the run gave.
-PointResult single_point_result(const SweepPoint& point, nlohmann::json summary);
+// checks and the flattened metrics; the summary's "checks" are evaluated again, which writes
+// the same list. run_single_point ends here too, so a result read back from disk is the one the
+// run gave.
+PointResult single_point_result(const SweepPoint& point, nlohmann::json& summary);
 
 // A point an interrupted sweep finished: from `dir`/summary.json, or nothing if it is not there.
 std::optional<PointResult> finished_single_point(const SweepPoint& point,

@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "campaign/aggregate.hpp"
+#include "io/campaign_report.hpp"
 #include "io/run_report.hpp"
 #include "spec/error.hpp"
 #include "spec/json_file.hpp"
@@ -90,8 +91,15 @@ SweepPoint build_point(const nlohmann::json& file_doc, const SweepRequest& reque
                                        p.campaign->campaign_checks, label);
   } else {
     io::validate_check_metrics(p.spec);
-    if (p.spec.resolved.contains("optimize")) p.objective = spec::parse_objective_terms(p.spec);
+    p.has_objective = p.spec.resolved.contains("optimize");
+    if (p.has_objective) p.objective = spec::parse_objective_terms(p.spec);
   }
+  p.inputs = {p.spec.path};
+  for (const auto& f : io::input_file_paths(p.spec.resolved, p.spec.path.parent_path()))
+    p.inputs.push_back(f);
+  // A single run reads nothing more of its document (a campaign writes it into its manifest):
+  // every point is held until the sweep ends, and the tree is about 17 KB of each.
+  if (!request.campaign()) p.spec.resolved = nlohmann::json();
   return p;
 }
 

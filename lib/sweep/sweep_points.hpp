@@ -34,6 +34,9 @@ struct SweepPoint {
   spec::LoadedSpec spec;
   std::optional<spec::LoadedCampaign> campaign;  // when the request is a campaign
   std::vector<optimize::Term> objective;         // a spec with /optimize: simulate reports J
+  bool has_objective = false;                    // the spec has an /optimize block
+  // The spec file and every input file the point's document names (as the CLI's spec_inputs).
+  std::vector<std::filesystem::path> inputs;
 };
 
 // What a validation keeps of a point: what the grid listing names it by.

@@ -53,15 +53,18 @@ SweepOutcome run_single_points(const std::vector<SweepPoint>& points,
         std::error_code ignored;
         std::filesystem::remove_all(point_dir(out_dir, points[i].index), ignored);
       }
-      PointResult r;
+      SinglePointRun run;
       try {
-        r = run_single_point(points[i], options.stop);
+        run = run_single_point(points[i], options.stop);
       } catch (const std::exception& e) {
         // As in a campaign: one run's internal error is that point's failure, not the sweep's.
-        r.status = "failed";
-        r.reason = std::string("internal error: ") + e.what();
+        run = {};
+        run.result.status = "failed";
+        run.result.reason = std::string("internal error: ") + e.what();
       }
-      if (!r.cancelled && !r.summary.is_null()) {  // on disk as it finishes, for a resume
+      PointResult& r = run.result;
+      // On disk as it finishes, for a resume and the reports; only the result is kept.
+      if (!r.cancelled && r.has_summary) {
         try {
           const std::filesystem::path dir = point_dir(out_dir, points[i].index);
           std::error_code ec;
@@ -69,7 +72,7 @@ SweepOutcome run_single_points(const std::vector<SweepPoint>& points,
           if (ec)
             throw OutputError(dir.string(), "",
                               "cannot create the point's directory: " + ec.message());
-          io::write_file_atomically(dir / "summary.json", io::dump_json(r.summary));
+          io::write_file_atomically(dir / "summary.json", io::dump_json(run.summary));
         } catch (...) {
           // The sweep's output, not the point, failed: stop, and report it on the caller's
           // thread (an exception must not leave a worker).
