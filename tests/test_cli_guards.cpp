@@ -230,10 +230,16 @@ TEST_CASE("spec mistakes made through --set or a missing file name the spec, poi
     CHECK_THAT(r.err, Catch::Contains("paper_low_impedance.json: " + c.expect));
     CHECK_THAT(r.err, Catch::Contains("the value comes from --set"));
     CHECK_FALSE(fs::exists(out));
-    // validate says what a run would say, word for word.
+    // validate says what a run would say, word for word, and a sweep the same with its point.
     const Run v = run_rpbc("validate " + paper_low() + " --set " + shell_quote(c.set));
     CHECK(v.exit_code == 2);
     CHECK(v.err == r.err);
+    const Run s =
+        run_rpbc("sweep " + paper_low() + " --dry-run --vary /output/rate_hz=1000,500 --set " +
+                 shell_quote(c.set));
+    CHECK(s.exit_code == 2);
+    CHECK_THAT(s.err, Catch::StartsWith(r.err.substr(0, r.err.find(" (hint: "))) &&
+                          Catch::Contains("(sweep point 0 of 2)"));
   }
   // A belt 20 m up: the preload is out of the slide's reach, said with the gap, not blamed on
   // the joint.

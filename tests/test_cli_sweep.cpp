@@ -127,6 +127,27 @@ TEST_CASE("sweep: every row equals a separate rpbc simulate with the same --set"
   CHECK(m["files"]["sweep.csv"]["sha256"].get<std::string>().size() == 64);
 }
 
+TEST_CASE("sweep: a point of a spec with an /optimize block reports simulate's objective",
+          "[cli][sweep]") {
+  // The point keeps has_objective, not its document: its summary is still simulate's.
+  const fs::path base = cli_temp_dir() / "sweep_objective";
+  fs::remove_all(base);
+  const std::string spec = shell_quote(source_path("experiments/optimize_balanced.json").string());
+  const Run sweep = run_rpbc("sweep " + spec +
+                             " --set /duration_s=0.1 --vary /controller/K/hip=255,260 --quiet "
+                             "--progress none" +
+                             out_arg(base / "sweep"));
+  INFO(sweep.err);
+  REQUIRE(sweep.exit_code == 0);
+  const Run sim =
+      run_rpbc("simulate " + spec + " --set /duration_s=0.1 --set /controller/K/hip=260 --quiet" +
+               out_arg(base / "simulate"));
+  REQUIRE(sim.exit_code == 0);
+  const std::string text = read_all(base / "simulate" / "summary.json");
+  CHECK(nlohmann::json::parse(text).contains("objective"));
+  CHECK(read_all(base / "sweep" / "points" / "1" / "summary.json") == text);
+}
+
 TEST_CASE("sweep: sweep.csv is byte-identical for 1 and 2 threads, and --force", "[cli][sweep]") {
   const fs::path base = cli_temp_dir() / "sweep_threads";
   fs::remove_all(base);

@@ -19,9 +19,9 @@ struct SinglePointRun {
 SinglePointRun run_single_point(const SweepPoint& point, const std::atomic<bool>* cancel = nullptr);
 
 // The point's result from its summary.json (as run_single_point made it): status, reason,
-// checks and the flattened metrics; the summary's "checks" are evaluated again, which writes
-// the same list. run_single_point ends here too, so a result read back from disk is the one the
-// run gave.
+// checks and the flattened metrics. The checks are evaluated again into `summary` (for a
+// summary read back, the same list; the file itself is not rewritten). run_single_point ends
+// here too, so a result read back from disk is the one the run gave.
 PointResult single_point_result(const SweepPoint& point, nlohmann::json& summary);
 
 // A point an interrupted sweep finished: from `dir`/summary.json, or nothing if it is not there.

@@ -37,11 +37,15 @@ std::string join(const std::vector<std::string>& parts, const char* sep) {
     }
   }
   if (cause.empty())
-    for (auto it = request.sets.rbegin(); it != request.sets.rend(); ++it)
-      if (!e.pointer().empty() && spec::pointer_within(e.pointer(), it->substr(0, it->find('=')))) {
+    for (auto it = request.sets.rbegin(); it != request.sets.rend(); ++it) {
+      // (Either way round, as for --vary: `--set /a/kne/b=1` creates the block /a/kne.)
+      const std::string pointer = it->substr(0, it->find('='));
+      if (!e.pointer().empty() && (spec::pointer_within(e.pointer(), pointer) ||
+                                   spec::pointer_within(pointer, e.pointer()))) {
         cause = "the value comes from --set " + *it + " (" + where + ")";
         break;
       }
+    }
   if (cause.empty())
     cause = "at " + where + (assignments.empty() ? "" : ": --vary " + join(assignments, ", "));
   // An override that could not be applied names the spec it was applied to.
@@ -82,8 +86,12 @@ SweepPoint build_point(const nlohmann::json& file_doc, const SweepRequest& reque
   spec::apply_overrides(doc, p.assignments, "--vary");
   spec::apply_overrides(doc, campaign_overrides(request), "--set");
   const std::string label = request.spec_file.string();
-  spec::validate_against_schema(doc, "spec", label);
-  p.spec = spec::build_experiment(doc, label, request.spec_file.parent_path());
+  try {
+    spec::validate_against_schema(doc, "spec", label);
+    p.spec = spec::build_experiment(doc, label, request.spec_file.parent_path());
+  } catch (const UserError& e) {
+    throw spec::with_joint_name_hint(doc, request.spec_file, e);  // as simulate names it
+  }
   p.spec.path = request.spec_file;
   if (request.campaign()) {
     p.campaign = spec::build_campaign(p.spec);
