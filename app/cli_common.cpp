@@ -174,13 +174,6 @@ void check_inputs_not_outputs(const std::filesystem::path& out_dir,
     }
 }
 
-std::vector<std::filesystem::path> spec_inputs(const spec::LoadedSpec& spec) {
-  std::vector<std::filesystem::path> inputs{spec.path};
-  for (const auto& p : io::input_file_paths(spec.resolved, spec.path.parent_path()))
-    inputs.push_back(p);
-  return inputs;
-}
-
 void check_thread_count(int threads) {
   if (threads < 0 || threads > kMaxThreads)
     throw UserError("", "--threads",

@@ -55,9 +55,6 @@ void check_report_path(const std::string& option, bool given, const std::string&
                        const std::vector<std::filesystem::path>& inputs,
                        const std::vector<std::string>& outputs);
 
-// The spec file and the files it reads (model, gait CSV): the inputs a report may not replace.
-std::vector<std::filesystem::path> spec_inputs(const spec::LoadedSpec& spec);
-
 // Refuses a run whose output `files` in `out_dir` would overwrite one of its `inputs` (a gait
 // table named timeseries.csv inside --out, under --force).
 void check_inputs_not_outputs(const std::filesystem::path& out_dir,

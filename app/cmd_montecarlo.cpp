@@ -22,6 +22,7 @@
 #include "io/junit.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
+#include "io/run_report.hpp"
 #include "progress.hpp"
 #include "spec/campaign_loader.hpp"
 #include "spec/json_file.hpp"
@@ -138,8 +139,8 @@ int run_montecarlo(const MonteCarloOptions& o) {
 
   // A resume repeats the same command, so it may rewrite its own report.
   check_report_path("--junit", o.junit_given, o.junit_file, o.force || o.resume, out,
-                    spec_inputs(spec), all);
-  check_inputs_not_outputs(out, spec_inputs(spec), all);
+                    io::spec_input_files(spec), all);
+  check_inputs_not_outputs(out, io::spec_input_files(spec), all);
   // What is already in the directory decides between a fresh start and a resume; nobody else
   // may be changing it meanwhile.
   if (fs::is_directory(out)) io::lock_output_dir(out);

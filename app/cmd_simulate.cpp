@@ -90,8 +90,9 @@ int run_simulate(const SimulateOptions& o) {
   // from an older run, and an interrupted run leaves the older results whole.
   const std::vector<std::string> files{"summary.json", "manifest.json", "timeseries.csv",
                                        "solver_trace.csv"};
-  check_report_path("--junit", o.junit_given, o.junit_file, o.force, out, spec_inputs(spec), files);
-  check_inputs_not_outputs(out, spec_inputs(spec), files);
+  check_report_path("--junit", o.junit_given, o.junit_file, o.force, out,
+                    io::spec_input_files(spec), files);
+  check_inputs_not_outputs(out, io::spec_input_files(spec), files);
   io::prepare_output_dir(out, o.force, files, "simulate");
   for (const auto& w : spec.warnings) std::cerr << "rpbc: warning: " << w << '\n';
   if (o.sample >= 0 && !spec.has_campaign_perturbation)

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <fstream>
 
-#include "io/campaign_report.hpp"
+#include "io/run_report.hpp"
 #include "io/sha256.hpp"
 #include "io/sweep_report.hpp"
 #include "spec/error.hpp"
@@ -118,11 +118,8 @@ TEST_CASE("sweep points: each point is the spec that --set with its values loads
     CHECK(p.spec.experiment.controller.config.K == by_set.experiment.controller.config.K);
     CHECK(p.spec.experiment.ode.rtol == by_set.experiment.ode.rtol);
     CHECK(p.spec.experiment.duration_s == by_set.experiment.duration_s);
-    std::vector<std::filesystem::path> inputs{by_set.path};
-    for (const auto& f : io::input_file_paths(by_set.resolved, by_set.path.parent_path()))
-      inputs.push_back(f);
-    CHECK(p.inputs == inputs);
-    CHECK(inputs.size() >= 2);  // the spec and its model
+    CHECK(p.inputs == io::spec_input_files(by_set));
+    CHECK(p.inputs.size() >= 2);  // the spec and its model
   }
   CHECK(points[3].spec.experiment.controller.config.K[0] == 60);
   CHECK(points[3].spec.experiment.ode.rtol == 1e-7);

@@ -263,4 +263,11 @@ nlohmann::json manifest_json(const spec::LoadedSpec& spec, const sim::RunResult&
   return m;
 }
 
+std::vector<std::filesystem::path> spec_input_files(const spec::LoadedSpec& spec) {
+  std::vector<std::filesystem::path> inputs{spec.path};
+  for (const auto& p : input_file_paths(spec.resolved, spec.path.parent_path()))
+    inputs.push_back(p);
+  return inputs;
+}
+
 }  // namespace rpbc::io

@@ -25,6 +25,9 @@ std::vector<CheckOutcome> evaluate_checks(nlohmann::json& summary,
 // Throws UserError when a check names a metric the summary does not have: run before any work.
 void validate_check_metrics(const spec::LoadedSpec& spec);
 
+// The spec file and the files it reads (model, gait CSV): the inputs a report may not replace.
+std::vector<std::filesystem::path> spec_input_files(const spec::LoadedSpec& spec);
+
 struct WrittenFile {
   std::string name;
   std::string sha256;

@@ -164,18 +164,26 @@ UserError with_joint_name_hint(const nlohmann::json& doc, const std::filesystem:
   return e;
 }
 
+LoadedSpec build_checked_experiment(const nlohmann::json& doc, const std::filesystem::path& path) {
+  try {
+    validate_against_schema(doc, "spec", path.string());
+    return build_experiment(doc, path.string(), path.parent_path());
+  } catch (const UserError& e) {
+    throw with_joint_name_hint(doc, path, e);
+  }
+}
+
 LoadedSpec load_experiment(const std::filesystem::path& path,
                            const std::vector<std::string>& overrides) {
   nlohmann::json doc = load_json_file(path);
   apply_overrides(doc, overrides, "--set");
   try {
-    validate_against_schema(doc, "spec", path.string());
-    LoadedSpec out = build_experiment(doc, path.string(), path.parent_path());
+    LoadedSpec out = build_checked_experiment(doc, path);
     out.path = path;
     out.overrides = overrides;
     return out;
   } catch (const UserError& e) {
-    throw with_override_hint(with_joint_name_hint(doc, path, e), overrides);
+    throw with_override_hint(e, overrides);
   }
 }
 

@@ -54,6 +54,11 @@ std::vector<Check> parse_checks(const nlohmann::json& list, const std::string& f
 UserError with_joint_name_hint(const nlohmann::json& doc, const std::filesystem::path& path,
                                const UserError& e);
 
+// Validates a spec document (overrides applied) against the schema and builds it, with the path
+// it came from (its label, and the directory relative paths resolve against); an error passes
+// through with_joint_name_hint. The path and overrides of the result are the caller's to set.
+LoadedSpec build_checked_experiment(const nlohmann::json& doc, const std::filesystem::path& path);
+
 // Loads the file, applies `--set` overrides, validates and builds.
 LoadedSpec load_experiment(const std::filesystem::path& path,
                            const std::vector<std::string>& overrides = {});

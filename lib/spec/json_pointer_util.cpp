@@ -29,6 +29,10 @@ bool pointer_within(const std::string& p, const std::string& q) {
   return p == q || p.rfind(q + "/", 0) == 0;
 }
 
+bool pointers_overlap(const std::string& p, const std::string& q) {
+  return pointer_within(p, q) || pointer_within(q, p);
+}
+
 std::string pointer_from_tokens(const std::vector<std::string>& tokens) {
   std::string out;
   for (const auto& t : tokens) out = pointer_append(out, t);

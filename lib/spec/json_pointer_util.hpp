@@ -18,6 +18,9 @@ std::string pointer_append(const std::string& base, std::size_t index);
 // Whether pointer p is q or lies inside it ("/a/b" is within "/a", "/ab" is not).
 bool pointer_within(const std::string& p, const std::string& q);
 
+// Whether one of p and q lies within the other: a value written at one touches the other.
+bool pointers_overlap(const std::string& p, const std::string& q);
+
 // Joins unescaped tokens into a pointer; no tokens gives "".
 std::string pointer_from_tokens(const std::vector<std::string>& tokens);
 

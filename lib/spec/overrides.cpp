@@ -133,8 +133,7 @@ UserError with_override_hint(const UserError& e, const std::vector<std::string>&
     const std::string pointer = it->substr(0, it->find('='));
     const std::string& p = e.pointer();
     // The override wrote the value, a part of it, or (a new key) inside it.
-    if (!pointer.empty() && !p.empty() &&
-        (pointer_within(p, pointer) || pointer_within(pointer, p))) {
+    if (!pointer.empty() && !p.empty() && pointers_overlap(p, pointer)) {
       const std::string hint = "the value comes from " + option + " " + *it;
       return UserError(e.file(), e.pointer(), e.message(),
                        e.hint().empty() ? hint : e.hint() + "; " + hint);

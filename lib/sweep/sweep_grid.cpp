@@ -47,8 +47,7 @@ std::vector<SweepAxis> parse_axes(const std::vector<std::string>& texts) {
         throw UserError("--vary", a.pointer, "the pointer is varied twice",
                         "give all its values in one --vary");
       // One axis inside the other's block: at each point one of them would replace the other.
-      if (spec::pointer_within(a.pointer, b.pointer) ||
-          spec::pointer_within(b.pointer, a.pointer)) {
+      if (spec::pointers_overlap(a.pointer, b.pointer)) {
         const bool a_inner = spec::pointer_within(a.pointer, b.pointer);
         throw UserError("--vary", a.pointer,
                         "the axis " + (a_inner ? a.pointer : b.pointer) + " lies inside the axis " +

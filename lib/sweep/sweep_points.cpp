@@ -3,7 +3,6 @@
 #include <utility>
 
 #include "campaign/aggregate.hpp"
-#include "io/campaign_report.hpp"
 #include "io/run_report.hpp"
 #include "spec/error.hpp"
 #include "spec/json_file.hpp"
@@ -30,18 +29,16 @@ std::string join(const std::vector<std::string>& parts, const char* sep) {
   // The --vary value wrote the value (or the block) at fault, or created the key in it.
   for (const auto& a : assignments) {
     const std::string pointer = a.substr(0, a.find('='));
-    if (!e.pointer().empty() && (spec::pointer_within(e.pointer(), pointer) ||
-                                 spec::pointer_within(pointer, e.pointer()))) {
+    if (!e.pointer().empty() && spec::pointers_overlap(e.pointer(), pointer)) {
       cause = "the value comes from --vary " + a + " (" + where + ")";
       break;
     }
   }
   if (cause.empty())
     for (auto it = request.sets.rbegin(); it != request.sets.rend(); ++it) {
-      // (Either way round, as for --vary: `--set /a/kne/b=1` creates the block /a/kne.)
+      // (As for --vary: `--set /a/kne/b=1` also creates the block /a/kne.)
       const std::string pointer = it->substr(0, it->find('='));
-      if (!e.pointer().empty() && (spec::pointer_within(e.pointer(), pointer) ||
-                                   spec::pointer_within(pointer, e.pointer()))) {
+      if (!e.pointer().empty() && spec::pointers_overlap(e.pointer(), pointer)) {
         cause = "the value comes from --set " + *it + " (" + where + ")";
         break;
       }
@@ -86,12 +83,7 @@ SweepPoint build_point(const nlohmann::json& file_doc, const SweepRequest& reque
   spec::apply_overrides(doc, p.assignments, "--vary");
   spec::apply_overrides(doc, campaign_overrides(request), "--set");
   const std::string label = request.spec_file.string();
-  try {
-    spec::validate_against_schema(doc, "spec", label);
-    p.spec = spec::build_experiment(doc, label, request.spec_file.parent_path());
-  } catch (const UserError& e) {
-    throw spec::with_joint_name_hint(doc, request.spec_file, e);  // as simulate names it
-  }
+  p.spec = spec::build_checked_experiment(doc, request.spec_file);  // as simulate checks it
   p.spec.path = request.spec_file;
   if (request.campaign()) {
     p.campaign = spec::build_campaign(p.spec);
@@ -102,9 +94,7 @@ SweepPoint build_point(const nlohmann::json& file_doc, const SweepRequest& reque
     p.has_objective = p.spec.resolved.contains("optimize");
     if (p.has_objective) p.objective = spec::parse_objective_terms(p.spec);
   }
-  p.inputs = {p.spec.path};
-  for (const auto& f : io::input_file_paths(p.spec.resolved, p.spec.path.parent_path()))
-    p.inputs.push_back(f);
+  p.inputs = io::spec_input_files(p.spec);
   // A single run reads nothing more of its document (a campaign writes it into its manifest):
   // every point is held until the sweep ends, and the tree is about 17 KB of each.
   if (!request.campaign()) p.spec.resolved = nlohmann::json();

@@ -35,7 +35,7 @@ struct SweepPoint {
   std::optional<spec::LoadedCampaign> campaign;  // when the request is a campaign
   std::vector<optimize::Term> objective;         // a spec with /optimize: simulate reports J
   bool has_objective = false;                    // the spec has an /optimize block
-  // The spec file and every input file the point's document names (as the CLI's spec_inputs).
+  // The spec file and every input file the point's document names (io::spec_input_files).
   std::vector<std::filesystem::path> inputs;
 };
 
