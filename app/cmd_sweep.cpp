@@ -162,15 +162,7 @@ int run_sweep(const SweepOptions& o) {
     }
     if (!o.quiet) std::cout << "sweep already complete in " << out.string() << '\n';
     if (!o.junit_file.empty()) {  // the report asked for, of the finished sweep's points
-      std::vector<sweep::PointResult> results;
-      for (auto& f : sweep::finished_points(points, request.campaign(), out)) {
-        if (!f)
-          throw UserError(out.string(), "",
-                          "a point of this finished sweep has lost its results (points/" +
-                              std::to_string(results.size()) + ")",
-                          "start the sweep over with --force");
-        results.push_back(std::move(*f));
-      }
+      const auto results = io::finished_sweep_results(points, request.campaign(), out, old);
       write_junit(o.junit_file, name, points, results, old.value("wall_time_s", 0.0));
     }
     // As the finished sweep exited: 3 if a point was not ok.

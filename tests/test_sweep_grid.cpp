@@ -3,11 +3,13 @@
 #include <cmath>
 #include <fstream>
 
+#include "io/json_output.hpp"
 #include "io/run_report.hpp"
 #include "io/sha256.hpp"
 #include "io/sweep_report.hpp"
 #include "spec/error.hpp"
 #include "spec/overrides.hpp"
+#include "sweep/single_run.hpp"
 #include "sweep/sweep_grid.hpp"
 #include "sweep/sweep_points.hpp"
 #include "test_support.hpp"
@@ -217,4 +219,51 @@ TEST_CASE("sweep reports: a point that ended without a summary writes none", "[s
   CHECK_FALSE(manifest["files"].contains("points/1/summary.json"));
   CHECK(manifest["points"][1]["status"] == "failed");
   CHECK(io::sweep_identity_of_manifest(manifest) == io::sweep_identity(run, 2));
+}
+
+TEST_CASE(
+    "sweep reports: a finished sweep's point without a summary is read back from its manifest",
+    "[sweep]") {
+  // `sweep --resume --junit` of a finished sweep rebuilds every point's result from disk: a
+  // single run that an internal error ended has no summary, so its status and reason come from
+  // the manifest, and its report is the one the sweep wrote when it finished.
+  test::ScratchDir dir("sweep_finished_no_summary");
+  sweep::SweepRequest request;
+  request.spec_file = test::source_path("experiments/planar_2link_sinusoid.json");
+  request.sets = {"/duration_s=0.05"};
+  request.axes = parse_axes({"/controller/K/shoulder=40,60"});
+  const auto points = sweep::load_points(request);
+  REQUIRE(points.size() == 2);
+  auto run0 = sweep::run_single_point(points[0]);
+  REQUIRE(run0.result.has_summary);
+  std::filesystem::create_directories(dir.path / "points" / "0");
+  std::ofstream(dir.path / "points" / "0" / "summary.json") << io::dump_json(run0.summary);
+  const std::vector<sweep::PointResult> results = {
+      run0.result, sweep::failed_point_result("internal error: boom")};
+  // The failed point's report names its failure: one failed case, not an empty suite.
+  REQUIRE(results[1].outcomes.size() == 1);
+  CHECK_FALSE(results[1].outcomes[0].passed);
+  const io::SweepRun run{&request, nlohmann::json::object(), "2026-12-17T00:00:00Z", 0.0, 1};
+  io::write_sweep_reports(dir.path, run, results);
+  auto manifest = nlohmann::json::parse(test::read_all_text(dir.path / "manifest.json"));
+  CHECK(manifest["points"][0]["reason"] == "");
+  CHECK(manifest["points"][1]["reason"] == "internal error: boom");
+
+  const auto back = io::finished_sweep_results(points, false, dir.path, manifest);
+  REQUIRE(back.size() == 2);
+  CHECK(back[0].status == results[0].status);
+  CHECK(back[0].outcomes.size() == results[0].outcomes.size());
+  CHECK(back[1].status == "failed");
+  CHECK(back[1].reason == "internal error: boom");
+  const std::string junit = io::sweep_junit_xml("s", points, results, 1.0);
+  CHECK(io::sweep_junit_xml("s", points, back, 1.0) == junit);
+  CHECK(junit.find("internal error: boom") != std::string::npos);
+
+  // A manifest without the reasons (an older rpbc's), or a summary gone: the results are lost.
+  auto older = manifest;
+  older["points"][1].erase("reason");
+  CHECK_THROWS_AS(io::finished_sweep_results(points, false, dir.path, older), UserError);
+  std::filesystem::remove(dir.path / "points" / "0" / "summary.json");
+  CHECK_THROWS_WITH(io::finished_sweep_results(points, false, dir.path, manifest),
+                    Catch::Contains("lost its results (points/0)"));
 }

@@ -12,7 +12,9 @@
 #include "io/junit.hpp"
 #include "io/provenance.hpp"
 #include "io/sha256.hpp"
+#include "spec/error.hpp"
 #include "spec/overrides.hpp"
+#include "sweep/single_run.hpp"
 #include "sweep/sweep_runner.hpp"
 
 namespace rpbc::io {
@@ -80,6 +82,36 @@ std::string sweep_junit_xml(const std::string& name, const std::vector<sweep::Sw
   return junit_xml_suites(name, suites, wall_time_s);
 }
 
+std::vector<sweep::PointResult> finished_sweep_results(const std::vector<sweep::SweepPoint>& points,
+                                                       bool campaign,
+                                                       const std::filesystem::path& out_dir,
+                                                       const nlohmann::json& manifest) {
+  std::vector<sweep::PointResult> results;
+  const nlohmann::json& listed = manifest.at("points");
+  const nlohmann::json& files = manifest.at("files");
+  auto found = sweep::finished_points(points, campaign, out_dir);
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    if (found[i]) {
+      results.push_back(std::move(*found[i]));
+      continue;
+    }
+    // A single run that an internal error ended wrote no summary: its status and reason are
+    // the manifest's (which a manifest before this field lacks).
+    const std::string summary = "points/" + std::to_string(i) + "/summary.json";
+    const nlohmann::json* entry = i < listed.size() ? &listed[i] : nullptr;
+    const bool never_had_one = !campaign && !files.contains(summary) && entry &&
+                               entry->value("status", "") == "failed" &&
+                               entry->contains("reason") && entry->at("reason").is_string();
+    if (!never_had_one)
+      throw UserError(
+          out_dir.string(), "",
+          "a point of this finished sweep has lost its results (points/" + std::to_string(i) + ")",
+          "start the sweep over with --force");
+    results.push_back(sweep::failed_point_result(entry->at("reason").get<std::string>()));
+  }
+  return results;
+}
+
 std::vector<std::string> sweep_output_names() {
   return {"sweep.csv", "manifest.json", "points", kSweepPartialIdentity};
 }
@@ -126,6 +158,7 @@ void write_sweep_reports(const std::filesystem::path& out_dir, const SweepRun& r
     points.push_back({{"index", index},
                       {"vary", sweep::point_overrides_json(request.axes, index)},
                       {"status", results[i].status},
+                      {"reason", results[i].reason},
                       {"dir", "points/" + std::to_string(i)}});
   }
   const std::string csv = sweep_csv(request.axes, results, request.campaign());

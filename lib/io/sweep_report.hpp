@@ -50,6 +50,15 @@ inline constexpr const char* kSweepPartialIdentity = "sweep.partial.json";
 std::string sweep_junit_xml(const std::string& name, const std::vector<sweep::SweepPoint>& points,
                             const std::vector<sweep::PointResult>& results, double wall_time_s);
 
+// Every point's result as a finished sweep in `out_dir` left it (its manifest.json parsed,
+// its files already checked against their hashes): from each point's summary, and for a single
+// run that an internal error ended (no summary) from the manifest's status and reason. A UserError
+// when a point's results are gone.
+std::vector<sweep::PointResult> finished_sweep_results(const std::vector<sweep::SweepPoint>& points,
+                                                       bool campaign,
+                                                       const std::filesystem::path& out_dir,
+                                                       const nlohmann::json& manifest);
+
 // The files a sweep writes into its output directory (for prepare_output_dir and --force).
 std::vector<std::string> sweep_output_names();
 

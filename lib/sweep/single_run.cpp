@@ -56,6 +56,15 @@ PointResult single_point_result(const SweepPoint& point, nlohmann::json& summary
   return out;
 }
 
+PointResult failed_point_result(const std::string& reason) {
+  PointResult out;
+  out.status = "failed";
+  out.reason = reason;
+  out.samples_failed = 1;
+  out.outcomes = io::run_cases({}, out.status, reason);
+  return out;
+}
+
 std::optional<PointResult> finished_single_point(const SweepPoint& point,
                                                  const std::filesystem::path& dir) {
   const std::filesystem::path file = dir / "summary.json";

@@ -24,6 +24,10 @@ SinglePointRun run_single_point(const SweepPoint& point, const std::atomic<bool>
 // here too, so a result read back from disk is the one the run gave.
 PointResult single_point_result(const SweepPoint& point, nlohmann::json& summary);
 
+// A point whose run an internal error ended (`reason` says so): failed, with no summary and no
+// metrics, and one JUnit case, its run's failed status, so that a report shows the failure.
+PointResult failed_point_result(const std::string& reason);
+
 // A point an interrupted sweep finished: from `dir`/summary.json, or nothing if it is not there.
 std::optional<PointResult> finished_single_point(const SweepPoint& point,
                                                  const std::filesystem::path& dir);

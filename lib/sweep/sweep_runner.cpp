@@ -58,9 +58,7 @@ SweepOutcome run_single_points(const std::vector<SweepPoint>& points,
         run = run_single_point(points[i], options.stop);
       } catch (const std::exception& e) {
         // As in a campaign: one run's internal error is that point's failure, not the sweep's.
-        run = {};
-        run.result.status = "failed";
-        run.result.reason = std::string("internal error: ") + e.what();
+        run = {failed_point_result(std::string("internal error: ") + e.what()), nullptr};
       }
       PointResult& r = run.result;
       // On disk as it finishes, for a resume and the reports; only the result is kept.
