@@ -2,6 +2,7 @@
 // at random states of every shipped planar model.
 #include <Eigen/Geometry>
 #include <catch2/catch.hpp>
+#include <random>
 
 #include "base_products_check.hpp"
 #include "model/dynamics.hpp"
@@ -85,6 +86,36 @@ Model tilted_planar_chain(std::mt19937_64& rng) {
   return m;
 }
 }  // namespace
+
+TEST_CASE("the planar body force's closed form equals its Slotine-Li definition",
+          "[model][planar]") {
+  // f = I(Ar + ½V×Vr) + ½(V×*(I Vr) + Vr×*(I V)) = G p (planar.hpp), and Gᵀν is the gradient of
+  // ν·f in p; with Vr = V, Ar = A, f is the Newton–Euler force I A + V×*(I V).
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  auto motion = [&] { return planar::Vec3p{u(rng), u(rng), u(rng)}; };
+  auto close3 = [](const planar::Vec3p& a, const planar::Vec3p& b) {
+    const double scale = 1.0 + std::abs(b.w) + std::abs(b.x) + std::abs(b.y);
+    return std::abs(a.w - b.w) + std::abs(a.x - b.x) + std::abs(a.y - b.y) <= 1e-14 * scale;
+  };
+  for (int trial = 0; trial < 200; ++trial) {
+    const planar::Vec3p V = motion(), Vr = motion(), Ar = motion(), nu = motion();
+    const planar::Params p{u(rng), u(rng), u(rng), u(rng)};
+    const planar::Vec3p definition =
+        planar::inertia_times(p, Ar + 0.5 * planar::cross_motion(V, Vr)) +
+        0.5 * (planar::cross_force(V, planar::inertia_times(p, Vr)) +
+               planar::cross_force(Vr, planar::inertia_times(p, V)));
+    const auto G = planar::body_force_coefficients(V, Vr, Ar);
+    const planar::Vec3p f = planar::body_force(G, p);
+    CHECK(close3(f, definition));
+    const double nu_f = nu.dot(f);
+    CHECK(std::abs(planar::dot(planar::body_force_gradient(G, nu), p) - nu_f) <=
+          1e-13 * (1.0 + std::abs(nu_f) + 100.0));
+    const planar::Vec3p newton_euler =
+        planar::inertia_times(p, Ar) + planar::cross_force(V, planar::inertia_times(p, V));
+    CHECK(close3(planar::body_force(planar::body_force_coefficients(V, V, Ar), p), newton_euler));
+  }
+}
 
 TEST_CASE("planar chains are recognised and the spatial 3-DOF arm is not", "[model][planar]") {
   CHECK(load_model_file(test::model_path("prosthesis_test_robot")).planar.enabled);

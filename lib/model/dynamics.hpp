@@ -27,7 +27,7 @@ void slotine_li_torque(const Model& model, const ParameterLayout& layout, const 
 
 // The two halves of slotine_li_torque, for callers that reuse one forward pass (the control
 // law computes Yᵀr and Y·Θ̂ from the same pass): reference_pass fills ws.V, ws.Vr, ws.Ar (on a
-// planar chain ws.pV, ws.pVr, ws.pAr); torque_from_pass runs the backward pass with parameters
+// planar chain ws.pV and ws.pG); torque_from_pass runs the backward pass with parameters
 // π. standard_regressor runs its own spatial pass and does not count as one.
 void reference_pass(const Model& model, Workspace& ws, const VectorN& qd, const VectorN& v,
                     const VectorN& a, bool gravity = true);

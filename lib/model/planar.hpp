@@ -4,8 +4,9 @@
 // velocity stays in the 3-dimensional subspace (ω along n, v in the plane) and only the
 // moment about n and the in-plane force reach the joints. The dynamics passes then run on
 // 3-vectors, (ω, v_a, v_b) for motion and (μ, F_a, F_b) for force, in each body's plane frame
-// (a_i, b_i, n_i): the same recursions as the spatial ones (spatial.hpp), term by term, at about
-// a third of the arithmetic. The contact points come from the plane-frame poses too
+// (a_i, b_i, n_i): the same recursions as the spatial ones (spatial.hpp), at about a third of
+// the arithmetic, and less again for the body force, whose closed form in the plane has four
+// coefficients (BodyForceCoefficients). The contact points come from the plane-frame poses too
 // (model::update_planar_kinematics); only the 3D passes and the regressor need the 3D kinematics.
 #include <vector>
 
@@ -84,15 +85,36 @@ inline Vec3p cross_force(const Vec3p& m, const Vec3p& f) {
 inline Vec3p inertia_times(const Params& p, const Vec3p& v) {
   return {p.I * v.w + cross2(p.hx, p.hy, v.x, v.y), p.m * v.x - v.w * p.hy, p.m * v.y + v.w * p.hx};
 }
+// The Slotine–Li body force f = I(Ar + ½V×Vr) + ½(V×*(I Vr) + Vr×*(I V)) (recursion.hpp) is
+// linear in the planar parameters p = (m, h_x, h_y, I_n), f = G p, and in the plane G has four
+// distinct entries: with ω = V_ω,
+//   G = [[0, α, −β, γ], [β, δ, −γ, 0], [α, γ, δ, 0]],
+//   α = Ar_y + ω Vr_x,  β = Ar_x − ω Vr_y,  γ = Ar_ω,  δ = −ω Vr_ω,
+// since the terms of ½V×Vr and of the two ½(·×*·) cancel in pairs. With Vr = V and Ar = A it is
+// the Newton–Euler force I A + V×*(I V).
+struct BodyForceCoefficients {
+  double alpha = 0, beta = 0, gamma = 0, delta = 0;
+};
+inline BodyForceCoefficients body_force_coefficients(const Vec3p& V, const Vec3p& Vr,
+                                                     const Vec3p& Ar) {
+  return {Ar.y + V.w * Vr.x, Ar.x - V.w * Vr.y, Ar.w, -V.w * Vr.w};
+}
+// f = G p.
+inline Vec3p body_force(const BodyForceCoefficients& c, const Params& p) {
+  return {c.alpha * p.hx - c.beta * p.hy + c.gamma * p.I,
+          c.beta * p.m + c.delta * p.hx - c.gamma * p.hy,
+          c.alpha * p.m + c.gamma * p.hx + c.delta * p.hy};
+}
+// Gᵀν, the planar gradient of ν·f.
+inline Params body_force_gradient(const BodyForceCoefficients& c, const Vec3p& nu) {
+  return {c.beta * nu.x + c.alpha * nu.y, c.alpha * nu.w + c.delta * nu.x + c.gamma * nu.y,
+          -c.beta * nu.w - c.gamma * nu.x + c.delta * nu.y, c.gamma * nu.w};
+}
 // A child's parameters in the parent's plane frame (the planar Xᵀ I X).
 inline Params to_parent(const Transform& X, const Params& p) {
   const double hx = X.R00 * p.hx + X.R10 * p.hy, hy = X.R01 * p.hx + X.R11 * p.hy;  // Rᵀh
   return {p.m, p.m * X.rx + hx, p.m * X.ry + hy,
           p.I + p.m * (X.rx * X.rx + X.ry * X.ry) + 2 * (X.rx * hx + X.ry * hy)};
-}
-// g(β, γ) with β·(I γ) = g(β, γ)·p.
-inline Params inertia_bilinear_gradient(const Vec3p& b, const Vec3p& g) {
-  return {b.x * g.x + b.y * g.y, b.w * g.y + g.w * b.y, -(b.w * g.x + g.w * b.x), b.w * g.w};
 }
 
 // A body's plane frame in the base's: W maps the body's plane coordinates to the base's, o is

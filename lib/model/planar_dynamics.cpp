@@ -19,6 +19,43 @@ const Eigen::Matrix<double, 3, 2>& parent_basis(const planar::Structure& ps, int
   return i == 0 ? ps.basis_world : ps.basis[static_cast<std::size_t>(i - 1)];
 }
 
+// The products with a joint's motion subspace S_i, less the terms of its zero entries: S_i is
+// (σ, 0, 0) for a revolute joint (σ ≠ 0), (0, S_x, S_y) for a prismatic one. The sums are those
+// of the full products, so the results are the same but for the sign of a zero.
+[[gnu::always_inline]] inline bool is_revolute(const planar::Structure& ps, int i) {
+  return ps.sigma[static_cast<std::size_t>(i)] != 0;
+}
+// S_iᵀ f.
+[[gnu::always_inline]] inline double subspace_dot(const planar::Structure& ps, int i,
+                                                  const planar::Vec3p& f) {
+  const planar::Vec3p& S = ps.S[static_cast<std::size_t>(i)];
+  return is_revolute(ps, i) ? S.w * f.w : S.x * f.x + S.y * f.y;
+}
+// m + S_i s.
+[[gnu::always_inline]] inline planar::Vec3p plus_subspace(const planar::Structure& ps, int i,
+                                                          const planar::Vec3p& m, double s) {
+  const planar::Vec3p& S = ps.S[static_cast<std::size_t>(i)];
+  if (is_revolute(ps, i)) return {m.w + S.w * s, m.x, m.y};
+  return {m.w, m.x + S.x * s, m.y + S.y * s};
+}
+// m × (S_i s), planar::cross_motion.
+[[gnu::always_inline]] inline planar::Vec3p cross_subspace(const planar::Structure& ps, int i,
+                                                           const planar::Vec3p& m, double s) {
+  const planar::Vec3p& S = ps.S[static_cast<std::size_t>(i)];
+  if (is_revolute(ps, i)) {
+    const double w = S.w * s;
+    return {0.0, w * m.y, -(w * m.x)};
+  }
+  return {0.0, -m.w * (S.y * s), m.w * (S.x * s)};
+}
+// I S_i, planar::inertia_times.
+[[gnu::always_inline]] inline planar::Vec3p inertia_times_subspace(const planar::Structure& ps,
+                                                                   int i, const planar::Params& p) {
+  const planar::Vec3p& S = ps.S[static_cast<std::size_t>(i)];
+  if (is_revolute(ps, i)) return {p.I * S.w, -(S.w * p.hy), S.w * p.hx};
+  return {planar::cross2(p.hx, p.hy, S.x, S.y), p.m * S.x, p.m * S.y};
+}
+
 }  // namespace
 
 void detect_planar_structure(Model& model) {
@@ -112,14 +149,15 @@ void reference_pass(const Model& model, Workspace& ws, const VectorN& qd, const 
   if (gravity) Ar_parent = {0, -ps.gravity.x, -ps.gravity.y};
   for (int i = 0; i < model.dof(); ++i) {
     const planar::Transform& X = ws.pX[i];
-    const planar::Vec3p& S = ps.S[i];
     const planar::Vec3p Vr_carried = X.apply_motion(Vr_parent);
-    ws.pV[i] = X.apply_motion(V_parent) + S * qd[i];
-    ws.pVr[i] = Vr_carried + S * v[i];
-    ws.pAr[i] = X.apply_motion(Ar_parent) + S * a[i] + planar::cross_motion(Vr_carried, S * qd[i]);
+    ws.pV[i] = plus_subspace(ps, i, X.apply_motion(V_parent), qd[i]);
+    const planar::Vec3p Vr = plus_subspace(ps, i, Vr_carried, v[i]);
+    const planar::Vec3p Ar = plus_subspace(ps, i, X.apply_motion(Ar_parent), a[i]) +
+                             cross_subspace(ps, i, Vr_carried, qd[i]);
+    ws.pG[i] = planar::body_force_coefficients(ws.pV[i], Vr, Ar);
     V_parent = ws.pV[i];
-    Vr_parent = ws.pVr[i];
-    Ar_parent = ws.pAr[i];
+    Vr_parent = Vr;
+    Ar_parent = Ar;
   }
 }
 
@@ -137,16 +175,11 @@ void body_torque(const Model& model, const ParamVector& pi, Workspace& ws, Vecto
 void body_torque(const Model& model, const planar::Params* p, Workspace& ws, VectorN& tau) {
   const planar::Structure& ps = model.planar;
   const int n = model.dof();
-  for (int i = 0; i < n; ++i) {
-    // The Slotine–Li body force of recursion.hpp: I(Ar + ½V×Vr) + ½(V×*(I Vr) + Vr×*(I V)).
-    const planar::Vec3p &V = ws.pV[i], &Vr = ws.pVr[i];
-    ws.pf[i] = planar::inertia_times(p[i], ws.pAr[i] + 0.5 * planar::cross_motion(V, Vr)) +
-               0.5 * (planar::cross_force(V, planar::inertia_times(p[i], Vr)) +
-                      planar::cross_force(Vr, planar::inertia_times(p[i], V)));
-  }
+  for (int i = 0; i < n; ++i)  // the Slotine–Li body force of recursion.hpp, f = G p
+    ws.pf[i] = planar::body_force(ws.pG[i], p[i]);
   tau.resize(n);
   for (int i = n - 1; i >= 0; --i) {
-    tau[i] = ps.S[i].dot(ws.pf[i]);
+    tau[i] = subspace_dot(ps, i, ws.pf[i]);
     if (i > 0) ws.pf[i - 1] += ws.pX[i].apply_transpose_force(ws.pf[i]);
   }
 }
@@ -157,7 +190,8 @@ void base_body_params(const Model& model, const Parameterization& params, const 
   const PlanarBaseColumn* columns = params.planar_columns.data();
   for (int i = 0; i < model.dof(); ++i) {
     // reduce's sums in its order; the zero entries of the units (and of the standard vector,
-    // left out here) add nothing.
+    // left out here) add nothing. (A switch on the column's slot, to add to its entries only,
+    // costs more than the four products.)
     planar::Params b;
     for (int k = begin[i]; k < begin[i + 1]; ++k) b += theta[k] * columns[k].unit;
     p[i] = b;
@@ -178,23 +212,22 @@ void body_bias(const Model& model, const planar::Params* p, Workspace& ws, const
   planar::Vec3p V_parent = planar::Vec3p::Zero(), A_parent = {0, -ps.gravity.x, -ps.gravity.y};
   for (int i = 0; i < n; ++i) {
     const planar::Transform& X = ws.pX[i];
-    const planar::Vec3p vJ = ps.S[i] * qd[i];
     planar::Vec3p V_carried;
     if (velocities_ready) {
-      V_carried = ws.pV[i] - vJ;
+      V_carried = ws.pV[i] - ps.S[i] * qd[i];
     } else {
       V_carried = X.apply_motion(V_parent);
-      ws.pV[i] = V_carried + vJ;
+      ws.pV[i] = plus_subspace(ps, i, V_carried, qd[i]);
       V_parent = ws.pV[i];
     }
-    const planar::Vec3p A = X.apply_motion(A_parent) + planar::cross_motion(V_carried, vJ);
-    ws.pf[i] = planar::inertia_times(p[i], A) +
-               planar::cross_force(ws.pV[i], planar::inertia_times(p[i], ws.pV[i]));
+    const planar::Vec3p A = X.apply_motion(A_parent) + cross_subspace(ps, i, V_carried, qd[i]);
+    // I A + V×*(I V): the Slotine–Li force with Vr = V, Ar = A.
+    ws.pf[i] = planar::body_force(planar::body_force_coefficients(ws.pV[i], ws.pV[i], A), p[i]);
     A_parent = A;
   }
   tau.resize(n);
   for (int i = n - 1; i >= 0; --i) {
-    tau[i] = ps.S[i].dot(ws.pf[i]);
+    tau[i] = subspace_dot(ps, i, ws.pf[i]);
     if (i > 0) ws.pf[i - 1] += ws.pX[i].apply_transpose_force(ws.pf[i]);
   }
 }
@@ -212,32 +245,35 @@ void mass_matrix(const Model& model, const planar::Params* p, Workspace& ws, Mat
   for (int i = n - 1; i > 0; --i) ws.pIc[i - 1] += planar::to_parent(ws.pX[i], ws.pIc[i]);
   M.resize(n, n);
   for (int i = 0; i < n; ++i) {
-    planar::Vec3p F = planar::inertia_times(ws.pIc[i], ps.S[i]);
-    M(i, i) = ps.S[i].dot(F);
+    planar::Vec3p F = inertia_times_subspace(ps, i, ws.pIc[i]);
+    M(i, i) = subspace_dot(ps, i, F);
     for (int j = i; j > 0; --j) {
       F = ws.pX[j].apply_transpose_force(F);
-      M(i, j - 1) = M(j - 1, i) = ps.S[j - 1].dot(F);
+      M(i, j - 1) = M(j - 1, i) = subspace_dot(ps, j - 1, F);
     }
   }
 }
 
 namespace {
 
-// Body i's planar gradient of ν·f_i (f_i the Slotine–Li body force) after reference_pass:
-// ν·(a×*f) = −(a×ν)·f turns the force's cross products onto ν.
+// Body i's planar gradient of ν·f_i (f_i the Slotine–Li body force) after reference_pass.
 [[gnu::always_inline]] inline planar::Params body_force_gradient(const Workspace& ws, int i,
                                                                  const planar::Vec3p& nu) {
-  const planar::Vec3p &V = ws.pV[i], &Vr = ws.pVr[i];
-  return planar::inertia_bilinear_gradient(nu, ws.pAr[i] + 0.5 * planar::cross_motion(V, Vr)) -
-         0.5 * planar::inertia_bilinear_gradient(planar::cross_motion(V, nu), Vr) -
-         0.5 * planar::inertia_bilinear_gradient(planar::cross_motion(Vr, nu), V);
+  return planar::body_force_gradient(ws.pG[i], nu);
 }
 
 // Base column c's entry of a body gradient g: expand_gradient's entry for its standard index
-// (the unit's zeros add nothing).
+// (the unit's zeros add nothing, so only the entries of its slot are read).
 [[gnu::always_inline]] inline double column_gradient(const PlanarBaseColumn& c,
                                                      const planar::Params& g) {
-  return planar::dot(c.unit, g);
+  switch (c.slot) {
+    case PlanarBaseColumn::Slot::Mass:
+      return c.unit.m * g.m;
+    case PlanarBaseColumn::Slot::FirstMoment:
+      return c.unit.hx * g.hx + c.unit.hy * g.hy;
+    default:  // Inertia: a body column has no other slot
+      return c.unit.I * g.I;
+  }
 }
 
 }  // namespace
@@ -248,7 +284,7 @@ void regressor_transpose_bodies(const Model& model, const ParameterLayout& layou
   w.setZero(layout.size);
   planar::Vec3p nu = planar::Vec3p::Zero();
   for (int i = 0; i < model.dof(); ++i) {
-    nu = ws.pX[i].apply_motion(nu) + ps.S[i] * r[i];
+    nu = plus_subspace(ps, i, ws.pX[i].apply_motion(nu), r[i]);
     ps.expand_gradient(i, body_force_gradient(ws, i, nu), w.data() + kParamsPerBody * i);
   }
 }
@@ -259,7 +295,7 @@ void base_regressor_transpose_bodies(const Model& model, const Parameterization&
   const auto& begin = params.planar_body_begin;
   planar::Vec3p nu = planar::Vec3p::Zero();
   for (int i = 0; i < model.dof(); ++i) {
-    nu = ws.pX[i].apply_motion(nu) + ps.S[i] * r[i];
+    nu = plus_subspace(ps, i, ws.pX[i].apply_motion(nu), r[i]);
     if (begin[i] == begin[i + 1]) continue;
     const planar::Params g = body_force_gradient(ws, i, nu);
     for (int k = begin[i]; k < begin[i + 1]; ++k)
