@@ -28,7 +28,6 @@ Workspace::Workspace(const Model& model)
       pV(dof),
       pf(dof),
       pG(dof),
-      pIc(dof),
       pParams(dof),
       M(dof, dof),
       tau(dof),

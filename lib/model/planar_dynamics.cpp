@@ -175,12 +175,15 @@ void body_torque(const Model& model, const ParamVector& pi, Workspace& ws, Vecto
 void body_torque(const Model& model, const planar::Params* p, Workspace& ws, VectorN& tau) {
   const planar::Structure& ps = model.planar;
   const int n = model.dof();
-  for (int i = 0; i < n; ++i)  // the Slotine–Li body force of recursion.hpp, f = G p
-    ws.pf[i] = planar::body_force(ws.pG[i], p[i]);
   tau.resize(n);
+  // One backward sweep: body i's Slotine–Li force (recursion.hpp), f = G p, plus what its child
+  // passes on.
+  planar::Vec3p carried = planar::Vec3p::Zero();
   for (int i = n - 1; i >= 0; --i) {
-    tau[i] = subspace_dot(ps, i, ws.pf[i]);
-    if (i > 0) ws.pf[i - 1] += ws.pX[i].apply_transpose_force(ws.pf[i]);
+    planar::Vec3p f = planar::body_force(ws.pG[i], p[i]);
+    if (i < n - 1) f += carried;
+    tau[i] = subspace_dot(ps, i, f);
+    if (i > 0) carried = ws.pX[i].apply_transpose_force(f);
   }
 }
 
@@ -241,15 +244,21 @@ void mass_matrix(const Model& model, const ParamVector& pi, Workspace& ws, Matri
 void mass_matrix(const Model& model, const planar::Params* p, Workspace& ws, MatrixN& M) {
   const planar::Structure& ps = model.planar;
   const int n = model.dof();
-  for (int i = 0; i < n; ++i) ws.pIc[i] = p[i];
-  for (int i = n - 1; i > 0; --i) ws.pIc[i - 1] += planar::to_parent(ws.pX[i], ws.pIc[i]);
   M.resize(n, n);
-  for (int i = 0; i < n; ++i) {
-    planar::Vec3p F = inertia_times_subspace(ps, i, ws.pIc[i]);
+  if (n == 0) return;
+  // Column i needs body i's composite inertia only: one backward sweep carries it.
+  planar::Params Ic = p[n - 1];
+  for (int i = n - 1; i >= 0; --i) {
+    planar::Vec3p F = inertia_times_subspace(ps, i, Ic);
     M(i, i) = subspace_dot(ps, i, F);
     for (int j = i; j > 0; --j) {
       F = ws.pX[j].apply_transpose_force(F);
       M(i, j - 1) = M(j - 1, i) = subspace_dot(ps, j - 1, F);
+    }
+    if (i > 0) {
+      const planar::Params carried = planar::to_parent(ws.pX[i], Ic);
+      Ic = p[i - 1];
+      Ic += carried;
     }
   }
 }

@@ -36,13 +36,12 @@ struct Workspace {
   std::vector<spatial::BodyParams> Ic_params;  // composite inertias (CRBA), as parameters
   // The same for a planar chain (planar.hpp), in each body's plane frame: transforms and poses
   // (from update_kinematics or update_planar_kinematics), V, the coefficients of the Slotine–Li
-  // body force of V, Vr and Ar (planar.hpp, from the reference pass), body forces, composite
-  // inertias.
+  // body force of V, Vr and Ar (planar.hpp, from the reference pass), the bias pass's body
+  // forces.
   std::vector<planar::Transform> pX;
   std::vector<planar::WorldPose> pW;  // each body's plane frame in the base's
   std::vector<planar::Vec3p> pV, pf;
   std::vector<planar::BodyForceCoefficients> pG;
-  std::vector<planar::Params> pIc;
   // The q̇ from which the body velocities that the Newton–Euler bias reads (pV on a planar
   // chain, else V) were last computed, at the current kinematics (update_kinematics forgets
   // it). The plant's bias after a law's reference pass reuses them only if they are of its q̇.
