@@ -1,7 +1,7 @@
 #pragma once
-// The base products (model::base_regressor_transpose_times, base_torque_from_pass,
-// base_mass_matrix) against the standard route they replace, to the bit, at random states and
-// random base vectors.
+// The base products (model::base_regressor_transpose_times, base_regressor_rows,
+// base_torque_from_pass, base_mass_matrix) against the standard route they replace, to the bit, at
+// random states and random base vectors.
 #include <catch2/catch.hpp>
 #include <random>
 
@@ -41,6 +41,20 @@ inline void check_base_products(const model::Model& m, const model::Parameteriza
     for (int k = 0; k < p; ++k) {
       INFO("base column " << k);
       CHECK(w_base[k] == w_standard[params.base.independent[k]]);
+    }
+    // Y_b row by row against Yᵀe_j's independent entries.
+    RegressorMatrix Y_rows;
+    base_regressor_rows(m, params, ws, x.qd, true, Y_rows);
+    REQUIRE(Y_rows.rows() == m.dof());
+    REQUIRE(Y_rows.cols() == p);
+    for (int j = 0; j < m.dof(); ++j) {
+      VectorN unit = VectorN::Zero(m.dof());
+      unit[j] = 1;
+      regressor_transpose_times(m, params.layout, ws, x.qd, unit, w_standard);
+      for (int k = 0; k < p; ++k) {
+        INFO("row " << j << " base column " << k);
+        CHECK(Y_rows(j, k) == w_standard[params.base.independent[k]]);
+      }
     }
     for (const TorqueTerms terms : {TorqueTerms{}, TorqueTerms{false, true},
                                     TorqueTerms{true, false}, TorqueTerms{false, false}}) {

@@ -260,7 +260,8 @@ TEST_CASE("a tilted plane: the base products equal the standard route to the bit
       kept.push_back(standard);
     }
     params.base.independent = kept;
-    CHECK_FALSE(params.planar_ready());  // stale columns are never used
+    CHECK_FALSE(params.planar_ready());            // stale columns are never used
+    test::check_base_products(m, params, rng, 3);  // the general route, on the planar passes
     make_planar_base_columns(m, params);
     REQUIRE(params.planar_ready());
     CHECK(params.planar_body_begin[3] == params.planar_body_begin[4]);

@@ -208,8 +208,7 @@ TEST_CASE("sweep reports: a point that ended without a summary writes none", "[s
   const std::string summary_text = "{\n  \"status\": \"ok\"\n}\n";
   std::ofstream(dir.path / "points" / "0" / "summary.json") << summary_text;
   results[0].has_summary = true;
-  results[1].status = "failed";
-  results[1].reason = "internal error: boom";
+  results[1] = sweep::failed_point_result("internal error: boom");
   io::write_sweep_reports(dir.path, run, results);
   CHECK(test::read_all_text(dir.path / "points" / "0" / "summary.json") == summary_text);
   CHECK_FALSE(std::filesystem::exists(dir.path / "points" / "1" / "summary.json"));
@@ -259,10 +258,12 @@ TEST_CASE(
   CHECK(io::sweep_junit_xml("s", points, back, 1.0) == junit);
   CHECK(junit.find("internal error: boom") != std::string::npos);
 
-  // A manifest without the reasons (an older rpbc's), or a summary gone: the results are lost.
+  // A manifest without the reasons (an older rpbc's): exit 2, asking for --force; a summary
+  // gone: the results are lost.
   auto older = manifest;
   older["points"][1].erase("reason");
-  CHECK_THROWS_AS(io::finished_sweep_results(points, false, dir.path, older), UserError);
+  CHECK_THROWS_WITH(io::finished_sweep_results(points, false, dir.path, older),
+                    Catch::Contains("predates the points' reasons"));
   std::filesystem::remove(dir.path / "points" / "0" / "summary.json");
   CHECK_THROWS_WITH(io::finished_sweep_results(points, false, dir.path, manifest),
                     Catch::Contains("lost its results (points/0)"));

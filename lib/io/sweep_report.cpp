@@ -99,14 +99,18 @@ std::vector<sweep::PointResult> finished_sweep_results(const std::vector<sweep::
     // the manifest's (which a manifest before this field lacks).
     const std::string summary = "points/" + std::to_string(i) + "/summary.json";
     const nlohmann::json* entry = i < listed.size() ? &listed[i] : nullptr;
-    const bool never_had_one = !campaign && !files.contains(summary) && entry &&
-                               entry->value("status", "") == "failed" &&
-                               entry->contains("reason") && entry->at("reason").is_string();
+    const bool never_had_one =
+        !campaign && !files.contains(summary) && entry && entry->value("status", "") == "failed";
     if (!never_had_one)
       throw UserError(
           out_dir.string(), "",
           "a point of this finished sweep has lost its results (points/" + std::to_string(i) + ")",
           "start the sweep over with --force");
+    if (!entry->contains("reason") || !entry->at("reason").is_string())
+      throw UserError((out_dir / "manifest.json").string(), "/points/" + std::to_string(i),
+                      "this manifest predates the points' reasons (an older rpbc), so point " +
+                          std::to_string(i) + ", which has no summary, cannot be reported",
+                      "start the sweep over with --force");
     results.push_back(sweep::failed_point_result(entry->at("reason").get<std::string>()));
   }
   return results;

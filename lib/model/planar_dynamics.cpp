@@ -21,7 +21,8 @@ const Eigen::Matrix<double, 3, 2>& parent_basis(const planar::Structure& ps, int
 
 // The products with a joint's motion subspace S_i, less the terms of its zero entries: S_i is
 // (σ, 0, 0) for a revolute joint (σ ≠ 0), (0, S_x, S_y) for a prismatic one. The sums are those
-// of the full products, so the results are the same but for the sign of a zero.
+// of the full products, so the results are the same but for the sign of a zero (and for a
+// non-finite input, where the full product's 0·∞ is NaN; a run stops at a non-finite state).
 [[gnu::always_inline]] inline bool is_revolute(const planar::Structure& ps, int i) {
   return ps.sigma[static_cast<std::size_t>(i)] != 0;
 }

@@ -102,7 +102,13 @@ void base_regressor_rows(const Model& model, const Parameterization& params, Wor
     ParamVector row;
     for (int j = 0; j < n; ++j) {
       unit[j] = 1;
-      spatial_regressor_transpose_bodies(model, layout, ws, unit, row);
+      // A planar chain's reference pass fills the planar workspace only (its base columns are
+      // merely stale here: a base set edited without make_planar_base_columns).
+      if (model.planar.enabled) {
+        planar_pass::regressor_transpose_bodies(model, layout, ws, unit, row);
+      } else {
+        spatial_regressor_transpose_bodies(model, layout, ws, unit, row);
+      }
       unit[j] = 0;
       for (int k = 0; k < p; ++k)
         if (layout.is_body_parameter(independent[k])) Y_base(j, k) = row[independent[k]];
