@@ -64,16 +64,23 @@ void spatial_regressor_transpose_bodies(const Model& model, const ParameterLayou
   }
 }
 
-}  // namespace
-
-void regressor_transpose_times(const Model& model, const ParameterLayout& layout, Workspace& ws,
-                               const VectorN& qd, const VectorN& r, ParamVector& w) {
-  const int n = model.dof();
+// The body blocks of Yᵀr after reference_pass, on the passes that filled the workspace: the
+// planar ones on a planar chain (whatever the base columns), else the spatial ones.
+void regressor_transpose_bodies(const Model& model, const ParameterLayout& layout, Workspace& ws,
+                                const VectorN& r, ParamVector& w) {
   if (model.planar.enabled) {
     planar_pass::regressor_transpose_bodies(model, layout, ws, r, w);
   } else {
     spatial_regressor_transpose_bodies(model, layout, ws, r, w);
   }
+}
+
+}  // namespace
+
+void regressor_transpose_times(const Model& model, const ParameterLayout& layout, Workspace& ws,
+                               const VectorN& qd, const VectorN& r, ParamVector& w) {
+  const int n = model.dof();
+  regressor_transpose_bodies(model, layout, ws, r, w);
   for (int i = 0; i < n; ++i) {
     if (layout.viscous_index[i] >= 0) w[layout.viscous_index[i]] = qd[i] * r[i];
     if (layout.coulomb_index[i] >= 0)
@@ -102,13 +109,9 @@ void base_regressor_rows(const Model& model, const Parameterization& params, Wor
     ParamVector row;
     for (int j = 0; j < n; ++j) {
       unit[j] = 1;
-      // A planar chain's reference pass fills the planar workspace only (its base columns are
-      // merely stale here: a base set edited without make_planar_base_columns).
-      if (model.planar.enabled) {
-        planar_pass::regressor_transpose_bodies(model, layout, ws, unit, row);
-      } else {
-        spatial_regressor_transpose_bodies(model, layout, ws, unit, row);
-      }
+      // (On a planar chain here only when its base columns are stale: a base set edited
+      // without make_planar_base_columns.)
+      regressor_transpose_bodies(model, layout, ws, unit, row);
       unit[j] = 0;
       for (int k = 0; k < p; ++k)
         if (layout.is_body_parameter(independent[k])) Y_base(j, k) = row[independent[k]];
