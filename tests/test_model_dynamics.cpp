@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
+#include <random>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -317,6 +318,69 @@ TEST_CASE("the mass-matrix Cholesky solves M x = b like Eigen's LLT and refuses 
     CHECK_FALSE(factor.compute(indefinite));
     CHECK_FALSE(factor.ok());
   });
+}
+
+TEST_CASE("the mass-matrix Cholesky gives the textbook loops' bits at every size", "[model]") {
+  // mass_factor.cpp unrolls n ≤ 8 and loops over a runtime n above: every size must do the
+  // same operations in the same order as the plain algorithm, so the results are bitwise equal
+  // (and a chain's results do not depend on which kernel its size picks).
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> normal;
+  for (int n = 1; n <= 12; ++n) {
+    INFO("n = " << n);
+    MatrixN B(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) B(i, j) = normal(rng);
+    const MatrixN M = B * B.transpose() + 0.1 * MatrixN::Identity(n, n);
+    VectorN b(n);
+    for (int i = 0; i < n; ++i) b[i] = normal(rng);
+    // The textbook Cholesky with reciprocal pivots, and its two substitutions.
+    MatrixN L = MatrixN::Zero(n, n);
+    VectorN inv(n), x = b;
+    for (int j = 0; j < n; ++j) {
+      double d = M(j, j);
+      for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
+      L(j, j) = std::sqrt(d);
+      inv[j] = 1.0 / L(j, j);
+      for (int i = j + 1; i < n; ++i) {
+        double s = M(i, j);
+        for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
+        L(i, j) = s * inv[j];
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      double s = x[i];
+      for (int k = 0; k < i; ++k) s -= L(i, k) * x[k];
+      x[i] = s * inv[i];
+    }
+    for (int i = n - 1; i >= 0; --i) {
+      double s = x[i];
+      for (int k = i + 1; k < n; ++k) s -= L(k, i) * x[k];
+      x[i] = s * inv[i];
+    }
+    MassMatrixFactor factor(n);
+    REQUIRE(factor.compute(M));
+    VectorN x_ours;
+    factor.solve(b, x_ours);
+    const MatrixN L_ours = factor.lower().triangularView<Eigen::Lower>();
+    CHECK(L_ours == L);
+    CHECK(x_ours == x);
+    // Several columns at once are the columns one by one.
+    MatrixN columns(n, 3);
+    for (int c = 0; c < 3; ++c) columns.col(c) = (c + 1.0) * b;
+    factor.solve_columns(columns.data(), 3);
+    for (int c = 0; c < 3; ++c) {
+      VectorN one;
+      factor.solve((c + 1.0) * b, one);
+      CHECK(columns.col(c) == one);
+    }
+    // M − s·1 is positive definite exactly for s below the smallest eigenvalue.
+    const double lambda_min = Eigen::SelfAdjointEigenSolver<MatrixN>(M).eigenvalues()[0];
+    CHECK(positive_definite_above(M, 0.99 * lambda_min));
+    CHECK_FALSE(positive_definite_above(M, 1.01 * lambda_min));
+    CHECK_FALSE(positive_definite_above(M, NAN));
+    CHECK_FALSE(factor.compute(M - 1.01 * lambda_min * MatrixN::Identity(n, n)));
+  }
 }
 
 TEST_CASE("forward dynamics inverts the equation of motion", "[model]") {

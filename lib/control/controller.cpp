@@ -75,13 +75,15 @@ void reference_signals(const Controller& controller, const CompensatorGains& g, 
                        ControlSignals& s) {
   const ControllerConfig& cfg = controller.config;
   const int n = static_cast<int>(q.size());
-  s.tracking_error = q - q_d;
-  s.tracking_error_rate = qd - qd_d;
+  s.tracking_error.resize(n), s.tracking_error_rate.resize(n);
   s.compensator_rate.resize(z.size());
-  s.v.resize(n), s.a.resize(n);
+  s.v.resize(n), s.a.resize(n), s.r.resize(n);
+  // One pass over the joints (this runs at every right-hand side).
   for (int j = 0; j < n; ++j) {
     const int c = controller.ic_slot[j];
-    const double e = s.tracking_error[j], e_dot = s.tracking_error_rate[j];
+    const double e = q[j] - q_d[j], e_dot = qd[j] - qd_d[j];
+    s.tracking_error[j] = e;
+    s.tracking_error_rate[j] = e_dot;
     s.v[j] = qd_d[j] - cfg.Lambda[j] * e;       // Eqs. 5, 8
     s.a[j] = qdd_d[j] - cfg.Lambda[j] * e_dot;  // Eqs. 6, 9
     if (c >= 0) {
@@ -92,8 +94,8 @@ void reference_signals(const Controller& controller, const CompensatorGains& g, 
       s.a[j] -= g.F_r[c] * s.compensator_rate[c];
       if (scheduled) s.a[j] -= s.F_r_rate[c] * z[c];  // a = v̇ with F_r(t)
     }
+    s.r[j] = qd[j] - s.v[j];  // Eqs. 7, 10
   }
-  s.r = qd - s.v;  // Eqs. 7, 10
 }
 
 // The standard parameter vector equivalent to base parameters Θ₀ + δ (δ may be null).
@@ -105,13 +107,11 @@ void standard_estimate(const model::Parameterization& params, const ParamVector&
     pi[base.independent[k]] = theta0[k] + (delta ? (*delta)[k] : 0.0);
 }
 
+// u += T_fb: the measured T_e on every joint (Full) or on the IC joints only.
 void add_feedthrough(const Controller& controller, const VectorN& T_e, VectorN& u) {
-  if (controller.config.feedthrough == ForceFeedthrough::Full) {
-    u += T_e;
-  } else {
-    for (int j = 0; j < static_cast<int>(u.size()); ++j)
-      if (controller.ic_slot[j] >= 0) u[j] += T_e[j];
-  }
+  const bool full = controller.config.feedthrough == ForceFeedthrough::Full;
+  for (int j = 0; j < static_cast<int>(u.size()); ++j)
+    if (full || controller.ic_slot[j] >= 0) u[j] += T_e[j];
 }
 
 // Paper Eq. 4: u = Y(q, q̇, v, a)(Θ₀ + δΘ) − K r + T_fb.
@@ -134,7 +134,7 @@ void passivity_based_law(const model::Model& model, const model::Parameterizatio
   model::base_torque_from_pass(model, params, s.theta_hat, ws, qd, s.u);
   if (diagnostics)
     model::base_torque_from_pass(model, params, s.delta_theta, ws, qd, s.robust_torque);
-  s.u -= cfg.K.cwiseProduct(s.r);
+  for (int j = 0; j < static_cast<int>(s.u.size()); ++j) s.u[j] -= cfg.K[j] * s.r[j];
   add_feedthrough(controller, T_e, s.u);
 }
 

@@ -18,8 +18,10 @@ inline double robust_adjustment(RobustLaw law, double rho, double epsilon, const
   // slower) only then, so the common case keeps its bits.
   double norm = w.norm();
   if (norm < 1e-150) norm = w.stableNorm();
-  delta_theta.setZero(w.size());
-  if (law == RobustLaw::None || rho == 0) return norm;
+  if (law == RobustLaw::None || rho == 0) {
+    delta_theta.setZero(w.size());
+    return norm;
+  }
   // δΘ = (−ρ/d)·w with d = ε inside the deadzone, ‖w‖ outside. For a tiny d, ρ/d overflows
   // (and ∞·0 is NaN at r = 0): then −ρ·(w/d), bounded since |w_i| ≤ ‖w‖ ≤ d. The common case
   // keeps the plain product, so its results do not change by a rounding.
@@ -35,6 +37,8 @@ inline double robust_adjustment(RobustLaw law, double rho, double epsilon, const
     scaled(epsilon);
   } else if (norm > 0) {
     scaled(norm);
+  } else {
+    delta_theta.setZero(w.size());
   }
   return norm;
 }

@@ -1,29 +1,13 @@
 #include "sim/metrics.hpp"
 
-#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
+
+#include "model/mass_factor.hpp"
 
 namespace rpbc::sim {
 
 namespace {
-// True when A − shift·1 is positive definite: an in-place Cholesky of the lower triangle.
-bool positive_definite_above(const MatrixN& A, double shift) {
-  const int n = static_cast<int>(A.rows());
-  double L[kMaxDof][kMaxDof];
-  for (int j = 0; j < n; ++j) {
-    double d = A(j, j) - shift;
-    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
-    if (!(d > 0)) return false;
-    L[j][j] = std::sqrt(d);
-    for (int i = j + 1; i < n; ++i) {
-      double s = A(i, j);
-      for (int k = 0; k < j; ++k) s -= L[i][k] * L[j][k];
-      L[i][j] = s / L[j][j];
-    }
-  }
-  return true;
-}
 int n_phases(const Experiment& e) {
   return e.controller.schedule ? e.controller.schedule->phases.size() : 1;
 }
@@ -52,7 +36,7 @@ MetricsAccumulator::MetricsAccumulator(const Experiment& e)
 }
 
 void MetricsAccumulator::add_sample(const Experiment& e, const ClosedLoopWorkspace& ws, double t,
-                                    double V) {
+                                    double V, double kinetic_energy_J) {
   const control::ControlSignals& s = ws.signals;
   const int n = e.dof();
   double power = 0, power_pos = 0, power_neg = 0;
@@ -107,10 +91,9 @@ void MetricsAccumulator::add_sample(const Experiment& e, const ClosedLoopWorkspa
   // λ_min(M) matters only when it lowers the running minimum m. M − m·1 positive definite
   // (Cholesky succeeds) proves λ_min(M) > m, so the eigensolver runs only when it might not be.
   const MatrixN& M = ws.model_ws.M;
-  partial_.max_kinetic_energy_J =
-      std::max(partial_.max_kinetic_energy_J, 0.5 * quadratic_form(M, ws.qd));
+  partial_.max_kinetic_energy_J = std::max(partial_.max_kinetic_energy_J, kinetic_energy_J);
   if (!(std::isfinite(partial_.min_mass_matrix_eigenvalue) &&
-        positive_definite_above(M, partial_.min_mass_matrix_eigenvalue))) {
+        model::positive_definite_above(M, partial_.min_mass_matrix_eigenvalue))) {
     const Eigen::SelfAdjointEigenSolver<MatrixN> eig(M, Eigen::EigenvaluesOnly);
     partial_.min_mass_matrix_eigenvalue =
         std::min(partial_.min_mass_matrix_eigenvalue, eig.eigenvalues().minCoeff());

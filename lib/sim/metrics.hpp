@@ -12,9 +12,10 @@ class MetricsAccumulator {
  public:
   explicit MetricsAccumulator(const Experiment& experiment);
 
-  // Records the sample at time t; ws holds the closed loop evaluated at (t, x).
+  // Records the sample at time t; ws holds the closed loop evaluated at (t, x), with V and the
+  // plant's kinetic energy ½ q̇ᵀM q̇ [J] computed from it.
   void add_sample(const Experiment& experiment, const ClosedLoopWorkspace& ws, double t,
-                  double lyapunov);
+                  double lyapunov, double kinetic_energy_J);
   void add_contact_event(int point, int direction);  // direction −1 touchdown, +1 lift-off
   void finish(const Experiment& experiment, RunResult& result) const;
 

@@ -263,7 +263,6 @@ void law_jacobian(const Experiment& e, ClosedLoopWorkspace& ws, int N) {
     // u = M̂ a + Ĉ v + ĝ + R̂ + Y δΘ − K r + T_fb (Eq. 4), with M̂ of Θ̂ = Θ₀ + δΘ:
     // ∂u = (M̂ + Y G ∂w/∂a) ∂a + (Y G Yᵀ − K) ∂r + ….
     model::base_mass_matrix(e.model, e.params, sig.theta_hat, ws.model_ws, s.M_hat);
-    s.du.setZero(n, N);
     const bool robust = robust_term_jacobian(e, ws);  // adds its friction part to s.du
     if (robust) {
       s.M_hat += s.robust_acceleration_gain;

@@ -186,7 +186,7 @@ RunResult simulate(const Experiment& e, TimeseriesSink* sink, const std::atomic<
          << e.bounds.max_kinetic_energy_J << " J at t = " << t << " s";
       energy_failure = os.str();
     }
-    metrics.add_sample(e, ws, t, V);
+    metrics.add_sample(e, ws, t, V, kinetic);
     if (sink) {
       write_row(e, ws, t, V, row);
       sink->row(row);
