@@ -146,9 +146,7 @@ int run_sweep(const SweepOptions& o) {
                       "use another --out, or --force to start over");
     // The exit code and any report come from its files: each must be the one the sweep
     // finished with (a Slurm requeue resumes every task, finished or not).
-    if (!old.contains("files") || !old["files"].is_object())
-      throw UserError((out / "manifest.json").string(), "/files", "missing",
-                      "start the sweep over with --force");
+    io::check_finished_sweep_manifest(out, old);
     for (const auto& item : old["files"].items()) {
       const std::string& file = item.key();
       std::error_code ec;

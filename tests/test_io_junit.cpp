@@ -1,8 +1,10 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "io/json_output.hpp"
 #include "io/junit.hpp"
 #include "sweep/check_reason.hpp"
 #include "test_support.hpp"
@@ -42,6 +44,20 @@ TEST_CASE("io: junit XML escapes special characters", "[io]") {
                              "c\xEF\xBF\xBD") == "abc\xEF\xBF\xBD");
   CHECK(rpbc::io::xml_escape(std::string("a\x01"
                                          "b")) == "ab");
+}
+
+TEST_CASE("io: junit XML writes bytes that are not UTF-8 as the JSON reports do", "[io]") {
+  // A reason naming a file whose name is not UTF-8: the XML stays well-formed, and a report
+  // rebuilt from the manifest's copy of the reason (a sweep's --resume --junit) is the same.
+  const std::string reason = "cannot open /data/run\xFF\xFE.json: \xC3(\xE2\x82 truncated";
+  const std::string escaped = rpbc::io::xml_escape(reason);
+  CHECK(escaped.find('\xFF') == std::string::npos);
+  CHECK_THAT(escaped, Catch::Contains("run\xEF\xBF\xBD"));
+  const auto round_trip = nlohmann::json::parse(rpbc::io::dump_json({{"reason", reason}}));
+  CHECK(rpbc::io::xml_escape(round_trip["reason"].get<std::string>()) == escaped);
+  // Valid UTF-8 passes through.
+  CHECK(rpbc::io::xml_escape("\xCE\x98\xE2\x82\x80 \xF0\x9F\x99\x82") ==
+        "\xCE\x98\xE2\x82\x80 \xF0\x9F\x99\x82");
 }
 
 TEST_CASE("io: junit XML with no checks is a valid empty suite", "[io]") {

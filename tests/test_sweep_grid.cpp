@@ -2,6 +2,9 @@
 // points equal to the spec --set would load, and the table's columns.
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
 
 #include "io/json_output.hpp"
 #include "io/run_report.hpp"
@@ -267,4 +270,43 @@ TEST_CASE(
   std::filesystem::remove(dir.path / "points" / "0" / "summary.json");
   CHECK_THROWS_WITH(io::finished_sweep_results(points, false, dir.path, manifest),
                     Catch::Contains("lost its results (points/0)"));
+}
+
+TEST_CASE("sweep reports: a hand-edited finished manifest is refused with the field it broke",
+          "[sweep]") {
+  // `sweep --resume` of a finished sweep reads its exit code and any JUnit report from the
+  // manifest: a shape rpbc never writes is a user's error naming the field, not a crash.
+  const std::filesystem::path out = "out";
+  const nlohmann::json good = {
+      {"files", nlohmann::json::object()},
+      {"points", {{{"index", 0}, {"status", "ok"}}, {{"index", 1}, {"status", "failed"}}}}};
+  CHECK_NOTHROW(io::check_finished_sweep_manifest(out, good));
+  struct Broken {
+    std::function<void(nlohmann::json&)> edit;
+    std::string pointer;
+  };
+  const std::vector<Broken> cases = {
+      {[](nlohmann::json& m) { m.erase("files"); }, "/files"},
+      {[](nlohmann::json& m) { m["files"] = nlohmann::json::array(); }, "/files"},
+      {[](nlohmann::json& m) { m.erase("points"); }, "/points"},
+      {[](nlohmann::json& m) {
+         m["points"] = {{"0", {{"status", "ok"}}}};
+       },
+       "/points"},
+      {[](nlohmann::json& m) { m["points"][1] = "failed"; }, "/points/1"},
+      {[](nlohmann::json& m) { m["points"][0].erase("status"); }, "/points/0/status"},
+      {[](nlohmann::json& m) { m["points"][1]["status"] = 3; }, "/points/1/status"},
+  };
+  for (const Broken& b : cases) {
+    nlohmann::json m = good;
+    b.edit(m);
+    INFO(m.dump());
+    try {
+      io::check_finished_sweep_manifest(out, m);
+      FAIL("accepted");
+    } catch (const UserError& err) {
+      CHECK(err.pointer() == b.pointer);
+      CHECK(err.file() == (out / "manifest.json").string());
+    }
+  }
 }

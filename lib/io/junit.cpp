@@ -1,6 +1,7 @@
 #include "io/junit.hpp"
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "io/csv_cells.hpp"
 
@@ -23,7 +24,14 @@ std::string check_comparison(const CheckOutcome& c) {
   return shortest_number(c.value) + " " + c.comparison + " " + shortest_number(c.bound);
 }
 
-std::string xml_escape(const std::string& s) {
+std::string xml_escape(const std::string& text) {
+  // An XML document is UTF-8: bytes that are not (a file name's, say) become U+FFFD exactly as
+  // the JSON reports write them (nlohmann's replace handler, io/json_output.hpp), so a report
+  // rebuilt from a manifest's strings is the same bytes as the one written first.
+  const std::string s =
+      nlohmann::json::parse(
+          nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace))
+          .get<std::string>();
   std::string out;
   out.reserve(s.size());
   for (std::size_t i = 0; i < s.size(); ++i) {

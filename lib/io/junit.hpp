@@ -45,7 +45,8 @@ std::string junit_xml_suites(const std::string& name, const std::vector<JUnitSui
                              double wall_time_s);
 
 // XML-escapes &, <, >, " and ' (and, so attributes survive, tab and newlines); drops the
-// control characters and the noncharacters U+FFFE, U+FFFF that XML 1.0 forbids.
+// control characters and the noncharacters U+FFFE, U+FFFF that XML 1.0 forbids; writes bytes
+// that are not UTF-8 as U+FFFD, as the JSON reports do.
 std::string xml_escape(const std::string& s);
 
 }  // namespace rpbc::io

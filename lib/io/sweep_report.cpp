@@ -82,13 +82,32 @@ std::string sweep_junit_xml(const std::string& name, const std::vector<sweep::Sw
   return junit_xml_suites(name, suites, wall_time_s);
 }
 
+void check_finished_sweep_manifest(const std::filesystem::path& out_dir,
+                                   const nlohmann::json& manifest) {
+  const std::string file = (out_dir / "manifest.json").string();
+  const std::string hint = "start the sweep over with --force";
+  if (!manifest.contains("files") || !manifest["files"].is_object())
+    throw UserError(file, "/files", "missing or not an object", hint);
+  if (!manifest.contains("points") || !manifest["points"].is_array())
+    throw UserError(file, "/points", "missing or not an array", hint);
+  const nlohmann::json& points = manifest["points"];
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const std::string where = "/points/" + std::to_string(i);
+    if (!points[i].is_object()) throw UserError(file, where, "not an object", hint);
+    if (!points[i].contains("status") || !points[i]["status"].is_string())
+      throw UserError(file, where + "/status", "missing or not a string", hint);
+  }
+}
+
 std::vector<sweep::PointResult> finished_sweep_results(const std::vector<sweep::SweepPoint>& points,
                                                        bool campaign,
                                                        const std::filesystem::path& out_dir,
                                                        const nlohmann::json& manifest) {
   std::vector<sweep::PointResult> results;
-  const nlohmann::json& listed = manifest.at("points");
-  const nlohmann::json& files = manifest.at("files");
+  check_finished_sweep_manifest(out_dir, manifest);
+  const std::string manifest_file = (out_dir / "manifest.json").string();
+  const nlohmann::json& listed = manifest["points"];
+  const nlohmann::json& files = manifest["files"];
   auto found = sweep::finished_points(points, campaign, out_dir);
   for (std::size_t i = 0; i < found.size(); ++i) {
     if (found[i]) {
@@ -100,14 +119,14 @@ std::vector<sweep::PointResult> finished_sweep_results(const std::vector<sweep::
     const std::string summary = "points/" + std::to_string(i) + "/summary.json";
     const nlohmann::json* entry = i < listed.size() ? &listed[i] : nullptr;
     const bool never_had_one =
-        !campaign && !files.contains(summary) && entry && entry->value("status", "") == "failed";
+        !campaign && !files.contains(summary) && entry && entry->at("status") == "failed";
     if (!never_had_one)
       throw UserError(
           out_dir.string(), "",
           "a point of this finished sweep has lost its results (points/" + std::to_string(i) + ")",
           "start the sweep over with --force");
     if (!entry->contains("reason") || !entry->at("reason").is_string())
-      throw UserError((out_dir / "manifest.json").string(), "/points/" + std::to_string(i),
+      throw UserError(manifest_file, "/points/" + std::to_string(i),
                       "this manifest predates the points' reasons (an older rpbc), so point " +
                           std::to_string(i) + ", which has no summary, cannot be reported",
                       "start the sweep over with --force");

@@ -50,10 +50,16 @@ inline constexpr const char* kSweepPartialIdentity = "sweep.partial.json";
 std::string sweep_junit_xml(const std::string& name, const std::vector<sweep::SweepPoint>& points,
                             const std::vector<sweep::PointResult>& results, double wall_time_s);
 
-// Every point's result as a finished sweep in `out_dir` left it (its manifest.json parsed,
-// its files already checked against their hashes): from each point's summary, and for a single
-// run that an internal error ended (no summary) from the manifest's status and reason. A UserError
-// when a point's results are gone.
+// A UserError naming the field unless a finished sweep's manifest.json (parsed) has the shape
+// this rpbc writes, as a hand edit may break it: /files an object, /points an array of objects
+// each with a string status.
+void check_finished_sweep_manifest(const std::filesystem::path& out_dir,
+                                   const nlohmann::json& manifest);
+
+// Every point's result as a finished sweep in `out_dir` left it (its manifest.json parsed and
+// checked by check_finished_sweep_manifest, its files checked against their hashes): from each
+// point's summary, and for a single run that an internal error ended (no summary) from the
+// manifest's status and reason. A UserError when a point's results are gone.
 std::vector<sweep::PointResult> finished_sweep_results(const std::vector<sweep::SweepPoint>& points,
                                                        bool campaign,
                                                        const std::filesystem::path& out_dir,
