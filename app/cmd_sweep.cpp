@@ -136,7 +136,8 @@ int run_sweep(const SweepOptions& o) {
   if (fs::is_directory(out)) io::lock_output_dir(out);
   if (o.resume && fs::exists(out / "manifest.json") && !fs::exists(partial)) {
     const nlohmann::json old = spec::load_json_file(out / "manifest.json");
-    if (old.value("kind", "") != "sweep")
+    // (A hand-edited manifest may be any JSON: no member is read before its type is checked.)
+    if (!(old.is_object() && old.contains("kind") && old["kind"] == "sweep"))
       throw UserError((out / "manifest.json").string(), "",
                       "this directory holds the results of another command, not a sweep",
                       "use another --out");

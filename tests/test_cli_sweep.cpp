@@ -350,6 +350,21 @@ TEST_CASE("sweep: an interrupted sweep resumed equals the uninterrupted one", "[
     const Run again = run_rpbc(args + " --resume" + out_arg(dir));
     CHECK(again.exit_code == 0);
     CHECK_THAT(again.out, Catch::Contains("already complete"));
+    // A manifest edited by hand into a shape rpbc never writes: exit 2 naming the field, not an
+    // internal error; one that is no object at all is refused as it is read.
+    const std::string manifest = read_all(dir / "manifest.json");
+    auto edited = nlohmann::json::parse(manifest);
+    edited["points"] = {{"0", "ok"}};
+    std::ofstream(dir / "manifest.json", std::ios::trunc) << edited.dump();
+    const Run hand_edited = run_rpbc(args + " --resume" + out_arg(dir));
+    CHECK(hand_edited.exit_code == 2);
+    CHECK_THAT(hand_edited.err, Catch::Contains("manifest.json") && Catch::Contains("/points"));
+    std::ofstream(dir / "manifest.json", std::ios::trunc) << "[1, 2]";
+    const Run not_object = run_rpbc(args + " --resume" + out_arg(dir));
+    CHECK(not_object.exit_code == 2);
+    CHECK_THAT(not_object.err,
+               Catch::Contains("manifest.json: the top level must be a JSON object"));
+    std::ofstream(dir / "manifest.json", std::ios::trunc) << manifest;
     // ... unless its files are no longer those it finished with: refused, nothing rewritten.
     const std::string point1 = read_all(dir / "points" / "1" / "summary.json");
     std::ofstream(dir / "points" / "1" / "summary.json", std::ios::app) << " ";

@@ -267,6 +267,9 @@ TEST_CASE(
   older["points"][1].erase("reason");
   CHECK_THROWS_WITH(io::finished_sweep_results(points, false, dir.path, older),
                     Catch::Contains("predates the points' reasons"));
+  older["points"][1]["reason"] = 42;  // a hand edit, not an older rpbc
+  CHECK_THROWS_WITH(io::finished_sweep_results(points, false, dir.path, older),
+                    Catch::Contains("/points/1/reason") && Catch::Contains("not a string"));
   std::filesystem::remove(dir.path / "points" / "0" / "summary.json");
   CHECK_THROWS_WITH(io::finished_sweep_results(points, false, dir.path, manifest),
                     Catch::Contains("lost its results (points/0)"));
@@ -279,6 +282,7 @@ TEST_CASE("sweep reports: a hand-edited finished manifest is refused with the fi
   const std::filesystem::path out = "out";
   const nlohmann::json good = {
       {"files", nlohmann::json::object()},
+      {"wall_time_s", 1.5},
       {"points", {{{"index", 0}, {"status", "ok"}}, {{"index", 1}, {"status", "failed"}}}}};
   CHECK_NOTHROW(io::check_finished_sweep_manifest(out, good));
   struct Broken {
@@ -296,6 +300,8 @@ TEST_CASE("sweep reports: a hand-edited finished manifest is refused with the fi
       {[](nlohmann::json& m) { m["points"][1] = "failed"; }, "/points/1"},
       {[](nlohmann::json& m) { m["points"][0].erase("status"); }, "/points/0/status"},
       {[](nlohmann::json& m) { m["points"][1]["status"] = 3; }, "/points/1/status"},
+      {[](nlohmann::json& m) { m["wall_time_s"] = "1 s"; }, "/wall_time_s"},
+      {[](nlohmann::json& m) { m = nlohmann::json::array({m}); }, ""},
   };
   for (const Broken& b : cases) {
     nlohmann::json m = good;
@@ -306,6 +312,7 @@ TEST_CASE("sweep reports: a hand-edited finished manifest is refused with the fi
       FAIL("accepted");
     } catch (const UserError& err) {
       CHECK(err.pointer() == b.pointer);
+      CHECK(err.hint().find("--force") != std::string::npos);
       CHECK(err.file() == (out / "manifest.json").string());
     }
   }

@@ -86,8 +86,11 @@ void check_finished_sweep_manifest(const std::filesystem::path& out_dir,
                                    const nlohmann::json& manifest) {
   const std::string file = (out_dir / "manifest.json").string();
   const std::string hint = "start the sweep over with --force";
+  if (!manifest.is_object()) throw UserError(file, "", "not a JSON object", hint);
   if (!manifest.contains("files") || !manifest["files"].is_object())
     throw UserError(file, "/files", "missing or not an object", hint);
+  if (manifest.contains("wall_time_s") && !manifest["wall_time_s"].is_number())
+    throw UserError(file, "/wall_time_s", "not a number", hint);
   if (!manifest.contains("points") || !manifest["points"].is_array())
     throw UserError(file, "/points", "missing or not an array", hint);
   const nlohmann::json& points = manifest["points"];
@@ -125,7 +128,10 @@ std::vector<sweep::PointResult> finished_sweep_results(const std::vector<sweep::
           out_dir.string(), "",
           "a point of this finished sweep has lost its results (points/" + std::to_string(i) + ")",
           "start the sweep over with --force");
-    if (!entry->contains("reason") || !entry->at("reason").is_string())
+    if (entry->contains("reason") && !entry->at("reason").is_string())
+      throw UserError(manifest_file, "/points/" + std::to_string(i) + "/reason", "not a string",
+                      "start the sweep over with --force");
+    if (!entry->contains("reason"))
       throw UserError(manifest_file, "/points/" + std::to_string(i),
                       "this manifest predates the points' reasons (an older rpbc), so point " +
                           std::to_string(i) + ", which has no summary, cannot be reported",

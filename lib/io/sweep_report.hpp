@@ -51,8 +51,8 @@ std::string sweep_junit_xml(const std::string& name, const std::vector<sweep::Sw
                             const std::vector<sweep::PointResult>& results, double wall_time_s);
 
 // A UserError naming the field unless a finished sweep's manifest.json (parsed) has the shape
-// this rpbc writes, as a hand edit may break it: /files an object, /points an array of objects
-// each with a string status.
+// this rpbc writes, as a hand edit may break it: an object, /files an object, /wall_time_s a
+// number if present, /points an array of objects each with a string status.
 void check_finished_sweep_manifest(const std::filesystem::path& out_dir,
                                    const nlohmann::json& manifest);
 

@@ -1,5 +1,6 @@
 #include "sim/metrics.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
