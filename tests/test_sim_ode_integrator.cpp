@@ -454,3 +454,67 @@ TEST_CASE("ode: last_step_details names the state whose error test is the tighte
     CHECK(highest_order > 1);
   }
 }
+
+TEST_CASE("ode: interpolation sums CVODE's polynomial itself with CVodeGetDky's bits", "[ode]") {
+  // Two systems, each under BDF and Adams, read at four points of every step and at its end:
+  // Van der Pol (orders up to 5 under BDF) across a stop and a reinit, and an oscillator with a
+  // root at each zero crossing, reinitialised there as rpbc's driver does (a root step's
+  // samples are read before the reinit). With every read compared against CVodeGetDky none
+  // differs, and an integrator that compares only each segment's first read returns the same
+  // bits from its own sums.
+  double w = 2 * kPi;
+  OdeSystem vdp = make_system(2, vdp_rhs), oscillator = make_system(2, oscillator_rhs, &w);
+  oscillator.n_roots = 1;
+  oscillator.roots = ball_roots;  // g = x[0]
+  for (const OdeSystem* sys : {&vdp, &oscillator}) {
+    for (OdeMethod method : {OdeMethod::Bdf, OdeMethod::Adams}) {
+      OdeOptions opt;
+      opt.method = method;
+      opt.rtol = 1e-8;
+      opt.atol = 1e-10;
+      OdeIntegrator checked(*sys, opt), fast(*sys, opt);
+      checked.compare_every_interpolation(true);
+      std::vector<double> read_checked, read_fast;
+      int max_order = 0, roots = 0;
+      for (OdeIntegrator* ode : {&checked, &fast}) {
+        std::vector<double>& out = ode == &checked ? read_checked : read_fast;
+        const double x0[2] = {sys == &vdp ? 2.0 : 1.0, 0.0};
+        ode->reset(0.0, x0);
+        double t_prev = 0;
+        bool stopped_once = false;
+        roots = 0;
+        for (;;) {
+          const AdvanceResult r = ode->step(3.0, stopped_once ? 3.0 : 1.5);
+          REQUIRE(r.status != AdvanceStatus::Failed);
+          max_order = std::max(max_order, ode->last_step_details().order);
+          for (double f : {0.1, 0.4, 0.7, 0.95, 1.0}) {
+            double x[2], xdot[2];
+            REQUIRE(ode->interpolate(t_prev + f * (r.t - t_prev), x, xdot));
+            out.insert(out.end(), {x[0], x[1], xdot[0], xdot[1]});
+          }
+          t_prev = r.t;
+          if (r.status == AdvanceStatus::Reached) continue;
+          if (r.status == AdvanceStatus::Stopped && stopped_once) break;
+          stopped_once = stopped_once || r.status == AdvanceStatus::Stopped;
+          roots += r.status == AdvanceStatus::Root;
+          const std::vector<double> x(ode->state(), ode->state() + 2);
+          ode->reinit(r.t, x.data());
+        }
+      }
+      INFO((sys == &vdp ? "Van der Pol, " : "oscillator, ")
+           << (method == OdeMethod::Bdf ? "BDF" : "Adams") << ", highest order " << max_order
+           << ", " << roots << " roots");
+      CHECK(max_order >= 4);
+      CHECK(roots == (sys == &vdp ? 0 : 6));  // zeros at t = 0.25, 0.75, …, 2.75
+      const auto& c = checked.interpolation_counts();
+      const auto& f = fast.interpolation_counts();
+      CHECK(c.mismatches == 0);
+      CHECK(c.own == 0);
+      CHECK(c.compared == c.cvode);  // each CVodeGetDky read shows the vectors its sum needs
+      CHECK(f.mismatches == 0);
+      CHECK(f.own > 3 * f.cvode);
+      CHECK(f.own + f.cvode == c.cvode);
+      CHECK(read_fast == read_checked);  // bit for bit: == on doubles, none is NaN
+    }
+  }
+}

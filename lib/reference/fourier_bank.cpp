@@ -1,6 +1,7 @@
 #include "reference/fourier_bank.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -37,31 +38,68 @@ void widen(FourierBank::Group& g, int lanes) {
   g.lanes = lanes;
 }
 
+// Two lanes in one SSE2 register: the element-wise products and sums are IEEE operations on
+// each lane, the same as the scalar ones (GCC's vector extension; the loop over four scalar
+// lanes does not vectorise by itself).
+using Pair = double __attribute__((vector_size(2 * sizeof(double))));
+
+Pair load_pair(const double* p) {
+  Pair v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
 // One group's sums given the fundamental's (c1, s1), lanes [0, lanes) with lanes =
-// kBlocks·kLaneBlock when kBlocks > 0 (the sums then live in registers), else g.lanes.
+// kBlocks·kLaneBlock when kBlocks > 0 (the sums then live in registers, two lanes to each),
+// else g.lanes.
 template <int kBlocks>
 void evaluate_group(const FourierBank::Group& g, double c1, double s1, double* q, double* qd,
                     double* qdd) {
   constexpr int kFixed = kBlocks * FourierBank::kLaneBlock;
+  static_assert(kFixed % 2 == 0, "lanes go in pairs");
   constexpr int kCapacity = kFixed > 0 ? kFixed : FourierBank::kMaxLanes;
   const int L = kFixed > 0 ? kFixed : g.lanes;
   double sum[kCapacity], sum_dot[kCapacity], sum_ddot[kCapacity];
-  for (int l = 0; l < L; ++l) sum[l] = g.mean[l], sum_dot[l] = 0.0, sum_ddot[l] = 0.0;
   // The harmonics by the angle-addition recurrence, as FourierSeries::evaluate.
   double ck = c1, sk = s1;
   const double* a = g.cos_coeff.data();
   const double* b = g.sin_coeff.data();
-  for (int i = 0; i < g.harmonics; ++i, a += L, b += L) {
-    const double kw = g.rate[i], kw2 = g.rate_sq[i];
-    for (int l = 0; l < L; ++l) {
-      const double harmonic = a[l] * ck + b[l] * sk;
-      sum[l] += harmonic;
-      sum_dot[l] += kw * (b[l] * ck - a[l] * sk);
-      sum_ddot[l] -= kw2 * harmonic;
+  if constexpr (kFixed > 0) {
+    constexpr int kPairs = kFixed / 2;
+    Pair p_sum[kPairs], p_dot[kPairs], p_ddot[kPairs];
+    for (int v = 0; v < kPairs; ++v)
+      p_sum[v] = load_pair(&g.mean[2 * v]), p_dot[v] = Pair{0.0, 0.0}, p_ddot[v] = p_dot[v];
+    for (int i = 0; i < g.harmonics; ++i, a += L, b += L) {
+      const Pair kw = {g.rate[i], g.rate[i]}, kw2 = {g.rate_sq[i], g.rate_sq[i]};
+      const Pair c = {ck, ck}, s = {sk, sk};
+      for (int v = 0; v < kPairs; ++v) {
+        const Pair av = load_pair(a + 2 * v), bv = load_pair(b + 2 * v);
+        const Pair harmonic = av * c + bv * s;
+        p_sum[v] += harmonic;
+        p_dot[v] += kw * (bv * c - av * s);
+        p_ddot[v] -= kw2 * harmonic;
+      }
+      const double c_next = ck * c1 - sk * s1;
+      sk = sk * c1 + ck * s1;
+      ck = c_next;
     }
-    const double c_next = ck * c1 - sk * s1;
-    sk = sk * c1 + ck * s1;
-    ck = c_next;
+    std::memcpy(sum, p_sum, sizeof p_sum);
+    std::memcpy(sum_dot, p_dot, sizeof p_dot);
+    std::memcpy(sum_ddot, p_ddot, sizeof p_ddot);
+  } else {
+    for (int l = 0; l < L; ++l) sum[l] = g.mean[l], sum_dot[l] = 0.0, sum_ddot[l] = 0.0;
+    for (int i = 0; i < g.harmonics; ++i, a += L, b += L) {
+      const double kw = g.rate[i], kw2 = g.rate_sq[i];
+      for (int l = 0; l < L; ++l) {
+        const double harmonic = a[l] * ck + b[l] * sk;
+        sum[l] += harmonic;
+        sum_dot[l] += kw * (b[l] * ck - a[l] * sk);
+        sum_ddot[l] -= kw2 * harmonic;
+      }
+      const double c_next = ck * c1 - sk * s1;
+      sk = sk * c1 + ck * s1;
+      ck = c_next;
+    }
   }
   for (std::size_t l = 0; l < g.joint.size(); ++l) {
     const int j = g.joint[l];

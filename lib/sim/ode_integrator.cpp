@@ -7,6 +7,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -23,6 +24,17 @@ struct OdeIntegrator::Impl {
   SUNContext ctx = nullptr;
   N_Vector y = nullptr;    // CVODE writes its outputs here: this is state()
   N_Vector dky = nullptr;  // interpolated derivative, reused for every output
+  // interpolate()'s own sum (ode_integrator.hpp): CVODE's Nordsieck vectors zn[j] as far as a
+  // CVodeGetDky call has shown them (they are allocated once, in CVodeInit), its output vector,
+  // and whether the current segment's first interpolation has been compared.
+  N_Vector nordsieck[kernels::LinearCombinationProbe::kMaxVectors] = {};
+  int nordsieck_known = 0;  // zn[0 .. known) are known
+  N_Vector dky_own = nullptr;
+  std::vector<double> compare_x, compare_xdot;
+  bool own_interpolation = true;  // cleared for good by a mismatch
+  bool segment_compared = false;
+  bool compare_every = false;
+  InterpolationCounts interpolation;
   // last_step_details(): CVODE's local error estimates and error weights, allocated on first use.
   N_Vector local_errors = nullptr, error_weights = nullptr;
   SUNMatrix A = nullptr;
@@ -49,6 +61,7 @@ struct OdeIntegrator::Impl {
     if (A) SUNMatDestroy(A);
     if (y) N_VDestroy(y);
     if (dky) N_VDestroy(dky);
+    if (dky_own) N_VDestroy(dky_own);
     if (local_errors) N_VDestroy(local_errors);
     if (error_weights) N_VDestroy(error_weights);
     if (ctx) SUNContext_Free(&ctx);
@@ -94,6 +107,7 @@ struct OdeIntegrator::Impl {
     load(x);
     check(CVodeReInit(mem, t_new, y), "CVodeReInit");
     t = t_new;
+    segment_compared = false;
     nonfinite_retries = 0;
     steps_towards_output = 0;  // each stretch between stops has the whole budget
     std::fill(root_dirs.begin(), root_dirs.end(), 0);
@@ -270,6 +284,10 @@ OdeIntegrator::OdeIntegrator(const OdeSystem& system, const OdeOptions& options)
   // Optimised kernels in place of the distribution's unoptimised ones (sundials_kernels.hpp).
   kernels::install_vector_ops(m.y);
   kernels::install_vector_ops(m.dky);
+  m.dky_own = N_VClone(m.dky);  // with dky's ops
+  if (!m.dky_own) throw std::runtime_error("OdeIntegrator: SUNDIALS allocation failed");
+  m.compare_x.resize(static_cast<std::size_t>(n));
+  m.compare_xdot.resize(static_cast<std::size_t>(n));
   kernels::install_dense_matrix_ops(m.A);
 
   m.check(CVodeSetErrHandlerFn(m.mem, error_handler, &m), "CVodeSetErrHandlerFn");
@@ -317,6 +335,7 @@ void OdeIntegrator::reset(double t0, const double* x0) {
   m.load(x0);
   m.check(CVodeReInit(m.mem, t0, m.y), "CVodeReInit");
   m.t = t0;
+  m.segment_compared = false;
   m.base = OdeStatistics{};
   m.eliminated_at_reset = kernels::dense_lu_eliminated_setups(m.LS);
   m.nonfinite_retries = 0;
@@ -403,10 +422,80 @@ AdvanceResult OdeIntegrator::step(double t_next_output, double t_stop) {
   return {flag == CV_TSTOP_RETURN ? AdvanceStatus::Stopped : AdvanceStatus::Reached, m.t, {}, {}};
 }
 
+namespace {
+
+// CVodeGetDky(t, 0 or 1) of CVODE 6.4 (cvode.c) over the known Nordsieck vectors: its range
+// test with its slack, its coefficients built in its order (c_j = s^j for x, j·s^(j−1) for ẋ,
+// s = (t − t_n)/h), the same fused-combination and scale kernels, and h⁻¹ as SUNRpowerI forms
+// it. It reads q, h and t_n from CVODE's getters (the last step's order and size, which are
+// the polynomial's until the next step starts). False when it cannot (a vector not yet known,
+// t outside the step): the caller then asks CVODE.
+bool sum_nordsieck(void* mem, N_Vector const* zn, int known, N_Vector out, double t, double* x,
+                   double* xdot, int n) {
+  int q = 0;
+  double h = 0, tn = 0;
+  if (CVodeGetLastOrder(mem, &q) != CV_SUCCESS || CVodeGetLastStep(mem, &h) != CV_SUCCESS ||
+      CVodeGetCurrentTime(mem, &tn) != CV_SUCCESS)
+    return false;
+  if (q < 1 || q + 1 > known) return false;
+  constexpr double kFuzzFactor = 100.0;  // cvode.c's FUZZ_FACTOR
+  double tfuzz = kFuzzFactor * DBL_EPSILON * (std::abs(tn) + std::abs(h));
+  if (h < 0) tfuzz = -tfuzz;
+  const double tp = tn - h - tfuzz, tn1 = tn + tfuzz;
+  if ((t - tp) * (t - tn1) > 0) return false;
+  const double s = (t - tn) / h;
+  constexpr int kMax = kernels::LinearCombinationProbe::kMaxVectors;
+  // s^j as CVODE forms it, 1·s·…·s left to right: the running product has the same bits.
+  double power[kMax];
+  power[0] = 1.0;
+  for (int j = 1; j <= q; ++j) power[j] = power[j - 1] * s;
+  double c[kMax];
+  N_Vector X[kMax];
+  int nvec = 0;
+  for (int j = q; j >= 0; --j, ++nvec) {
+    c[nvec] = power[j];
+    X[nvec] = zn[j];
+  }
+  if (out->ops->nvlinearcombination(nvec, c, X, out) != 0) return false;
+  std::copy(NV_DATA_S(out), NV_DATA_S(out) + n, x);
+  if (!xdot) return true;
+  nvec = 0;
+  for (int j = q; j >= 1; --j, ++nvec) {
+    double cj = 1.0;
+    cj *= j;
+    for (int i = 0; i < j - 1; ++i) cj *= s;
+    c[nvec] = cj;
+    X[nvec] = zn[j];
+  }
+  if (out->ops->nvlinearcombination(nvec, c, X, out) != 0) return false;
+  double h_power = 1.0;
+  h_power *= h;
+  out->ops->nvscale(1.0 / h_power, out, out);
+  std::copy(NV_DATA_S(out), NV_DATA_S(out) + n, xdot);
+  return true;
+}
+
+}  // namespace
+
 bool OdeIntegrator::interpolate(double t, double* x, double* xdot) const {
   Impl& m = *impl_;
   const int n = m.system.n_states;
+  const bool compare = m.own_interpolation && (!m.segment_compared || m.compare_every);
+  if (m.own_interpolation && !compare &&
+      sum_nordsieck(m.mem, m.nordsieck, m.nordsieck_known, m.dky_own, t, x, xdot, n)) {
+    ++m.interpolation.own;
+    return true;
+  }
+  ++m.interpolation.cvode;
+  kernels::LinearCombinationProbe probe;
+  kernels::arm_linear_combination_probe(&probe);
   bool ok = CVodeGetDky(m.mem, t, 0, m.dky) == CV_SUCCESS;
+  kernels::arm_linear_combination_probe(nullptr);
+  int q = 0;
+  if (ok && probe.nvec >= 1 && CVodeGetLastOrder(m.mem, &q) == CV_SUCCESS && probe.nvec == q + 1) {
+    for (int v = 0; v < probe.nvec; ++v) m.nordsieck[q - v] = probe.X[v];  // X = zn[q], …, zn[0]
+    m.nordsieck_known = std::max(m.nordsieck_known, probe.nvec);
+  }
   if (ok) std::copy(NV_DATA_S(m.dky), NV_DATA_S(m.dky) + n, x);
   if (ok && xdot) {
     ok = CVodeGetDky(m.mem, t, 1, m.dky) == CV_SUCCESS;
@@ -415,8 +504,30 @@ bool OdeIntegrator::interpolate(double t, double* x, double* xdot) const {
   if (!ok) {
     std::fill(x, x + n, NAN);
     if (xdot) std::fill(xdot, xdot + n, NAN);
+    return false;
   }
-  return ok;
+  if (compare && sum_nordsieck(m.mem, m.nordsieck, m.nordsieck_known, m.dky_own, t,
+                               m.compare_x.data(), xdot ? m.compare_xdot.data() : nullptr, n)) {
+    ++m.interpolation.compared;
+    const std::size_t bytes = sizeof(double) * static_cast<std::size_t>(n);
+    const bool same = std::memcmp(x, m.compare_x.data(), bytes) == 0 &&
+                      (!xdot || std::memcmp(xdot, m.compare_xdot.data(), bytes) == 0);
+    if (same) {
+      m.segment_compared = true;
+    } else {
+      ++m.interpolation.mismatches;
+      m.own_interpolation = false;
+    }
+  }
+  return true;
+}
+
+const OdeIntegrator::InterpolationCounts& OdeIntegrator::interpolation_counts() const {
+  return impl_->interpolation;
+}
+
+void OdeIntegrator::compare_every_interpolation(bool on) {
+  impl_->compare_every = on;
 }
 
 StepDetails OdeIntegrator::last_step_details() const {

@@ -17,6 +17,14 @@ sunindextype length(N_Vector v) {
   return NV_LENGTH_S(v);
 }
 
+thread_local LinearCombinationProbe* armed_probe = nullptr;
+
+void record_probe(int nvec, const double* c, const N_Vector* X) {
+  LinearCombinationProbe& p = *armed_probe;
+  p.nvec = nvec <= LinearCombinationProbe::kMaxVectors ? nvec : -1;
+  for (int k = 0; k < p.nvec; ++k) p.X[k] = X[k], p.c[k] = c[k];
+}
+
 // The operations for a vector of N elements, N known at compile time (the closed loop has
 // 2n + m states, a few to a few dozen; the loops unroll and the stores need no aliasing checks),
 // or N = 0 for any length. Element-wise loops read every operand of element i before writing
@@ -46,6 +54,7 @@ struct VectorOps {
   // z = Σ c_k X_k, summed in k order for each element (z may be any X_k).
   static int linear_combination(int nvec, double* c, N_Vector* X, N_Vector z) {
     if (nvec < 1) return -1;
+    if (armed_probe) record_probe(nvec, c, X);
     double* zd = data(z);
     const sunindextype n = size(z);
     if constexpr (N > 0) {
@@ -344,6 +353,10 @@ int lu_free(SUNLinearSolver S) {
 }
 
 }  // namespace
+
+void arm_linear_combination_probe(LinearCombinationProbe* probe) {
+  armed_probe = probe;
+}
 
 void install_vector_ops(N_Vector v) {
   N_Vector_Ops ops = v->ops;
