@@ -214,6 +214,7 @@ struct LuContent {
   long eliminated_setups = 0;  // setups that took the elimination
   std::vector<double> c, A21, reduced, y;
   Factorization schur;
+  void (*solve_eliminated)(LuContent&, sunindextype, sunindextype, double*) = nullptr;
 };
 LuContent& lu(SUNLinearSolver S) {
   return *static_cast<LuContent*>(S->content);
@@ -312,6 +313,26 @@ int lu_setup(SUNLinearSolver S, SUNMatrix A) {
   if (c.last_flag > 0) c.last_flag += k;  // the zero pivot's column in the whole matrix
   return flag;
 }
+// The solve after an eliminating setup, for a Schur complement of M rows (M = 0: any m).
+template <int M>
+void eliminated_solve(LuContent& c, sunindextype k, sunindextype m_any, double* xd) {
+  const sunindextype m = M > 0 ? M : m_any;
+  double* y = c.y.data();
+  for (sunindextype r = 0; r < m; ++r) y[r] = xd[k + r];
+  for (sunindextype j = 0; j < k; ++j) {
+    const double bj = xd[j];
+    const double* col = c.A21.data() + j * m;
+    for (sunindextype r = 0; r < m; ++r) y[r] -= col[r] * bj;
+  }
+  lu_substitute<M>(c.reduced.data(), m, c.schur.pivots.data(), y);
+  for (sunindextype r = 0; r < m; ++r) xd[k + r] = y[r];
+  for (sunindextype i = 0; i < k; ++i) xd[i] -= c.c[i] * y[i];
+}
+template <int N>
+struct PickEliminatedSolve {
+  static auto value() { return &eliminated_solve<N>; }
+};
+
 int lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, double) {
   LuContent& c = lu(S);
   const sunindextype N = SM_ROWS_D(A);
@@ -322,17 +343,7 @@ int lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, double) {
     c.whole.substitute(SM_DATA_D(A), N, c.whole.pivots.data(), xd);
     return SUNLS_SUCCESS;
   }
-  const sunindextype m = N - k;
-  double* y = c.y.data();
-  for (sunindextype r = 0; r < m; ++r) y[r] = xd[k + r];
-  for (sunindextype j = 0; j < k; ++j) {
-    const double bj = xd[j];
-    const double* col = c.A21.data() + j * m;
-    for (sunindextype r = 0; r < m; ++r) y[r] -= col[r] * bj;
-  }
-  c.schur.substitute(c.reduced.data(), m, c.schur.pivots.data(), y);
-  for (sunindextype r = 0; r < m; ++r) xd[k + r] = y[r];
-  for (sunindextype i = 0; i < k; ++i) xd[i] -= c.c[i] * y[i];
+  c.solve_eliminated(c, k, N - k, xd);
   return SUNLS_SUCCESS;
 }
 sunindextype lu_last_flag(SUNLinearSolver S) {
@@ -400,6 +411,7 @@ SUNLinearSolver dense_lu_solver(sunindextype n, SUNContext ctx, sunindextype kin
   c->reduced.assign(size(m * m), 0.0);
   c->y.assign(size(m), 0.0);
   c->schur = make_factorization(m);
+  c->solve_eliminated = pick_size<PickEliminatedSolve>(m);
   S->content = c;
   S->ops->gettype = lu_type;
   S->ops->getid = lu_id;
