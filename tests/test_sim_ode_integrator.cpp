@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -456,12 +457,12 @@ TEST_CASE("ode: last_step_details names the state whose error test is the tighte
 }
 
 TEST_CASE("ode: interpolation sums CVODE's polynomial itself with CVodeGetDky's bits", "[ode]") {
-  // Two systems, each under BDF and Adams, read at four points of every step and at its end:
-  // Van der Pol (orders up to 5 under BDF) across a stop and a reinit, and an oscillator with a
-  // root at each zero crossing, reinitialised there as rpbc's driver does (a root step's
-  // samples are read before the reinit). With every read compared against CVodeGetDky none
-  // differs, and an integrator that compares only each segment's first read returns the same
-  // bits from its own sums.
+  // Two systems, each under BDF and Adams, read at five points of every step (one of them
+  // without ẋ): Van der Pol (orders up to 5 under BDF) across a stop and a reinit, and an
+  // oscillator with a root at each zero crossing, reinitialised there as rpbc's driver does (a
+  // root step's samples are read before the reinit). With every read compared against
+  // CVodeGetDky none differs, and an integrator that compares only each order's first read
+  // returns the same bits from its own sums.
   double w = 2 * kPi;
   OdeSystem vdp = make_system(2, vdp_rhs), oscillator = make_system(2, oscillator_rhs, &w);
   oscillator.n_roots = 1;
@@ -492,13 +493,16 @@ TEST_CASE("ode: interpolation sums CVODE's polynomial itself with CVodeGetDky's 
             REQUIRE(ode->interpolate(t_prev + f * (r.t - t_prev), x, xdot));
             out.insert(out.end(), {x[0], x[1], xdot[0], xdot[1]});
           }
+          double x[2];
+          REQUIRE(ode->interpolate(t_prev + 0.5 * (r.t - t_prev), x, nullptr));
+          out.insert(out.end(), {x[0], x[1]});
           t_prev = r.t;
           if (r.status == AdvanceStatus::Reached) continue;
           if (r.status == AdvanceStatus::Stopped && stopped_once) break;
           stopped_once = stopped_once || r.status == AdvanceStatus::Stopped;
           roots += r.status == AdvanceStatus::Root;
-          const std::vector<double> x(ode->state(), ode->state() + 2);
-          ode->reinit(r.t, x.data());
+          const std::vector<double> state(ode->state(), ode->state() + 2);
+          ode->reinit(r.t, state.data());
         }
       }
       INFO((sys == &vdp ? "Van der Pol, " : "oscillator, ")
@@ -512,9 +516,35 @@ TEST_CASE("ode: interpolation sums CVODE's polynomial itself with CVodeGetDky's 
       CHECK(c.own == 0);
       CHECK(c.compared == c.cvode);  // each CVodeGetDky read shows the vectors its sum needs
       CHECK(f.mismatches == 0);
-      CHECK(f.own > 3 * f.cvode);
+      CHECK(f.cvode <= max_order);  // the first read at each order
       CHECK(f.own + f.cvode == c.cvode);
-      CHECK(read_fast == read_checked);  // bit for bit: == on doubles, none is NaN
+      REQUIRE(read_fast.size() == read_checked.size());
+      CHECK(std::memcmp(read_fast.data(), read_checked.data(),
+                        sizeof(double) * read_fast.size()) == 0);  // bit for bit
     }
   }
+}
+
+TEST_CASE("ode: after a failed step, interpolation goes through CVodeGetDky", "[ode]") {
+  // A failed call may leave CVODE's history rescaled to a step it did not take, so the own sum
+  // (which reads the last step's order and size) must not serve it.
+  OdeIntegrator ode(make_system(1, failing_rhs), OdeOptions{});
+  const double x0 = 1.0;
+  ode.reset(0.0, &x0);
+  double t_prev = 0;
+  AdvanceResult r;
+  for (;;) {
+    r = ode.step(2.0, 2.0);
+    if (r.status == AdvanceStatus::Failed) break;
+    REQUIRE(r.status == AdvanceStatus::Reached);
+    double x = 0, xdot = 0;
+    REQUIRE(ode.interpolate(0.5 * (t_prev + r.t), &x, &xdot));
+    t_prev = r.t;
+  }
+  const auto before = ode.interpolation_counts();
+  REQUIRE(before.own > 0);
+  double x = 0, xdot = 0;
+  ode.interpolate(t_prev, &x, &xdot);  // CVODE decides what it can read
+  CHECK(ode.interpolation_counts().own == before.own);
+  CHECK(ode.interpolation_counts().cvode == before.cvode + 1);
 }

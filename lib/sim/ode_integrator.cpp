@@ -32,7 +32,10 @@ struct OdeIntegrator::Impl {
   N_Vector dky_own = nullptr;
   std::vector<double> compare_x, compare_xdot;
   bool own_interpolation = true;  // cleared for good by a mismatch
-  bool segment_compared = false;
+  // The last CVode call succeeded: its last step's q, h and t_n are those of the polynomial
+  // (a failed call may leave zn rescaled to a step it did not take).
+  bool polynomial_current = false;
+  unsigned orders_compared = 0;  // bit q: an own sum at order q, ẋ included, was compared
   bool compare_every = false;
   InterpolationCounts interpolation;
   // last_step_details(): CVODE's local error estimates and error weights, allocated on first use.
@@ -107,7 +110,7 @@ struct OdeIntegrator::Impl {
     load(x);
     check(CVodeReInit(mem, t_new, y), "CVodeReInit");
     t = t_new;
-    segment_compared = false;
+    polynomial_current = false;
     nonfinite_retries = 0;
     steps_towards_output = 0;  // each stretch between stops has the whole budget
     std::fill(root_dirs.begin(), root_dirs.end(), 0);
@@ -335,7 +338,7 @@ void OdeIntegrator::reset(double t0, const double* x0) {
   m.load(x0);
   m.check(CVodeReInit(m.mem, t0, m.y), "CVodeReInit");
   m.t = t0;
-  m.segment_compared = false;
+  m.polynomial_current = false;
   m.base = OdeStatistics{};
   m.eliminated_at_reset = kernels::dense_lu_eliminated_setups(m.LS);
   m.nonfinite_retries = 0;
@@ -372,6 +375,7 @@ AdvanceResult OdeIntegrator::advance(double t_out, double t_stop) {
 
   double t_reached = m.t;
   const int flag = CVode(m.mem, t_out, m.y, &t_reached, CV_NORMAL);
+  m.polynomial_current = flag >= 0;
   if (flag == CV_ROOT_RETURN) {
     m.t = t_reached;
     CVodeGetRootInfo(m.mem, m.root_dirs.data());
@@ -409,6 +413,7 @@ AdvanceResult OdeIntegrator::step(double t_next_output, double t_stop) {
   // not the next output, so that the output rate never changes the trajectory.
   double t_reached = m.t;
   const int flag = CVode(m.mem, t_stop, m.y, &t_reached, CV_ONE_STEP);
+  m.polynomial_current = flag >= 0;
   if (flag < 0) {
     m.t = t_reached;
     return failure(m, flag, t_reached, t_next_output);
@@ -424,20 +429,23 @@ AdvanceResult OdeIntegrator::step(double t_next_output, double t_stop) {
 
 namespace {
 
+// The order, step and time of the last step's polynomial, as CVodeGetDky reads them (cv_q,
+// cv_h, cv_tn): after a successful CVode call they are the last step's qu, hu and t_n
+// (cvCompleteStep sets qu = q and hu = h; q and h change again only inside the next step).
+bool last_step_polynomial(void* mem, int& q, double& h, double& tn) {
+  return CVodeGetLastOrder(mem, &q) == CV_SUCCESS && CVodeGetLastStep(mem, &h) == CV_SUCCESS &&
+         CVodeGetCurrentTime(mem, &tn) == CV_SUCCESS && q >= 1 &&
+         q < kernels::LinearCombinationProbe::kMaxVectors;
+}
+
 // CVodeGetDky(t, 0 or 1) of CVODE 6.4 (cvode.c) over the known Nordsieck vectors: its range
 // test with its slack, its coefficients built in its order (c_j = s^j for x, j·s^(j−1) for ẋ,
 // s = (t − t_n)/h), the same fused-combination and scale kernels, and h⁻¹ as SUNRpowerI forms
-// it. It reads q, h and t_n from CVODE's getters (the last step's order and size, which are
-// the polynomial's until the next step starts). False when it cannot (a vector not yet known,
-// t outside the step): the caller then asks CVODE.
-bool sum_nordsieck(void* mem, N_Vector const* zn, int known, N_Vector out, double t, double* x,
-                   double* xdot, int n) {
-  int q = 0;
-  double h = 0, tn = 0;
-  if (CVodeGetLastOrder(mem, &q) != CV_SUCCESS || CVodeGetLastStep(mem, &h) != CV_SUCCESS ||
-      CVodeGetCurrentTime(mem, &tn) != CV_SUCCESS)
-    return false;
-  if (q < 1 || q + 1 > known) return false;
+// it. False when it cannot (a vector not yet known, t outside the step): the caller then asks
+// CVODE.
+bool sum_nordsieck(N_Vector const* zn, int known, N_Vector out, int q, double h, double tn,
+                   double t, double* x, double* xdot, int n) {
+  if (q + 1 > known) return false;
   constexpr double kFuzzFactor = 100.0;  // cvode.c's FUZZ_FACTOR
   double tfuzz = kFuzzFactor * DBL_EPSILON * (std::abs(tn) + std::abs(h));
   if (h < 0) tfuzz = -tfuzz;
@@ -475,24 +483,41 @@ bool sum_nordsieck(void* mem, N_Vector const* zn, int known, N_Vector out, doubl
   return true;
 }
 
+// Arms a probe for the scope (disarmed also if CVODE's error handler throws).
+struct ArmedProbe {
+  explicit ArmedProbe(kernels::LinearCombinationProbe& p) {
+    kernels::arm_linear_combination_probe(&p);
+  }
+  ~ArmedProbe() { kernels::arm_linear_combination_probe(nullptr); }
+  ArmedProbe(const ArmedProbe&) = delete;
+  ArmedProbe& operator=(const ArmedProbe&) = delete;
+};
+
 }  // namespace
 
 bool OdeIntegrator::interpolate(double t, double* x, double* xdot) const {
   Impl& m = *impl_;
   const int n = m.system.n_states;
-  const bool compare = m.own_interpolation && (!m.segment_compared || m.compare_every);
-  if (m.own_interpolation && !compare &&
-      sum_nordsieck(m.mem, m.nordsieck, m.nordsieck_known, m.dky_own, t, x, xdot, n)) {
+  int q = 0;
+  double h = 0, tn = 0;
+  // The own sum serves the polynomial of a successful solver call, at an order whose own sum
+  // has been compared with CVodeGetDky's once.
+  const bool current =
+      m.own_interpolation && m.polynomial_current && last_step_polynomial(m.mem, q, h, tn);
+  const bool order_checked = current && ((m.orders_compared >> q) & 1u) && !m.compare_every;
+  if (order_checked &&
+      sum_nordsieck(m.nordsieck, m.nordsieck_known, m.dky_own, q, h, tn, t, x, xdot, n)) {
     ++m.interpolation.own;
     return true;
   }
   ++m.interpolation.cvode;
   kernels::LinearCombinationProbe probe;
-  kernels::arm_linear_combination_probe(&probe);
-  bool ok = CVodeGetDky(m.mem, t, 0, m.dky) == CV_SUCCESS;
-  kernels::arm_linear_combination_probe(nullptr);
-  int q = 0;
-  if (ok && probe.nvec >= 1 && CVodeGetLastOrder(m.mem, &q) == CV_SUCCESS && probe.nvec == q + 1) {
+  bool ok = false;
+  {
+    const ArmedProbe armed(probe);
+    ok = CVodeGetDky(m.mem, t, 0, m.dky) == CV_SUCCESS;
+  }
+  if (ok && current && probe.nvec == q + 1) {
     for (int v = 0; v < probe.nvec; ++v) m.nordsieck[q - v] = probe.X[v];  // X = zn[q], …, zn[0]
     m.nordsieck_known = std::max(m.nordsieck_known, probe.nvec);
   }
@@ -506,17 +531,18 @@ bool OdeIntegrator::interpolate(double t, double* x, double* xdot) const {
     if (xdot) std::fill(xdot, xdot + n, NAN);
     return false;
   }
-  if (compare && sum_nordsieck(m.mem, m.nordsieck, m.nordsieck_known, m.dky_own, t,
-                               m.compare_x.data(), xdot ? m.compare_xdot.data() : nullptr, n)) {
+  if (current && !order_checked &&
+      sum_nordsieck(m.nordsieck, m.nordsieck_known, m.dky_own, q, h, tn, t, m.compare_x.data(),
+                    xdot ? m.compare_xdot.data() : nullptr, n)) {
     ++m.interpolation.compared;
     const std::size_t bytes = sizeof(double) * static_cast<std::size_t>(n);
     const bool same = std::memcmp(x, m.compare_x.data(), bytes) == 0 &&
                       (!xdot || std::memcmp(xdot, m.compare_xdot.data(), bytes) == 0);
-    if (same) {
-      m.segment_compared = true;
-    } else {
+    if (!same) {
       ++m.interpolation.mismatches;
       m.own_interpolation = false;
+    } else if (xdot) {
+      m.orders_compared |= 1u << q;
     }
   }
   return true;

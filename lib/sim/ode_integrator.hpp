@@ -132,9 +132,10 @@ class OdeIntegrator {
   // CVodeGetDky is compiled without optimisation in Debian's SUNDIALS and costs several times
   // its arithmetic, twice per output: so the polynomial is summed here, with CVodeGetDky's
   // coefficients in its order and the same vector kernels, over the Nordsieck vectors that a
-  // CVodeGetDky call has shown (kernels::LinearCombinationProbe). The first interpolation of
-  // every segment goes through CVodeGetDky and is compared bit for bit with the own sum: a
-  // mismatch switches the own sum off for the integrator's life.
+  // CVodeGetDky call has shown (kernels::LinearCombinationProbe). The first read at each order
+  // goes through CVodeGetDky and is compared bit for bit with the own sum (a mismatch switches
+  // the own sum off for the integrator's life); after a failed solver call every read goes
+  // through CVodeGetDky.
   bool interpolate(double t, double* x, double* xdot) const;
   struct InterpolationCounts {
     long own = 0;         // summed here
@@ -143,7 +144,7 @@ class OdeIntegrator {
     long mismatches = 0;  // comparisons whose bits differed (should stay 0)
   };
   const InterpolationCounts& interpolation_counts() const;
-  // Tests: compare every interpolation with CVodeGetDky, not only each segment's first.
+  // Tests: compare every interpolation with CVodeGetDky, not only each order's first.
   void compare_every_interpolation(bool on);
 
   // After a successful step(); allocates two vectors on its first call.

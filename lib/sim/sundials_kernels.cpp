@@ -19,10 +19,10 @@ sunindextype length(N_Vector v) {
 
 thread_local LinearCombinationProbe* armed_probe = nullptr;
 
-void record_probe(int nvec, const double* c, const N_Vector* X) {
+void record_probe(int nvec, const N_Vector* X) {
   LinearCombinationProbe& p = *armed_probe;
   p.nvec = nvec <= LinearCombinationProbe::kMaxVectors ? nvec : -1;
-  for (int k = 0; k < p.nvec; ++k) p.X[k] = X[k], p.c[k] = c[k];
+  for (int k = 0; k < p.nvec; ++k) p.X[k] = X[k];
 }
 
 // The operations for a vector of N elements, N known at compile time (the closed loop has
@@ -54,7 +54,7 @@ struct VectorOps {
   // z = Σ c_k X_k, summed in k order for each element (z may be any X_k).
   static int linear_combination(int nvec, double* c, N_Vector* X, N_Vector z) {
     if (nvec < 1) return -1;
-    if (armed_probe) record_probe(nvec, c, X);
+    if (armed_probe) record_probe(nvec, X);
     double* zd = data(z);
     const sunindextype n = size(z);
     if constexpr (N > 0) {

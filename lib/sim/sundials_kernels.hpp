@@ -27,15 +27,14 @@ sunindextype dense_lu_eliminated_rows(SUNLinearSolver S);
 // How many setups so far took the elimination.
 long dense_lu_eliminated_setups(SUNLinearSolver S);
 
-// The arguments of the N_VLinearCombination calls made on this thread while a probe is armed
+// The vectors of the N_VLinearCombination calls made on this thread while a probe is armed
 // (the last one wins), for vectors with install_vector_ops. CVodeGetDky hands that operation
-// the Nordsieck vectors of its polynomial with their coefficients: this is how OdeIntegrator
-// learns where they live without reading CVODE's private memory.
+// the Nordsieck vectors of its polynomial: this is how OdeIntegrator learns where they live
+// without reading CVODE's private memory.
 struct LinearCombinationProbe {
   static constexpr int kMaxVectors = 13;  // Adams' order 12 + 1; BDF needs 6
   int nvec = -1;                          // -1: no call seen, or one with more vectors
   N_Vector X[kMaxVectors] = {};
-  double c[kMaxVectors] = {};
 };
 // Arms `probe` for this thread; nullptr disarms.
 void arm_linear_combination_probe(LinearCombinationProbe* probe);
