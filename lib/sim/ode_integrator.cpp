@@ -26,7 +26,7 @@ struct OdeIntegrator::Impl {
   N_Vector dky = nullptr;  // interpolated derivative, reused for every output
   // interpolate()'s own sum (ode_integrator.hpp): CVODE's Nordsieck vectors zn[j] as far as a
   // CVodeGetDky call has shown them (they are allocated once, in CVodeInit), its output vector,
-  // and whether the current segment's first interpolation has been compared.
+  // and the orders at which it has been compared with CVodeGetDky.
   N_Vector nordsieck[kernels::LinearCombinationProbe::kMaxVectors] = {};
   int nordsieck_known = 0;  // zn[0 .. known) are known
   N_Vector dky_own = nullptr;
