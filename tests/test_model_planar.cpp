@@ -286,9 +286,9 @@ TEST_CASE("a tilted revolute axis or a prismatic axis along the normal is not pl
 
 namespace {
 
-// Positions and Jacobians of random points on every body of a planar chain: from the plane-frame
-// poses of update_planar_kinematics (and of update_kinematics, which fills them too) against the
-// 3D kinematics of the same chain without its planar structure.
+// Positions, heights and Jacobians of random points on every body of a planar chain: from the
+// plane-frame poses of update_planar_kinematics (and of update_kinematics, which fills them too)
+// against the 3D kinematics of the same chain without its planar structure.
 void same_point_kinematics(const Model& planar_model, std::mt19937_64& rng, int states) {
   Model spatial_model = planar_model;
   spatial_model.planar = planar::Structure{};
@@ -305,6 +305,10 @@ void same_point_kinematics(const Model& planar_model, std::mt19937_64& rng, int 
       const Vec3 p = point_position(wsp, body, local);
       CHECK((point_position(planar_model, wp, body, local) - p).norm() <= kTol * (1 + p.norm()));
       CHECK((point_position(planar_model, wfull, body, local) - p).norm() <= kTol * (1 + p.norm()));
+      // The height alone has the bits of the whole position's z, on either kind of chain.
+      CHECK(point_height(planar_model, wp, body, local) ==
+            point_position(planar_model, wp, body, local).z());
+      CHECK(point_height(spatial_model, wsp, body, local) == p.z());
       Jacobian3 Jp, Js;
       point_jacobian(planar_model, wp, body, local, Jp);
       point_jacobian(spatial_model, wsp, body, local, Js);

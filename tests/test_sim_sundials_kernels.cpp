@@ -125,6 +125,21 @@ TEST_CASE("the vector kernels equal plain loops for every size and aliasing", "[
       CHECK(values_of(y)[i] == 2.0 * xv[i] + yv[i]);
       CHECK(values_of(w)[i] == -1.0 * xv[i] + wv[i]);
     }
+    // Z_k = c_k X_k, into other vectors and in place (CVODE's rescaling of its history).
+    std::copy(xv.begin(), xv.end(), NV_DATA_S(x));
+    std::copy(yv.begin(), yv.end(), NV_DATA_S(y));
+    N_Vector Xs[2] = {x, y}, Zs[2] = {z, xa};
+    double cs[2] = {0.75, -3.25};
+    REQUIRE(N_VScaleVectorArray(2, cs, Xs, Zs) == 0);
+    for (int i = 0; i < n; ++i) {
+      CHECK(values_of(z)[i] == 0.75 * xv[i]);
+      CHECK(values_of(xa)[i] == -3.25 * yv[i]);
+    }
+    REQUIRE(N_VScaleVectorArray(2, cs, Xs, Xs) == 0);
+    for (int i = 0; i < n; ++i) {
+      CHECK(values_of(x)[i] == 0.75 * xv[i]);
+      CHECK(values_of(y)[i] == -3.25 * yv[i]);
+    }
     for (N_Vector v : {x, y, w, z, xa, ya, wa}) N_VDestroy(v);
   }
 }

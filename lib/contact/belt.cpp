@@ -13,8 +13,8 @@ void contact_forces(const model::Model& model, model::Workspace& ws, const Envir
   for (std::size_t k = 0; k < env.points.size(); ++k) {
     const model::ContactPoint& cp = model.contact_points[env.points[k]];
     PointContact& c = contacts[k];
-    c.position = model::point_position(model, ws, cp.body, cp.position);
-    c.penetration_m = std::max(0.0, belt.surface_height_m - c.position.z());
+    c.height_m = model::point_height(model, ws, cp.body, cp.position);
+    c.penetration_m = std::max(0.0, belt.surface_height_m - c.height_m);
     c.normal_force_N = 0;
     c.tangential_force_N = 0;
     c.lateral_force_N = 0;
@@ -46,8 +46,7 @@ void contact_gaps(const model::Model& model, const model::Workspace& ws, const E
                   double* gaps) {
   for (std::size_t k = 0; k < env.points.size(); ++k) {
     const model::ContactPoint& cp = model.contact_points[env.points[k]];
-    gaps[k] =
-        model::point_position(model, ws, cp.body, cp.position).z() - env.belt.surface_height_m;
+    gaps[k] = model::point_height(model, ws, cp.body, cp.position) - env.belt.surface_height_m;
   }
 }
 

@@ -28,7 +28,7 @@ struct Environment {
 
 // Per-point contact quantities at one state, for reports and metrics.
 struct PointContact {
-  Vec3 position = Vec3::Zero();
+  double height_m = 0;  // the point's world z
   Vec3 velocity = Vec3::Zero();
   double penetration_m = 0;
   double normal_force_N = 0;      // F_z ≥ 0

@@ -131,6 +131,15 @@ Vec3 point_position(const Model& model, const Workspace& ws, int body, const Vec
   return ps.basis_world.col(0) * x + ps.basis_world.col(1) * y + ps.normal_world * h;
 }
 
+double point_height(const Model& model, const Workspace& ws, int body, const Vec3& local_point) {
+  if (!model.planar.enabled) return point_position(ws, body, local_point).z();
+  const planar::Structure& ps = model.planar;
+  double x, y, h;
+  planar_point(ps, ws, body, local_point, x, y, h);
+  // point_position's z row, in its order.
+  return ps.basis_world(2, 0) * x + ps.basis_world(2, 1) * y + ps.normal_world.z() * h;
+}
+
 void point_jacobian(const Model& model, const Workspace& ws, int body, const Vec3& local_point,
                     Jacobian3& J) {
   if (model.planar.enabled) {

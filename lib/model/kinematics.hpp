@@ -24,6 +24,8 @@ Vec3 point_position(const Workspace& ws, int body, const Vec3& local_point);
 // The same from whichever kinematics the workspace holds: on a planar chain from the plane-frame
 // poses (after update_kinematics or update_planar_kinematics), else the 3D ones.
 Vec3 point_position(const Model& model, const Workspace& ws, int body, const Vec3& local_point);
+// Its world z coordinate alone, with point_position's bits (a contact point's height).
+double point_height(const Model& model, const Workspace& ws, int body, const Vec3& local_point);
 
 // J (3×n) with ṗ = J q̇ for the point; columns beyond `body` are zero. On a planar chain from
 // the plane-frame poses, as point_position(model, …).

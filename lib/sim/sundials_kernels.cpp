@@ -76,6 +76,17 @@ struct VectorOps {
     }
     return 0;
   }
+  // Z_k = c_k X_k (CVODE rescales its history in place, Z = X, when the step size changes).
+  static int scale_vector_array(int nvec, double* c, N_Vector* X, N_Vector* Z) {
+    if (nvec < 1) return -1;
+    for (int k = 0; k < nvec; ++k) {
+      const double* xd = data(X[k]);
+      double* zd = data(Z[k]);
+      const double ck = c[k];
+      for (sunindextype i = 0, n = size(X[k]); i < n; ++i) zd[i] = ck * xd[i];
+    }
+    return 0;
+  }
   // Z_k = a_k x + Y_k.
   static int scale_add_multi(int nvec, double* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
     if (nvec < 1) return -1;
@@ -213,6 +224,7 @@ struct LuContent {
   sunindextype kinematic_rows = 0, eliminated = 0;
   long eliminated_setups = 0;  // setups that took the elimination
   std::vector<double> c, A21, reduced, y;
+  // (Its substitute is not called: eliminated_solve<M> inlines lu_substitute<M>.)
   Factorization schur;
   void (*solve_eliminated)(LuContent&, sunindextype, sunindextype, double*) = nullptr;
 };
@@ -251,13 +263,14 @@ struct VectorOpTable {
   double (*wsqrsum)(N_Vector, N_Vector);
   int (*linear_combination)(int, double*, N_Vector*, N_Vector);
   int (*scale_add_multi)(int, double*, N_Vector, N_Vector*, N_Vector*);
+  int (*scale_vector_array)(int, double*, N_Vector*, N_Vector*);
 };
 template <int N>
 struct PickVectorOps {
   static VectorOpTable value() {
     using V = VectorOps<N>;
-    return {V::linear_sum,         V::scale,          V::wrms_norm, V::wsqrsum,
-            V::linear_combination, V::scale_add_multi};
+    return {V::linear_sum,         V::scale,           V::wrms_norm,         V::wsqrsum,
+            V::linear_combination, V::scale_add_multi, V::scale_vector_array};
   }
 };
 
@@ -387,6 +400,7 @@ void install_vector_ops(N_Vector v) {
   ops->nvmaxnormlocal = max_norm;
   ops->nvlinearcombination = sized.linear_combination;
   ops->nvscaleaddmulti = sized.scale_add_multi;
+  ops->nvscalevectorarray = sized.scale_vector_array;
 }
 
 void install_dense_matrix_ops(SUNMatrix A) {
