@@ -7,13 +7,13 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <algorithm>
-#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
+#include "sim/polynomial_reader.hpp"
 #include "sim/sundials_kernels.hpp"
 
 namespace rpbc::sim {
@@ -22,22 +22,9 @@ struct OdeIntegrator::Impl {
   OdeSystem system;
   OdeOptions options;
   SUNContext ctx = nullptr;
-  N_Vector y = nullptr;    // CVODE writes its outputs here: this is state()
-  N_Vector dky = nullptr;  // interpolated derivative, reused for every output
-  // interpolate()'s own sum (ode_integrator.hpp): CVODE's Nordsieck vectors zn[j] as far as a
-  // CVodeGetDky call has shown them (they are allocated once, in CVodeInit), its output vector,
-  // and the orders at which it has been compared with CVodeGetDky.
-  N_Vector nordsieck[kernels::LinearCombinationProbe::kMaxVectors] = {};
-  int nordsieck_known = 0;  // zn[0 .. known) are known
-  N_Vector dky_own = nullptr;
-  std::vector<double> compare_x, compare_xdot;
-  bool own_interpolation = true;  // cleared for good by a mismatch
-  // The last CVode call succeeded: its last step's q, h and t_n are those of the polynomial
-  // (a failed call may leave zn rescaled to a step it did not take).
-  bool polynomial_current = false;
-  unsigned orders_compared = 0;  // bit q: an own sum at order q, ẋ included, was compared
-  bool compare_every = false;
-  InterpolationCounts interpolation;
+  N_Vector y = nullptr;                      // CVODE writes its outputs here: this is state()
+  N_Vector dky = nullptr;                    // interpolated derivative, reused for every output
+  std::unique_ptr<PolynomialReader> reader;  // interpolate(): the last step's polynomial
   // last_step_details(): CVODE's local error estimates and error weights, allocated on first use.
   N_Vector local_errors = nullptr, error_weights = nullptr;
   SUNMatrix A = nullptr;
@@ -59,12 +46,12 @@ struct OdeIntegrator::Impl {
   long steps_towards_output = 0;
 
   ~Impl() {
+    reader.reset();  // its vector before the context
     if (mem) CVodeFree(&mem);
     if (LS) SUNLinSolFree(LS);
     if (A) SUNMatDestroy(A);
     if (y) N_VDestroy(y);
     if (dky) N_VDestroy(dky);
-    if (dky_own) N_VDestroy(dky_own);
     if (local_errors) N_VDestroy(local_errors);
     if (error_weights) N_VDestroy(error_weights);
     if (ctx) SUNContext_Free(&ctx);
@@ -110,7 +97,7 @@ struct OdeIntegrator::Impl {
     load(x);
     check(CVodeReInit(mem, t_new, y), "CVodeReInit");
     t = t_new;
-    polynomial_current = false;
+    reader->polynomial_changed(false);
     nonfinite_retries = 0;
     steps_towards_output = 0;  // each stretch between stops has the whole budget
     std::fill(root_dirs.begin(), root_dirs.end(), 0);
@@ -287,10 +274,7 @@ OdeIntegrator::OdeIntegrator(const OdeSystem& system, const OdeOptions& options)
   // Optimised kernels in place of the distribution's unoptimised ones (sundials_kernels.hpp).
   kernels::install_vector_ops(m.y);
   kernels::install_vector_ops(m.dky);
-  m.dky_own = N_VClone(m.dky);  // with dky's ops
-  if (!m.dky_own) throw std::runtime_error("OdeIntegrator: SUNDIALS allocation failed");
-  m.compare_x.resize(static_cast<std::size_t>(n));
-  m.compare_xdot.resize(static_cast<std::size_t>(n));
+  m.reader = std::make_unique<PolynomialReader>(m.dky);
   kernels::install_dense_matrix_ops(m.A);
 
   m.check(CVodeSetErrHandlerFn(m.mem, error_handler, &m), "CVodeSetErrHandlerFn");
@@ -338,7 +322,7 @@ void OdeIntegrator::reset(double t0, const double* x0) {
   m.load(x0);
   m.check(CVodeReInit(m.mem, t0, m.y), "CVodeReInit");
   m.t = t0;
-  m.polynomial_current = false;
+  m.reader->polynomial_changed(false);
   m.base = OdeStatistics{};
   m.eliminated_at_reset = kernels::dense_lu_eliminated_setups(m.LS);
   m.nonfinite_retries = 0;
@@ -375,7 +359,7 @@ AdvanceResult OdeIntegrator::advance(double t_out, double t_stop) {
 
   double t_reached = m.t;
   const int flag = CVode(m.mem, t_out, m.y, &t_reached, CV_NORMAL);
-  m.polynomial_current = flag >= 0;
+  m.reader->polynomial_changed(flag >= 0);
   if (flag == CV_ROOT_RETURN) {
     m.t = t_reached;
     CVodeGetRootInfo(m.mem, m.root_dirs.data());
@@ -413,7 +397,7 @@ AdvanceResult OdeIntegrator::step(double t_next_output, double t_stop) {
   // not the next output, so that the output rate never changes the trajectory.
   double t_reached = m.t;
   const int flag = CVode(m.mem, t_stop, m.y, &t_reached, CV_ONE_STEP);
-  m.polynomial_current = flag >= 0;
+  m.reader->polynomial_changed(flag >= 0);
   if (flag < 0) {
     m.t = t_reached;
     return failure(m, flag, t_reached, t_next_output);
@@ -427,133 +411,17 @@ AdvanceResult OdeIntegrator::step(double t_next_output, double t_stop) {
   return {flag == CV_TSTOP_RETURN ? AdvanceStatus::Stopped : AdvanceStatus::Reached, m.t, {}, {}};
 }
 
-namespace {
-
-// The order, step and time of the last step's polynomial, as CVodeGetDky reads them (cv_q,
-// cv_h, cv_tn): after a successful CVode call they are the last step's qu, hu and t_n
-// (cvCompleteStep sets qu = q and hu = h; q and h change again only inside the next step).
-bool last_step_polynomial(void* mem, int& q, double& h, double& tn) {
-  return CVodeGetLastOrder(mem, &q) == CV_SUCCESS && CVodeGetLastStep(mem, &h) == CV_SUCCESS &&
-         CVodeGetCurrentTime(mem, &tn) == CV_SUCCESS && q >= 1 &&
-         q < kernels::LinearCombinationProbe::kMaxVectors;
-}
-
-// CVodeGetDky(t, 0 or 1) of CVODE 6.4 (cvode.c) over the known Nordsieck vectors: its range
-// test with its slack, its coefficients built in its order (c_j = s^j for x, j·s^(j−1) for ẋ,
-// s = (t − t_n)/h), the same fused-combination and scale kernels, and h⁻¹ as SUNRpowerI forms
-// it. False when it cannot (a vector not yet known, t outside the step): the caller then asks
-// CVODE.
-bool sum_nordsieck(N_Vector const* zn, int known, N_Vector out, int q, double h, double tn,
-                   double t, double* x, double* xdot, int n) {
-  if (q + 1 > known) return false;
-  constexpr double kFuzzFactor = 100.0;  // cvode.c's FUZZ_FACTOR
-  double tfuzz = kFuzzFactor * DBL_EPSILON * (std::abs(tn) + std::abs(h));
-  if (h < 0) tfuzz = -tfuzz;
-  const double tp = tn - h - tfuzz, tn1 = tn + tfuzz;
-  if ((t - tp) * (t - tn1) > 0) return false;
-  const double s = (t - tn) / h;
-  constexpr int kMax = kernels::LinearCombinationProbe::kMaxVectors;
-  // s^j as CVODE forms it, 1·s·…·s left to right: the running product has the same bits.
-  double power[kMax];
-  power[0] = 1.0;
-  for (int j = 1; j <= q; ++j) power[j] = power[j - 1] * s;
-  double c[kMax];
-  N_Vector X[kMax];
-  int nvec = 0;
-  for (int j = q; j >= 0; --j, ++nvec) {
-    c[nvec] = power[j];
-    X[nvec] = zn[j];
-  }
-  if (out->ops->nvlinearcombination(nvec, c, X, out) != 0) return false;
-  std::copy(NV_DATA_S(out), NV_DATA_S(out) + n, x);
-  if (!xdot) return true;
-  nvec = 0;
-  for (int j = q; j >= 1; --j, ++nvec) {
-    double cj = 1.0;
-    cj *= j;
-    for (int i = 0; i < j - 1; ++i) cj *= s;
-    c[nvec] = cj;
-    X[nvec] = zn[j];
-  }
-  if (out->ops->nvlinearcombination(nvec, c, X, out) != 0) return false;
-  double h_power = 1.0;
-  h_power *= h;
-  out->ops->nvscale(1.0 / h_power, out, out);
-  std::copy(NV_DATA_S(out), NV_DATA_S(out) + n, xdot);
-  return true;
-}
-
-// Arms a probe for the scope (disarmed also if CVODE's error handler throws).
-struct ArmedProbe {
-  explicit ArmedProbe(kernels::LinearCombinationProbe& p) {
-    kernels::arm_linear_combination_probe(&p);
-  }
-  ~ArmedProbe() { kernels::arm_linear_combination_probe(nullptr); }
-  ArmedProbe(const ArmedProbe&) = delete;
-  ArmedProbe& operator=(const ArmedProbe&) = delete;
-};
-
-}  // namespace
-
 bool OdeIntegrator::interpolate(double t, double* x, double* xdot) const {
   Impl& m = *impl_;
-  const int n = m.system.n_states;
-  int q = 0;
-  double h = 0, tn = 0;
-  // The own sum serves the polynomial of a successful solver call, at an order whose own sum
-  // has been compared with CVodeGetDky's once.
-  const bool current =
-      m.own_interpolation && m.polynomial_current && last_step_polynomial(m.mem, q, h, tn);
-  const bool order_checked = current && ((m.orders_compared >> q) & 1u) && !m.compare_every;
-  if (order_checked &&
-      sum_nordsieck(m.nordsieck, m.nordsieck_known, m.dky_own, q, h, tn, t, x, xdot, n)) {
-    ++m.interpolation.own;
-    return true;
-  }
-  ++m.interpolation.cvode;
-  kernels::LinearCombinationProbe probe;
-  bool ok = false;
-  {
-    const ArmedProbe armed(probe);
-    ok = CVodeGetDky(m.mem, t, 0, m.dky) == CV_SUCCESS;
-  }
-  if (ok && current && probe.nvec == q + 1) {
-    for (int v = 0; v < probe.nvec; ++v) m.nordsieck[q - v] = probe.X[v];  // X = zn[q], …, zn[0]
-    m.nordsieck_known = std::max(m.nordsieck_known, probe.nvec);
-  }
-  if (ok) std::copy(NV_DATA_S(m.dky), NV_DATA_S(m.dky) + n, x);
-  if (ok && xdot) {
-    ok = CVodeGetDky(m.mem, t, 1, m.dky) == CV_SUCCESS;
-    if (ok) std::copy(NV_DATA_S(m.dky), NV_DATA_S(m.dky) + n, xdot);
-  }
-  if (!ok) {
-    std::fill(x, x + n, NAN);
-    if (xdot) std::fill(xdot, xdot + n, NAN);
-    return false;
-  }
-  if (current && !order_checked &&
-      sum_nordsieck(m.nordsieck, m.nordsieck_known, m.dky_own, q, h, tn, t, m.compare_x.data(),
-                    xdot ? m.compare_xdot.data() : nullptr, n)) {
-    ++m.interpolation.compared;
-    const std::size_t bytes = sizeof(double) * static_cast<std::size_t>(n);
-    const bool same = std::memcmp(x, m.compare_x.data(), bytes) == 0 &&
-                      (!xdot || std::memcmp(xdot, m.compare_xdot.data(), bytes) == 0);
-    if (!same) {
-      ++m.interpolation.mismatches;
-      m.own_interpolation = false;
-    } else if (xdot) {
-      m.orders_compared |= 1u << q;
-    }
-  }
-  return true;
+  return m.reader->read(m.mem, m.dky, t, x, xdot);
 }
 
-const OdeIntegrator::InterpolationCounts& OdeIntegrator::interpolation_counts() const {
-  return impl_->interpolation;
+const InterpolationCounts& OdeIntegrator::interpolation_counts() const {
+  return impl_->reader->counts();
 }
 
 void OdeIntegrator::compare_every_interpolation(bool on) {
-  impl_->compare_every = on;
+  impl_->reader->compare_every(on);
 }
 
 StepDetails OdeIntegrator::last_step_details() const {

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "sim/polynomial_reader.hpp"
+
 namespace rpbc::sim {
 
 enum class OdeMethod { Bdf, Adams };
@@ -127,22 +129,11 @@ class OdeIntegrator {
   // change the steps taken, so the output rate never changes the trajectory.
   AdvanceResult step(double t_next_output, double t_stop);
   // x(t) and, unless xdot is null, ẋ(t) from the last step's interpolating polynomial
-  // (CVodeGetDky); t must lie within that step. Unlike f(t, x) at an interpolated x, this ẋ's
-  // error is not amplified by the system's stiffness. Returns false (and NaN) if CVODE refuses t.
-  // CVodeGetDky is compiled without optimisation in Debian's SUNDIALS and costs several times
-  // its arithmetic, twice per output: so the polynomial is summed here, with CVodeGetDky's
-  // coefficients in its order and the same vector kernels, over the Nordsieck vectors that a
-  // CVodeGetDky call has shown (kernels::LinearCombinationProbe). The first read at each order
-  // goes through CVodeGetDky and is compared bit for bit with the own sum (a mismatch switches
-  // the own sum off for the integrator's life); after a failed solver call every read goes
-  // through CVodeGetDky.
+  // (CVodeGetDky's, summed by sim/polynomial_reader.hpp); t must lie within that step. Unlike
+  // f(t, x) at an interpolated x, this ẋ's error is not amplified by the system's stiffness.
+  // Returns false (and NaN) if CVODE refuses t.
   bool interpolate(double t, double* x, double* xdot) const;
-  struct InterpolationCounts {
-    long own = 0;         // summed here
-    long cvode = 0;       // through CVodeGetDky
-    long compared = 0;    // of those, also summed here and compared
-    long mismatches = 0;  // comparisons whose bits differed (should stay 0)
-  };
+  using InterpolationCounts = sim::InterpolationCounts;
   const InterpolationCounts& interpolation_counts() const;
   // Tests: compare every interpolation with CVodeGetDky, not only each order's first.
   void compare_every_interpolation(bool on);
