@@ -30,12 +30,17 @@ CASES = ["paper_low_impedance", "paper_high_impedance"]
 def count(rpbc, case, work):
     out = os.path.join(work, case)
     profile = os.path.join(work, case + ".callgrind")
-    subprocess.run(
+    run = subprocess.run(
         ["valgrind", "--tool=callgrind", f"--callgrind-out-file={profile}",
          f"--toggle-collect={SIMULATE}", rpbc, "simulate",
          os.path.join(ROOT, "experiments", case + ".json"), "--set", "/output/timeseries=false",
          "--out", out, "--force", "--quiet"],
-        check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    if run.returncode == 3:  # a check failed, or the run did (its status says): counts are whole
+        print(f"bench_instructions: {case}: exit code 3 (a failed check or run)", file=sys.stderr)
+    elif run.returncode != 0:  # rpbc's own message is the last lines of valgrind's output
+        tail = "\n".join(run.stderr.strip().splitlines()[-5:])
+        sys.exit(f"bench_instructions: {case} exited with {run.returncode}:\n{tail}")
     instructions = None
     with open(profile) as f:
         for line in f:
@@ -68,7 +73,8 @@ def main():
     print("| 5 s case | instructions in sim::simulate | steps | right-hand sides |")
     print("|---|---|---|---|")
     for case, r in record.items():
-        print(f"| {case} | {r['instructions'] / 1e6:,.2f} M | {r['steps']:,} | {r['rhs_evals']:,} |")
+        counts = [f"{r[k]:,}" if isinstance(r[k], int) else "?" for k in ("steps", "rhs_evals")]
+        print(f"| {case} | {r['instructions'] / 1e6:,.2f} M | {counts[0]} | {counts[1]} |")
 
 
 if __name__ == "__main__":

@@ -140,8 +140,31 @@ TEST_CASE("the vector kernels equal plain loops for every size and aliasing", "[
       CHECK(values_of(x)[i] == 0.75 * xv[i]);
       CHECK(values_of(y)[i] == -3.25 * yv[i]);
     }
+    REQUIRE(N_VScaleVectorArray(1, cs, Xs, Xs) == 0);  // one vector: CVODE's rescale at order 1
+    for (int i = 0; i < n; ++i) CHECK(values_of(x)[i] == 0.75 * (0.75 * xv[i]));
     for (N_Vector v : {x, y, w, z, xa, ya, wa}) N_VDestroy(v);
   }
+}
+
+TEST_CASE("the kernels replace the serial vector's own after its fused operations are enabled",
+          "[sim][kernels]") {
+  // As OdeIntegrator sets up its vectors: fused operations on (which installs the serial
+  // vector's -O0 array operations), then the kernels; clones (CVODE's work vectors) keep them.
+  Context c;
+  N_Vector y = N_VNew_Serial(10, c.ctx);
+  REQUIRE(N_VEnableFusedOps_Serial(y, SUNTRUE) == 0);
+  REQUIRE(y->ops->nvscalevectorarray == N_VScaleVectorArray_Serial);
+  kernels::install_vector_ops(y);
+  N_Vector clone = N_VClone(y);
+  for (N_Vector v : {y, clone}) {
+    CHECK(v->ops->nvscalevectorarray != nullptr);
+    CHECK(v->ops->nvscalevectorarray != N_VScaleVectorArray_Serial);
+    CHECK(v->ops->nvlinearcombination != N_VLinearCombination_Serial);
+    CHECK(v->ops->nvscaleaddmulti != N_VScaleAddMulti_Serial);
+    CHECK(v->ops->nvlinearsum != N_VLinearSum_Serial);
+  }
+  N_VDestroy(clone);
+  N_VDestroy(y);
 }
 
 TEST_CASE("the dense LU solves whole matrices as Eigen's does", "[sim][kernels]") {

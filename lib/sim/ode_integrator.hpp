@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/polynomial_reader.hpp"
+#include "sim/interpolation_counts.hpp"
 
 namespace rpbc::sim {
 

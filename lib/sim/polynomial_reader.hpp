@@ -11,16 +11,10 @@
 
 #include <vector>
 
+#include "sim/interpolation_counts.hpp"
 #include "sim/sundials_kernels.hpp"
 
 namespace rpbc::sim {
-
-struct InterpolationCounts {
-  long own = 0;         // summed here
-  long cvode = 0;       // through CVodeGetDky
-  long compared = 0;    // of those, also summed here and compared
-  long mismatches = 0;  // comparisons whose bits differed (should stay 0)
-};
 
 class PolynomialReader {
  public:
