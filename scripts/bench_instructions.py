@@ -7,7 +7,7 @@ Wall times on a shared machine drift by tens of per cent between runs (docs/perf
 an instruction count does not. This counts what `sim::simulate` executes (CVODE and libm
 included, start-up and file output excluded) for both paper cases, with the time series off,
 and prints one JSON record or a markdown table. It needs valgrind (Debian's package) and takes
-about half a minute. Build in Release first (scripts/build.sh); the count depends on the
+about 4 s. Build in Release first (scripts/build.sh); the count depends on the
 compiler and its flags, so compare builds of one toolchain.
 """
 import argparse
