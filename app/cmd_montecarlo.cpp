@@ -238,7 +238,11 @@ int run_montecarlo(const MonteCarloOptions& o) {
 
   if (!reopen) io::write_file_atomically(out / kPartialIdentity, io::dump_json(identity));
   // Of the samples a resume keeps, the failed ones: the progress counts them too.
-  auto [log, failed_on_disk] = campaign::open_samples_log(plan, range, out / kPartial, reopen);
+  // Named members, not a structured binding: the lambda below captures `log` (clang 14 rejects
+  // a captured binding; scripts/fuzz.sh builds rpbc with it).
+  campaign::SamplesLog opened = campaign::open_samples_log(plan, range, out / kPartial, reopen);
+  io::AppendLog& log = opened.log;
+  const long failed_on_disk = opened.failed_on_disk;
   const long resumed_from = range.first + log.lines();
   if (reopen && !o.quiet)
     report_note(progress_mode, "resuming",

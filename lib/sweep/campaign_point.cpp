@@ -75,9 +75,12 @@ PointResult run_campaign_point(const SweepPoint& point, const std::filesystem::p
                     "delete " + (from_complete ? dir / "samples.csv" : partial).string() +
                         " to run this point again, or start the whole sweep over with --force");
   }
-  auto& [log, failed_on_disk] = *opened;
+  // Named members, not a structured binding: the lambda below captures `log`, which C++20
+  // allows for a binding but clang before 16 rejects (scripts/fuzz.sh builds rpbc with clang 14).
+  io::AppendLog& log = opened->log;
   const long resumed_from = range.first + log.lines();
-  if (reopen && options.samples_on_disk) options.samples_on_disk(log.lines(), failed_on_disk);
+  if (reopen && options.samples_on_disk)
+    options.samples_on_disk(log.lines(), opened->failed_on_disk);
   campaign::RunOptions ro;
   ro.threads = options.threads;
   ro.stop = options.stop;
